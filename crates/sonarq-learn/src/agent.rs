@@ -1,0 +1,239 @@
+//! The learning agent: DESIGN.md's `step`, `fail`, `reset_traces`, `act` and `winner`.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::coding::{check_finite, normalize_in_place};
+use crate::config::AgentConfig;
+use crate::error::{LearnError, Result};
+use crate::kohonen::KohonenLayer;
+use crate::policy::select_action;
+use crate::qtable::QTable;
+
+/// What one learning step decided.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    /// The action to take.
+    pub action: usize,
+    /// The winning cluster (discrete state).
+    pub cluster: usize,
+    /// The TD error δ of this step's Q update; `None` on the first step of a trial.
+    pub td_error: Option<f64>,
+}
+
+/// What a failure update did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FailureUpdate {
+    /// The winning cluster of the failure input.
+    pub cluster: usize,
+    /// The TD error δ of the terminal update; `None` if the trial had no previous step.
+    pub td_error: Option<f64>,
+}
+
+/// A Kohonen winner-take-all layer feeding a Q-table with replacing traces.
+///
+/// # Example
+/// ```
+/// use sonarq_learn::{Agent, AgentConfig};
+/// let mut agent = Agent::new(AgentConfig::default(), 42).unwrap();
+/// let x = [0.2, -0.4, -1.0, -1.0, -1.0, -1.0, -0.4, 0.2];
+/// let first = agent.step(&x, 0.0).unwrap();
+/// assert!(first.action < 3 && first.td_error.is_none());
+/// agent.fail(&x, -1.0).unwrap();
+/// ```
+#[derive(Debug, Clone)]
+pub struct Agent {
+    config: AgentConfig,
+    layer: KohonenLayer,
+    table: QTable,
+    previous: Option<(usize, usize)>,
+    rng: ChaCha8Rng,
+    /// Scratch buffer for the normalised input; not part of the agent's state.
+    x_hat: Vec<f64>,
+}
+
+/// Equal when every piece of learning state (config, weights, Q, traces, previous, RNG) is equal.
+impl PartialEq for Agent {
+    fn eq(&self, other: &Self) -> bool {
+        self.config == other.config
+            && self.layer == other.layer
+            && self.table == other.table
+            && self.previous == other.previous
+            && self.rng == other.rng
+    }
+}
+
+impl Agent {
+    /// A fresh agent: weights uniform on the unit sphere, then Q uniform in [−0.1, 0.1], both from
+    /// `ChaCha8Rng::seed_from_u64(seed)`; the same seed gives a bit-identical agent.
+    pub fn new(config: AgentConfig, seed: u64) -> Result<Self> {
+        config.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let layer = KohonenLayer::random(config.n_clusters, config.n_inputs, &mut rng);
+        let table = QTable::random(config.n_clusters, config.n_actions, &mut rng);
+        Ok(Self::from_parts(config, layer, table, None, rng))
+    }
+
+    /// Assembles an agent from validated parts (used by checkpoint loading).
+    pub(crate) fn from_parts(
+        config: AgentConfig,
+        layer: KohonenLayer,
+        table: QTable,
+        previous: Option<(usize, usize)>,
+        rng: ChaCha8Rng,
+    ) -> Self {
+        let x_hat = vec![0.0; config.n_inputs];
+        Self { config, layer, table, previous, rng, x_hat }
+    }
+
+    /// Copies `x` into the scratch buffer, normalised; errors on a wrong length or non-finite value.
+    fn load_input(&mut self, x: &[f64]) -> Result<()> {
+        if x.len() != self.config.n_inputs {
+            return Err(LearnError::InputLength { expected: self.config.n_inputs, got: x.len() });
+        }
+        check_finite(x)?;
+        self.x_hat.copy_from_slice(x);
+        normalize_in_place(&mut self.x_hat);
+        Ok(())
+    }
+
+    fn check_reward(reward: f64) -> Result<()> {
+        if reward.is_finite() {
+            Ok(())
+        } else {
+            Err(LearnError::OutOfRange {
+                what: "reward",
+                value: reward.to_string(),
+                reason: "must be finite",
+            })
+        }
+    }
+
+    /// One learning step with coded input `x` and the reward `r` of the previous action.
+    ///
+    /// In DESIGN.md's order: (1) winner k of x̂; (2) action a (greedy or the configured policy);
+    /// (3) if a previous (k′, a′) exists, `δ = r + γ·max Q[k] − Q[k′, a′]`, `Q += α·δ·e`;
+    /// (4) `e ← λ·e` (or `e ← 0` on a non-greedy action with Watkins's cut), `e[k, a] ← 1`;
+    /// (5) Kohonen update of `w_k`; (6) previous ← (k, a).
+    pub fn step(&mut self, x: &[f64], reward: f64) -> Result<Decision> {
+        self.load_input(x)?;
+        Self::check_reward(reward)?;
+        let c = &self.config;
+        let k = self.layer.winner(&self.x_hat);
+        let row = self.table.row(k);
+        let action = select_action(row, c, &mut self.rng);
+        let explored = row[action] < self.table.max(k);
+        let td_error = self.previous.map(|(kp, ap)| {
+            let delta = reward + c.gamma * self.table.max(k) - self.table.get(kp, ap);
+            self.table.apply_td(c.alpha * delta);
+            delta
+        });
+        if c.watkins_cut && explored {
+            self.table.clear_traces();
+        } else {
+            self.table.decay_traces(c.lam);
+        }
+        self.table.mark(k, action);
+        self.layer.update(k, &self.x_hat, c.eta);
+        self.previous = Some((k, action));
+        Ok(Decision { action, cluster: k, td_error })
+    }
+
+    /// The failure step (bumper or danger zone), reward `r` (−1 in the paper).
+    ///
+    /// (1) winner k of x̂; (2) if a previous (k′, a′) exists, `δ = r − Q[k′, a′]` (terminal), or
+    /// `δ = r + γ·max Q[k] − Q[k′, a′]` with `bootstrap_on_failure`; `Q += α·δ·e`; (3) Kohonen
+    /// update of `w_k`; (4) `e ← 0`, previous ← none.
+    pub fn fail(&mut self, x: &[f64], reward: f64) -> Result<FailureUpdate> {
+        self.load_input(x)?;
+        Self::check_reward(reward)?;
+        let c = &self.config;
+        let k = self.layer.winner(&self.x_hat);
+        let td_error = self.previous.map(|(kp, ap)| {
+            let bootstrap = if c.bootstrap_on_failure { c.gamma * self.table.max(k) } else { 0.0 };
+            let delta = reward + bootstrap - self.table.get(kp, ap);
+            self.table.apply_td(c.alpha * delta);
+            delta
+        });
+        self.layer.update(k, &self.x_hat, c.eta);
+        self.reset_traces();
+        Ok(FailureUpdate { cluster: k, td_error })
+    }
+
+    /// Ends a trial without a terminal update (e.g. a time limit): `e ← 0`, previous ← none.
+    pub fn reset_traces(&mut self) {
+        self.table.clear_traces();
+        self.previous = None;
+    }
+
+    /// The winning cluster of `x`, without learning.
+    pub fn winner(&mut self, x: &[f64]) -> Result<usize> {
+        self.load_input(x)?;
+        Ok(self.layer.winner(&self.x_hat))
+    }
+
+    /// The greedy action for `x`, without learning or random draws (evaluation).
+    pub fn act(&mut self, x: &[f64]) -> Result<usize> {
+        let k = self.winner(x)?;
+        Ok(self.table.greedy(k))
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AgentConfig {
+        &self.config
+    }
+
+    /// The Kohonen layer.
+    pub fn layer(&self) -> &KohonenLayer {
+        &self.layer
+    }
+
+    /// The Q-table and traces.
+    pub fn table(&self) -> &QTable {
+        &self.table
+    }
+
+    /// The previous (cluster, action) of the current trial, if any.
+    pub fn previous(&self) -> Option<(usize, usize)> {
+        self.previous
+    }
+
+    /// The agent's random-number generator (its state is part of a checkpoint).
+    pub fn rng(&self) -> &ChaCha8Rng {
+        &self.rng
+    }
+
+    /// Weights as N rows of L.
+    pub fn weights(&self) -> Vec<Vec<f64>> {
+        self.layer.rows()
+    }
+
+    /// Q as N rows of M.
+    pub fn q(&self) -> Vec<Vec<f64>> {
+        self.table.q_rows()
+    }
+
+    /// Traces as N rows of M.
+    pub fn traces(&self) -> Vec<Vec<f64>> {
+        self.table.trace_rows()
+    }
+
+    /// Replaces the weights (N rows of L, finite; used as given). On error nothing changes.
+    pub fn set_weights(&mut self, rows: &[Vec<f64>]) -> Result<()> {
+        let layer = KohonenLayer::from_rows(rows, self.config.n_inputs)?;
+        if layer.n_clusters() != self.config.n_clusters {
+            return Err(LearnError::Shape {
+                what: "weights",
+                expected: (self.config.n_clusters, self.config.n_inputs),
+                got: (layer.n_clusters(), self.config.n_inputs),
+            });
+        }
+        self.layer = layer;
+        Ok(())
+    }
+
+    /// Replaces Q (N rows of M, finite). On error nothing changes.
+    pub fn set_q(&mut self, rows: &[Vec<f64>]) -> Result<()> {
+        self.table.set_q_rows(rows)
+    }
+}

@@ -1,0 +1,149 @@
+//! Coarse coding of sonar ranges (eq. 12) and input normalisation.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{LearnError, Result};
+
+/// The paper's `RANGE_MIN`, metres.
+pub const RANGE_MIN_M: f64 = 0.15;
+/// The paper's `RANGE_MAX`, metres.
+pub const RANGE_MAX_M: f64 = 2.5;
+
+/// Maps ranges in metres to `[-1, 1]`: `x = 1 − 2 (clip(d, r_min, r_max) − r_min) / (r_max − r_min)`.
+///
+/// Near obstacles code as `+1`, far (or no) echoes as `−1`.
+///
+/// # Example
+/// ```
+/// let coder = sonarq_learn::CoarseCoder::default();
+/// let x = coder.code(&[0.15, 2.5, 1.325, 10.0]).unwrap();
+/// assert_eq!(x, vec![1.0, -1.0, 0.0, -1.0]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoarseCoder {
+    /// Lower end of the active range, metres.
+    pub range_min_m: f64,
+    /// Upper end of the active range, metres.
+    pub range_max_m: f64,
+}
+
+impl Default for CoarseCoder {
+    fn default() -> Self {
+        Self { range_min_m: RANGE_MIN_M, range_max_m: RANGE_MAX_M }
+    }
+}
+
+impl CoarseCoder {
+    /// A coder over `[range_min_m, range_max_m]`; both finite and `range_min_m < range_max_m`.
+    pub fn new(range_min_m: f64, range_max_m: f64) -> Result<Self> {
+        if !range_min_m.is_finite() {
+            return Err(LearnError::InvalidConfig {
+                field: "range_min",
+                value: range_min_m.to_string(),
+                reason: "must be finite",
+            });
+        }
+        if !(range_max_m.is_finite() && range_max_m > range_min_m) {
+            return Err(LearnError::InvalidConfig {
+                field: "range_max",
+                value: range_max_m.to_string(),
+                reason: "must be finite and greater than range_min",
+            });
+        }
+        Ok(Self { range_min_m, range_max_m })
+    }
+
+    /// Codes one range. NaN and infinities are errors (`index` names the element).
+    pub fn code_one(&self, index: usize, range_m: f64) -> Result<f64> {
+        if !range_m.is_finite() {
+            return Err(LearnError::NonFiniteInput { index, value: range_m });
+        }
+        let clipped = range_m.clamp(self.range_min_m, self.range_max_m);
+        Ok(1.0 - 2.0 * (clipped - self.range_min_m) / (self.range_max_m - self.range_min_m))
+    }
+
+    /// Codes every range into `out` (which must have the same length).
+    pub fn code_into(&self, ranges_m: &[f64], out: &mut [f64]) -> Result<()> {
+        if out.len() != ranges_m.len() {
+            return Err(LearnError::InputLength { expected: out.len(), got: ranges_m.len() });
+        }
+        for (i, (o, &d)) in out.iter_mut().zip(ranges_m).enumerate() {
+            *o = self.code_one(i, d)?;
+        }
+        Ok(())
+    }
+
+    /// Codes every range into a new vector.
+    pub fn code(&self, ranges_m: &[f64]) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; ranges_m.len()];
+        self.code_into(ranges_m, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// Scales `x` to unit Euclidean length in place; a zero vector stays zero.
+pub fn normalize_in_place(x: &mut [f64]) {
+    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        for v in x.iter_mut() {
+            *v /= norm;
+        }
+    }
+}
+
+/// Checks that every element of `x` is finite (the error names the first that is not).
+pub fn check_finite(x: &[f64]) -> Result<()> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(LearnError::NonFiniteInput { index, value: x[index] }),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eq12_on_hand_computed_points() {
+        let c = CoarseCoder::default();
+        // span = 2.35; d = 0.62 → 1 − 2·0.47/2.35 = 0.6
+        let x = c.code(&[0.0, 0.15, 0.62, 1.325, 2.5, 4.0]).unwrap();
+        let want = [1.0, 1.0, 0.6, 0.0, -1.0, -1.0];
+        for (g, w) in x.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn custom_range_codes_linearly() {
+        let c = CoarseCoder::new(1.0, 3.0).unwrap();
+        assert!((c.code_one(0, 1.5).unwrap() - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn nan_and_infinite_ranges_are_errors_naming_the_index() {
+        let c = CoarseCoder::default();
+        let msg = c.code(&[1.0, f64::NAN]).unwrap_err().to_string();
+        assert!(msg.contains("element 1") && msg.contains("NaN"), "{msg}");
+        assert!(c.code(&[f64::INFINITY]).is_err());
+        assert!(c.code(&[f64::NEG_INFINITY]).is_err());
+    }
+
+    #[test]
+    fn invalid_ranges_are_rejected() {
+        assert!(CoarseCoder::new(2.0, 1.0).is_err());
+        assert!(CoarseCoder::new(1.0, 1.0).is_err());
+        assert!(CoarseCoder::new(f64::NAN, 1.0).is_err());
+    }
+
+    #[test]
+    fn normalisation_gives_unit_length_and_keeps_zero() {
+        let mut x = [3.0, 4.0];
+        normalize_in_place(&mut x);
+        assert_eq!(x, [0.6, 0.8]);
+        let mut z = [0.0; 4];
+        normalize_in_place(&mut z);
+        assert_eq!(z, [0.0; 4]);
+    }
+}

@@ -1,0 +1,274 @@
+//! The Q-table over (cluster, action) and its replacing eligibility traces (eqs. 9–11).
+
+use nalgebra::DMatrix;
+use rand::{Rng, RngExt};
+
+use crate::error::{LearnError, Result};
+
+/// Traces below this are flushed to exact zero.
+///
+/// With λ = 0.05 a trace falls under it after 10 decays. Left alone it would sink into subnormal
+/// floats, where every multiply is ~15× slower. The largest change to Q the flush can cause is
+/// `α·|δ|·TRACE_FLOOR/(1 − λ)` per flushed trace, far below 1e-6 over any run.
+pub const TRACE_FLOOR: f64 = 1e-12;
+
+/// Q values and traces for N clusters × M actions.
+///
+/// Both are stored cluster-major (one contiguous row of M per cluster). The traces keep a list of
+/// their non-zero entries, so decay and the Q update touch only those (about 10 with λ = 0.05).
+#[derive(Debug, Clone)]
+pub struct QTable {
+    /// M × N: column `k` is cluster `k`'s row of action values.
+    q: DMatrix<f64>,
+    /// Dense traces in the same layout as `q`.
+    traces: DMatrix<f64>,
+    /// Flat indices (into `traces.as_slice()`) of the non-zero traces.
+    active: Vec<usize>,
+}
+
+/// Equal when Q and traces are equal; the order of the active list is bookkeeping, not state.
+impl PartialEq for QTable {
+    fn eq(&self, other: &Self) -> bool {
+        self.q == other.q && self.traces == other.traces
+    }
+}
+
+fn check_matrix(what: &'static str, rows: &[Vec<f64>], shape: (usize, usize)) -> Result<()> {
+    let bad_shape = |got_cols| LearnError::Shape { what, expected: shape, got: (rows.len(), got_cols) };
+    if rows.len() != shape.0 {
+        return Err(bad_shape(rows.first().map_or(0, Vec::len)));
+    }
+    for (j, row) in rows.iter().enumerate() {
+        if row.len() != shape.1 {
+            return Err(bad_shape(row.len()));
+        }
+        if let Some(i) = row.iter().position(|v| !v.is_finite()) {
+            return Err(LearnError::NonFiniteEntry { what, row: j, col: i, value: row[i] });
+        }
+    }
+    Ok(())
+}
+
+impl QTable {
+    /// Q and traces all zero.
+    pub fn zeros(n_clusters: usize, n_actions: usize) -> Self {
+        let zeros = DMatrix::zeros(n_actions, n_clusters);
+        Self { q: zeros.clone(), traces: zeros, active: Vec::new() }
+    }
+
+    /// Q uniform in [−0.1, 0.1] (row by row), traces zero.
+    pub fn random(n_clusters: usize, n_actions: usize, rng: &mut impl Rng) -> Self {
+        let mut table = Self::zeros(n_clusters, n_actions);
+        table.q.iter_mut().for_each(|v| *v = rng.random_range(-0.1..=0.1));
+        table
+    }
+
+    /// Number of clusters N.
+    pub fn n_clusters(&self) -> usize {
+        self.q.ncols()
+    }
+
+    /// Number of actions M.
+    pub fn n_actions(&self) -> usize {
+        self.q.nrows()
+    }
+
+    /// The M action values of cluster `k`.
+    ///
+    /// # Panics
+    /// If `k >= n_clusters()`.
+    pub fn row(&self, k: usize) -> &[f64] {
+        let m = self.n_actions();
+        &self.q.as_slice()[k * m..(k + 1) * m]
+    }
+
+    /// `Q[k, a]`.
+    pub fn get(&self, k: usize, a: usize) -> f64 {
+        self.q[(a, k)]
+    }
+
+    /// `max_i Q[k, i]`.
+    pub fn max(&self, k: usize) -> f64 {
+        self.row(k).iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// `argmax_i Q[k, i]`, ties to the lowest index.
+    pub fn greedy(&self, k: usize) -> usize {
+        argmax(self.row(k))
+    }
+
+    /// Eq. 11: `Q += α·δ·e`, over the non-zero traces only.
+    pub fn apply_td(&mut self, alpha_delta: f64) {
+        let q = self.q.as_mut_slice();
+        let e = self.traces.as_slice();
+        for &i in &self.active {
+            q[i] += alpha_delta * e[i];
+        }
+    }
+
+    /// Eq. 10 decay: `e ← λ·e`, flushing traces under [`TRACE_FLOOR`] to exact zero.
+    pub fn decay_traces(&mut self, lam: f64) {
+        let e = self.traces.as_mut_slice();
+        self.active.retain(|&i| {
+            e[i] *= lam;
+            if e[i] < TRACE_FLOOR {
+                e[i] = 0.0;
+                false
+            } else {
+                true
+            }
+        });
+    }
+
+    /// Eq. 10 replacement: `e[k, a] ← 1`.
+    pub fn mark(&mut self, k: usize, a: usize) {
+        let i = k * self.n_actions() + a;
+        let e = self.traces.as_mut_slice();
+        if e[i] == 0.0 {
+            self.active.push(i);
+        }
+        e[i] = 1.0;
+    }
+
+    /// `e ← 0`.
+    pub fn clear_traces(&mut self) {
+        let e = self.traces.as_mut_slice();
+        for &i in &self.active {
+            e[i] = 0.0;
+        }
+        self.active.clear();
+    }
+
+    /// Number of non-zero traces.
+    pub fn active_traces(&self) -> usize {
+        self.active.len()
+    }
+
+    /// Q as N rows of M.
+    pub fn q_rows(&self) -> Vec<Vec<f64>> {
+        to_rows(&self.q)
+    }
+
+    /// Traces as N rows of M.
+    pub fn trace_rows(&self) -> Vec<Vec<f64>> {
+        to_rows(&self.traces)
+    }
+
+    /// Replaces Q (N rows of M, finite); traces are kept.
+    pub fn set_q_rows(&mut self, rows: &[Vec<f64>]) -> Result<()> {
+        check_matrix("q", rows, (self.n_clusters(), self.n_actions()))?;
+        self.q = from_rows(rows, self.n_actions());
+        Ok(())
+    }
+
+    /// Replaces the traces (N rows of M, each in [0, 1]).
+    pub fn set_trace_rows(&mut self, rows: &[Vec<f64>]) -> Result<()> {
+        check_matrix("traces", rows, (self.n_clusters(), self.n_actions()))?;
+        if let Some(&bad) = rows.iter().flatten().find(|v| !(0.0..=1.0).contains(*v)) {
+            return Err(LearnError::OutOfRange {
+                what: "traces",
+                value: bad.to_string(),
+                reason: "must be in [0, 1]",
+            });
+        }
+        self.traces = from_rows(rows, self.n_actions());
+        self.active = (0..self.traces.len()).filter(|&i| self.traces.as_slice()[i] != 0.0).collect();
+        Ok(())
+    }
+}
+
+/// Index of the largest value, ties to the lowest index.
+pub fn argmax(values: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, v) in values.iter().enumerate().skip(1) {
+        if *v > values[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.column_iter().map(|c| c.iter().copied().collect()).collect()
+}
+
+fn from_rows(rows: &[Vec<f64>], n_cols: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(n_cols, rows.len(), |i, j| rows[j][i])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table(q: &[[f64; 2]]) -> QTable {
+        let mut t = QTable::zeros(q.len(), 2);
+        t.set_q_rows(&q.iter().map(|r| r.to_vec()).collect::<Vec<_>>()).unwrap();
+        t
+    }
+
+    #[test]
+    fn argmax_ties_to_lowest_index() {
+        assert_eq!(argmax(&[0.1, 0.3, 0.3]), 1);
+        assert_eq!(argmax(&[0.0, 0.0]), 0);
+        assert_eq!(argmax(&[-1.0, -2.0]), 0);
+    }
+
+    #[test]
+    fn eq10_replacing_traces_decay_and_reset_to_one() {
+        let mut t = table(&[[0.0, 0.0], [0.0, 0.0]]);
+        t.mark(0, 1);
+        t.decay_traces(0.5);
+        t.mark(1, 0);
+        assert_eq!(t.trace_rows(), vec![vec![0.0, 0.5], vec![1.0, 0.0]]);
+        t.decay_traces(0.5);
+        t.mark(0, 1); // replacing, not accumulating: back to exactly 1
+        assert_eq!(t.trace_rows(), vec![vec![0.0, 1.0], vec![0.5, 0.0]]);
+    }
+
+    #[test]
+    fn eq11_updates_every_traced_entry() {
+        let mut t = table(&[[0.1, 0.2], [0.3, 0.4]]);
+        t.mark(0, 1);
+        t.decay_traces(0.5);
+        t.mark(1, 0);
+        t.apply_td(0.2); // α·δ = 0.2
+        let q = t.q_rows();
+        assert!((q[0][1] - (0.2 + 0.2 * 0.5)).abs() < 1e-12);
+        assert!((q[1][0] - (0.3 + 0.2)).abs() < 1e-12);
+        assert_eq!((q[0][0], q[1][1]), (0.1, 0.4));
+    }
+
+    #[test]
+    fn traces_flush_to_exact_zero_instead_of_going_subnormal() {
+        let mut t = table(&[[0.0, 0.0]]);
+        t.mark(0, 0);
+        for _ in 0..400 {
+            t.decay_traces(0.05);
+        }
+        assert_eq!(t.trace_rows()[0][0], 0.0);
+        assert_eq!(t.active_traces(), 0);
+        assert!(t.trace_rows().iter().flatten().all(|v| *v == 0.0 || v.is_normal()));
+    }
+
+    #[test]
+    fn clear_and_max_and_greedy() {
+        let mut t = table(&[[0.1, 0.2], [0.5, -0.4]]);
+        assert_eq!(t.greedy(0), 1);
+        assert_eq!(t.max(1), 0.5);
+        t.mark(1, 1);
+        t.clear_traces();
+        assert_eq!(t.active_traces(), 0);
+        assert_eq!(t.trace_rows(), vec![vec![0.0; 2]; 2]);
+    }
+
+    #[test]
+    fn setters_validate_shape_finiteness_and_range() {
+        let mut t = table(&[[0.0, 0.0]]);
+        assert!(matches!(t.set_q_rows(&[vec![0.0]]), Err(LearnError::Shape { what: "q", .. })));
+        assert!(matches!(t.set_q_rows(&[vec![0.0, 0.0], vec![0.0, 0.0]]), Err(LearnError::Shape { .. })));
+        assert!(matches!(t.set_q_rows(&[vec![0.0, f64::INFINITY]]), Err(LearnError::NonFiniteEntry { .. })));
+        assert!(matches!(t.set_trace_rows(&[vec![0.0, 1.5]]), Err(LearnError::OutOfRange { .. })));
+        t.set_trace_rows(&[vec![0.25, 0.0]]).unwrap();
+        assert_eq!(t.active_traces(), 1);
+    }
+}
