@@ -6,8 +6,8 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{LearnError, Result};
 
-/// Clusters scored per pass of [`KohonenLayer::winner`] (a stack buffer of distances).
-const WINNER_BLOCK: usize = 64;
+/// Clusters whose distances [`KohonenLayer::winner`] accumulates side by side in registers.
+pub const WINNER_LANES: usize = 8;
 
 /// N weight vectors of length L on the unit sphere; the nearest one to an input wins.
 ///
@@ -81,29 +81,37 @@ impl KohonenLayer {
     /// Eq. 7: the cluster nearest to `x_hat` in Euclidean distance, ties to the lowest index.
     ///
     /// `x_hat` must have length L (the agent checks it). Squared distances are accumulated
-    /// dimension by dimension over blocks of clusters; the square root is monotone and skipped.
+    /// dimension by dimension, [`WINNER_LANES`] clusters at a time in registers; the square root
+    /// is monotone and skipped.
     pub fn winner(&self, x_hat: &[f64]) -> usize {
         let n = self.n_clusters();
         let columns = self.weights.as_slice();
         let mut best = (0, f64::INFINITY);
-        let mut start = 0;
-        while start < n {
-            let len = WINNER_BLOCK.min(n - start);
-            let mut buffer = [0.0_f64; WINNER_BLOCK];
-            let d2 = &mut buffer[..len];
+        let mut consider = |j: usize, d: f64| {
+            if d < best.1 {
+                best = (j, d);
+            }
+        };
+        let full_blocks = n / WINNER_LANES;
+        for block in 0..full_blocks {
+            let start = block * WINNER_LANES;
+            let mut acc = [0.0_f64; WINNER_LANES];
             for (i, &x) in x_hat.iter().enumerate() {
-                let column = &columns[i * n + start..i * n + start + len];
-                for (d, &w) in d2.iter_mut().zip(column) {
+                let Some(lanes) = columns[i * n + start..].first_chunk::<WINNER_LANES>() else {
+                    unreachable!("block {block} lies inside an N = {n} column")
+                };
+                for (a, &w) in acc.iter_mut().zip(lanes) {
                     let diff = x - w;
-                    *d += diff * diff;
+                    *a += diff * diff;
                 }
             }
-            for (j, &d) in d2.iter().enumerate() {
-                if d < best.1 {
-                    best = (start + j, d);
-                }
+            for (lane, &d) in acc.iter().enumerate() {
+                consider(start + lane, d);
             }
-            start += len;
+        }
+        for j in full_blocks * WINNER_LANES..n {
+            let d = x_hat.iter().enumerate().map(|(i, &x)| (x - columns[i * n + j]).powi(2)).sum();
+            consider(j, d);
         }
         best.0
     }
@@ -117,7 +125,8 @@ impl KohonenLayer {
         let moved = |w: f64, x: f64| w + eta * (x - w);
         let norm = row.iter().zip(x_hat).map(|(&w, &x)| moved(w, x).powi(2)).sum::<f64>().sqrt();
         if norm > 0.0 {
-            row.iter_mut().zip(x_hat).for_each(|(w, &x)| *w = moved(*w, x) / norm);
+            let inv = norm.recip();
+            row.iter_mut().zip(x_hat).for_each(|(w, &x)| *w = moved(*w, x) * inv);
         }
     }
 }
@@ -162,7 +171,7 @@ mod tests {
 
     #[test]
     fn blocked_search_matches_a_plain_scan_across_block_edges() {
-        for n in [1, 63, 64, 65, 200] {
+        for n in [1, 7, 8, 9, 30, 200] {
             let layer = KohonenLayer::random(n, 8, &mut ChaCha8Rng::seed_from_u64(2));
             let rows = layer.rows();
             for t in 0..100 {
