@@ -1,15 +1,19 @@
 # sonarq — every task a developer or CI runs. `make help` lists them.
 SHELL := /bin/bash
 .DEFAULT_GOAL := help
+PYTHON ?= python3
 VENV ?= .venv
-PY := $(VENV)/bin/python
+VENV_ABS := $(abspath $(VENV))
+PY := $(VENV_ABS)/bin/python
+PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mypy ruff
+WHEEL_DIR := target/wheels
 
 .PHONY: help
 help: ## List the targets
 	@grep -hE '^[a-zA-Z_-]+:.*?## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*?## "}; {printf "  \033[36m%-14s\033[0m %s\n", $$1, $$2}'
 
 .PHONY: test
-test: lint rust-test ## The one test command: lint, then every Rust test
+test: lint rust-test py-test py-lint ## The one test command: lint, Rust tests, wheel + pytest, stubs
 
 .PHONY: lint
 lint: ## rustfmt check and clippy with -D warnings
@@ -20,10 +24,36 @@ lint: ## rustfmt check and clippy with -D warnings
 rust-test: ## Rust unit, integration and doc tests (default members: no Python needed)
 	cargo test --locked
 
+$(VENV_ABS)/.deps: pyproject.toml
+	$(PYTHON) -m venv $(VENV_ABS)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet $(PY_DEPS)
+	touch $@
+
+.PHONY: venv
+venv: $(VENV_ABS)/.deps ## Create .venv with the Python build and test tools
+
+.PHONY: wheel
+wheel: venv ## Build the release wheel with maturin and install it into .venv
+	rm -rf $(WHEEL_DIR)
+	$(VENV_ABS)/bin/maturin build --release --locked --quiet --interpreter $(PY) --out $(WHEEL_DIR)
+	$(PY) -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
+
+.PHONY: py-test
+py-test: wheel ## pytest against the installed wheel
+	$(PY) -m pytest -q
+
+.PHONY: py-lint
+py-lint: venv ## ruff, and mypy's stubtest of the hand-written stubs against the wheel
+	$(VENV_ABS)/bin/ruff check python
+	$(VENV_ABS)/bin/ruff format --check python
+	$(PY) -m mypy.stubtest sonarq._sonarq
+
 .PHONY: bench
 bench: ## Criterion benchmarks (release)
 	cargo bench --locked
 
 .PHONY: fmt
-fmt: ## Format the Rust code
+fmt: ## Format the Rust and Python code
 	cargo fmt --all
+	$(VENV_ABS)/bin/ruff format python

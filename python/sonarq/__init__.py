@@ -1,0 +1,9 @@
+"""sonarq: fast reinforcement learning of reactive obstacle avoidance.
+
+A Kohonen winner-take-all layer turns coarse-coded sonar ranges into one discrete state, and a
+Q-table with replacing eligibility traces learns which move to make (Macek, Petrovic & Peric).
+"""
+
+from sonarq._sonarq import Agent, __version__, coarse_code
+
+__all__ = ["Agent", "__version__", "coarse_code"]
