@@ -1,0 +1,434 @@
+//! `Env`: one robot in one world — actions in, sonar readings and a sparse penalty out, with
+//! rule-based recovery after each failure (DESIGN.md "Simulator").
+
+use std::sync::Arc;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SimError};
+use crate::motion::{self, Action, Motion};
+use crate::pose::Pose;
+use crate::recovery::{Bump, RecoveryMove, RecoveryOutcome, RecoveryRules, RecoveryState};
+use crate::robot::{Robot, RobotConfig};
+use crate::sonar::{SonarArray, SonarConfig};
+use crate::world::World;
+
+/// Clearance (metres) a random start or reset pose keeps from every obstacle, on top of the
+/// safe-zone condition on its readings.
+const RANDOM_POSE_CLEARANCE_M: f64 = 0.05;
+
+/// Everything configurable about an [`Env`]; `Default` gives the DESIGN.md defaults.
+///
+/// In TOML (every key optional):
+/// ```toml
+/// danger_zone_m = 0.15
+/// safe_margin_m = 0.10
+/// front_clearance_m = 0.5
+/// max_recovery_moves = 200
+/// actions = [{ turn_deg = 0, forward_m = 0.1 }, { turn_deg = 30, forward_m = 0.1 }, { turn_deg = -30, forward_m = 0.1 }]
+/// [robot]
+/// preset = "p2dx"
+/// [sonar]
+/// rays = 5
+/// beam_width_deg = 15
+/// max_range_m = 5
+/// reduction = "nearest"
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// The robot (default: the `p2dx` preset).
+    pub robot: RobotConfig,
+    /// The sonar model.
+    pub sonar: SonarConfig,
+    /// The discrete action set (default: the paper's three actions).
+    pub actions: Vec<Action>,
+    /// A reading under this many metres is a failure. Default 0.15.
+    pub danger_zone_m: f64,
+    /// The safe zone is `danger_zone_m + safe_margin_m`. Default 0.10.
+    pub safe_margin_m: f64,
+    /// Recovery also needs every front reading above this many metres. Default 0.5.
+    pub front_clearance_m: f64,
+    /// Rule moves one recovery may take before the robot is placed at a random free pose.
+    /// Default 200.
+    pub max_recovery_moves: usize,
+    /// Distance of a recovery back-off or forward move, metres. Default 0.10.
+    pub recovery_back_off_m: f64,
+    /// Angle of a recovery turn, degrees. Default 30.
+    pub recovery_turn_deg: f64,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            robot: RobotConfig::default(),
+            sonar: SonarConfig::default(),
+            actions: motion::default_actions(),
+            danger_zone_m: 0.15,
+            safe_margin_m: 0.10,
+            front_clearance_m: 0.5,
+            max_recovery_moves: 200,
+            recovery_back_off_m: 0.10,
+            recovery_turn_deg: 30.0,
+        }
+    }
+}
+
+impl EnvConfig {
+    /// The safe zone in metres: `danger_zone_m + safe_margin_m`.
+    pub fn safe_zone_m(&self) -> f64 {
+        self.danger_zone_m + self.safe_margin_m
+    }
+
+    /// Checks every field, naming the first bad one and its value.
+    pub fn validate(&self) -> Result<()> {
+        self.robot.validate()?;
+        self.sonar.validate()?;
+        motion::validate_actions(&self.actions)?;
+        let max = self.sonar.max_range_m;
+        let positive = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(SimError::config(field, v, "must be a positive finite number"))
+            }
+        };
+        positive("danger_zone_m", self.danger_zone_m)?;
+        if !(self.safe_margin_m.is_finite() && self.safe_margin_m >= 0.0) {
+            return Err(SimError::config(
+                "safe_margin_m",
+                self.safe_margin_m,
+                "must be a non-negative finite number",
+            ));
+        }
+        if self.safe_zone_m() >= max {
+            return Err(SimError::config(
+                "safe_margin_m",
+                self.safe_margin_m,
+                format!(
+                    "the safe zone (danger_zone_m + safe_margin_m = {}) must be under sonar.max_range_m = {max}",
+                    self.safe_zone_m()
+                ),
+            ));
+        }
+        if !(self.front_clearance_m.is_finite()
+            && self.front_clearance_m >= 0.0
+            && self.front_clearance_m < max)
+        {
+            return Err(SimError::config(
+                "front_clearance_m",
+                self.front_clearance_m,
+                format!("must be within [0, sonar.max_range_m = {max})"),
+            ));
+        }
+        if self.max_recovery_moves == 0 {
+            return Err(SimError::config("max_recovery_moves", 0, "must be at least 1"));
+        }
+        positive("recovery_back_off_m", self.recovery_back_off_m)?;
+        if !(self.recovery_turn_deg.is_finite()
+            && self.recovery_turn_deg > 0.0
+            && self.recovery_turn_deg <= 180.0)
+        {
+            return Err(SimError::config(
+                "recovery_turn_deg",
+                self.recovery_turn_deg,
+                "must be within (0, 180]",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What one policy step produced.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepOutcome {
+    /// −1 on failure, 0 otherwise.
+    pub reward: f64,
+    /// Bumper or danger zone: the robot must [`Env::recover`] before the next step.
+    pub failure: bool,
+    /// The motion was stopped by a contact.
+    pub bumped: bool,
+    /// Some reading is under the danger zone.
+    pub danger: bool,
+    /// Path length driven by this action, metres.
+    pub distance_m: f64,
+}
+
+/// One robot in one world.
+///
+/// # Example
+/// ```
+/// use std::sync::Arc;
+/// use sonarq_sim::{Env, EnvConfig, Obstacle, Pose, World};
+/// let world = Arc::new(World::new(
+///     "room",
+///     vec![Obstacle::Wall {
+///         points: vec![[0.0, 0.0], [6.0, 0.0], [6.0, 4.0], [0.0, 4.0]],
+///         closed: true,
+///     }],
+///     Some(Pose::new(1.5, 2.0, 0.0)),
+/// )?);
+/// let mut env = Env::new(world, EnvConfig::default(), 7)?;
+/// assert_eq!(env.readings().len(), 8);
+/// let mut failures = 0;
+/// for t in 0..200 {
+///     let outcome = env.step(t % 3)?;
+///     if outcome.failure {
+///         failures += 1;
+///         env.recover()?;
+///     }
+/// }
+/// assert!(failures > 0, "a blind policy hits the walls of a small room");
+/// # Ok::<(), sonarq_sim::SimError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Env {
+    world: Arc<World>,
+    config: EnvConfig,
+    robot: Robot,
+    sonar: SonarArray,
+    rules: RecoveryRules,
+    rng: ChaCha8Rng,
+    pose: Pose,
+    clearance: Option<f64>,
+    readings: Vec<f64>,
+    scratch: Vec<f64>,
+    failed: bool,
+    bump: Option<Bump>,
+}
+
+impl Env {
+    /// An environment on `world` with RNG `ChaCha8Rng::seed_from_u64(seed)`, placed at the
+    /// world's start pose (or a seeded random free pose when it has none).
+    pub fn new(world: Arc<World>, config: EnvConfig, seed: u64) -> Result<Self> {
+        Self::with_rng(world, config, ChaCha8Rng::seed_from_u64(seed))
+    }
+
+    /// [`Env::new`] with an explicit RNG (e.g. one stream of a seed, as [`crate::VecEnv`] does).
+    pub fn with_rng(world: Arc<World>, config: EnvConfig, rng: ChaCha8Rng) -> Result<Self> {
+        config.validate()?;
+        let robot = Robot::new(&config.robot)?;
+        world.check_start(&robot)?;
+        let sonar = SonarArray::new(&robot, &config.sonar)?;
+        let rules = RecoveryRules::new(
+            &robot,
+            config.safe_zone_m(),
+            config.front_clearance_m,
+            config.danger_zone_m + config.recovery_back_off_m / 2.0,
+        );
+        let n = robot.num_sonars();
+        let mut env = Self {
+            pose: world.start().unwrap_or_default(),
+            world,
+            config,
+            robot,
+            sonar,
+            rules,
+            rng,
+            clearance: None,
+            readings: vec![0.0; n],
+            scratch: vec![0.0; n],
+            failed: false,
+            bump: None,
+        };
+        env.reset()?;
+        Ok(env)
+    }
+
+    /// Re-seeds the RNG with `ChaCha8Rng::seed_from_u64(seed)` (the pose is left alone).
+    pub fn reseed(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    /// Puts the robot at the world's start pose (or a seeded random free pose when the world
+    /// has none), clears the failure state and returns the new readings.
+    pub fn reset(&mut self) -> Result<&[f64]> {
+        match self.world.start() {
+            Some(start) => {
+                self.place(start);
+                Ok(&self.readings)
+            }
+            None => self.reset_random(),
+        }
+    }
+
+    /// Puts the robot at a seeded random free pose in the safe zone, clears the failure state
+    /// and returns the new readings.
+    pub fn reset_random(&mut self) -> Result<&[f64]> {
+        let pose = self.random_safe_pose()?;
+        self.place(pose);
+        Ok(&self.readings)
+    }
+
+    /// A random pose of the world's free region whose noiseless readings are in the safe zone.
+    fn random_safe_pose(&mut self) -> Result<Pose> {
+        let Self { world, robot, sonar, rules, rng, scratch, .. } = self;
+        world.random_free_pose_where(rng, robot, RANDOM_POSE_CLEARANCE_M, |p| {
+            sonar.sense_exact(world, p, scratch);
+            rules.is_safe(scratch)
+        })
+    }
+
+    fn place(&mut self, pose: Pose) {
+        self.pose = pose;
+        self.clearance = None;
+        self.failed = false;
+        self.bump = None;
+        self.sense();
+    }
+
+    fn sense(&mut self) {
+        self.sonar.sense(&self.world, self.pose, &mut self.rng, &mut self.readings);
+    }
+
+    /// Executes action `action`: turn, then drive, both collision-checked; then senses.
+    /// A failure (bumper or a reading under the danger zone) gives reward −1 and must be
+    /// followed by [`Env::recover`] before the next step.
+    pub fn step(&mut self, action: usize) -> Result<StepOutcome> {
+        if self.failed {
+            return Err(SimError::NeedsRecovery);
+        }
+        let Some(a) = self.config.actions.get(action).copied() else {
+            return Err(SimError::InvalidAction { action, count: self.config.actions.len() });
+        };
+        let turn_rad = a.turn_deg.to_radians();
+        let turned = motion::turn_in_place(&self.world, &self.robot, self.pose, turn_rad, self.clearance);
+        let (m, bump) = if turned.bumped {
+            (turned, Some(Bump::Turn { dir: turn_rad.signum() }))
+        } else if a.forward_m == 0.0 {
+            (turned, None)
+        } else {
+            let m = motion::drive(&self.world, &self.robot, turned.pose, a.forward_m, turned.clearance_m);
+            let bump = m.bumped.then_some(Bump::Drive { contact_y_m: m.contact_y_m });
+            (m, bump)
+        };
+        self.pose = m.pose;
+        self.clearance = m.clearance_m;
+        self.bump = bump;
+        self.sense();
+        let danger_zone = self.config.danger_zone_m;
+        let danger = self.readings.iter().any(|&r| r < danger_zone);
+        let failure = m.bumped || danger;
+        self.failed = failure;
+        Ok(StepOutcome {
+            reward: if failure { -1.0 } else { 0.0 },
+            failure,
+            bumped: m.bumped,
+            danger,
+            distance_m: m.distance_m,
+        })
+    }
+
+    /// Runs the recovery rules until the readings are in the safe zone (see
+    /// [`crate::recovery`]); after `max_recovery_moves` moves the robot is placed at a seeded
+    /// random free pose instead (`external_reset`). Clears the failure state. Safe to call
+    /// when not failed (it then only moves the robot if its readings are not safe).
+    pub fn recover(&mut self) -> Result<RecoveryOutcome> {
+        let mut state = RecoveryState::after(self.bump.take());
+        let mut moves = 0;
+        while state.has_forced() || !self.rules.is_safe(&self.readings) {
+            if moves >= self.config.max_recovery_moves {
+                let pose = self.random_safe_pose()?;
+                self.place(pose);
+                return Ok(RecoveryOutcome { moves, external_reset: true });
+            }
+            let mv = self.rules.decide(&self.readings, &mut state);
+            let m = self.execute(mv);
+            state.record(mv, m.bumped);
+            moves += 1;
+            self.pose = m.pose;
+            self.clearance = m.clearance_m;
+            self.sense();
+        }
+        self.failed = false;
+        Ok(RecoveryOutcome { moves, external_reset: false })
+    }
+
+    fn execute(&self, mv: RecoveryMove) -> Motion {
+        let (w, r) = (&*self.world, &self.robot);
+        let turn = self.config.recovery_turn_deg.to_radians();
+        let d = self.config.recovery_back_off_m;
+        match mv {
+            RecoveryMove::BackOff => motion::drive(w, r, self.pose, -d, self.clearance),
+            RecoveryMove::Turn(dir) => motion::turn_in_place(w, r, self.pose, dir * turn, self.clearance),
+            RecoveryMove::Creep => motion::drive(w, r, self.pose, d / 2.0, self.clearance),
+            RecoveryMove::Veer(dir) => {
+                let t = motion::turn_in_place(w, r, self.pose, dir * turn / 2.0, self.clearance);
+                let f = motion::drive(w, r, t.pose, d, t.clearance_m);
+                Motion { bumped: t.bumped || f.bumped, ..f }
+            }
+        }
+    }
+
+    /// The latest readings, metres, one per sonar (index 0 the leftmost for the presets).
+    pub fn readings(&self) -> &[f64] {
+        &self.readings
+    }
+
+    /// The robot's pose.
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// Moves the robot to `pose` (which must be finite and leave the footprint clear of every
+    /// obstacle), clears the failure state and senses.
+    pub fn set_pose(&mut self, pose: Pose) -> Result<&[f64]> {
+        let blocked =
+            |reason: String| SimError::PoseBlocked { x: pose.x, y: pose.y, theta: pose.theta, reason };
+        if !pose.is_finite() {
+            return Err(blocked("non-finite value".into()));
+        }
+        let clearance = self.world.footprint_clearance(&self.robot, pose);
+        if clearance < motion::MIN_CLEARANCE_M {
+            return Err(blocked(format!(
+                "the footprint is {clearance:.4} m from an obstacle (at least {} m needed)",
+                motion::MIN_CLEARANCE_M
+            )));
+        }
+        self.place(pose.wrapped());
+        self.clearance = Some(clearance);
+        Ok(&self.readings)
+    }
+
+    /// Whether the last step failed and [`Env::recover`] has not run since.
+    pub fn is_failed(&self) -> bool {
+        self.failed
+    }
+
+    /// The world.
+    pub fn world(&self) -> &Arc<World> {
+        &self.world
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The sonar ring.
+    pub fn sonar(&self) -> &SonarArray {
+        &self.sonar
+    }
+
+    /// Number of actions.
+    pub fn num_actions(&self) -> usize {
+        self.config.actions.len()
+    }
+
+    /// Number of sonars (length of [`Env::readings`]).
+    pub fn num_sonars(&self) -> usize {
+        self.readings.len()
+    }
+
+    /// Whether `readings` are in the recovery's safe zone for this environment.
+    pub fn is_safe(&self, readings: &[f64]) -> bool {
+        self.rules.is_safe(readings)
+    }
+}

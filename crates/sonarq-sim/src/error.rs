@@ -1,0 +1,163 @@
+//! The simulator's error type: every variant names its culprit (file, line, field, value).
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `sonarq-sim`: loading a world, validating a configuration,
+/// or driving an [`Env`](crate::Env) the wrong way. Never a panic on user input.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A world file could not be read from disk.
+    #[error("{}: cannot read world file: {source}", path.display())]
+    Io {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// The underlying I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A world file's extension names no format this crate reads.
+    #[error(
+        "{}: unsupported world file extension {extension:?} (supported: {supported})",
+        path.display()
+    )]
+    UnsupportedFormat {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// Its extension (empty when it has none).
+        extension: String,
+        /// The extensions that are supported, comma-separated.
+        supported: String,
+    },
+
+    /// A world file is not well-formed (syntax, unknown key, wrong type).
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        /// The file (or source label) being read.
+        file: String,
+        /// 1-based line of the problem (0 when the parser gave no position).
+        line: usize,
+        /// 1-based column of the problem (0 when the parser gave no position).
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+
+    /// A world is well-formed but its geometry is invalid (non-finite number, zero-length
+    /// segment, non-positive size or radius, polygon with fewer than 3 points, start pose inside
+    /// an obstacle, ...).
+    #[error("{file}:{line}: {message}")]
+    Geometry {
+        /// The file (or source label) the world came from.
+        file: String,
+        /// 1-based line of the offending item (0 when the world was built in memory).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+
+    /// The world's start pose leaves the robot overlapping (or touching) an obstacle.
+    #[error(
+        "{file}:{line}: start pose (x = {x} m, y = {y} m, theta = {theta_deg} deg) puts the robot \
+         {clearance_m:.4} m from the nearest obstacle (it must not touch any)"
+    )]
+    StartBlocked {
+        /// The file (or source label) the world came from.
+        file: String,
+        /// 1-based line of the `[start]` table (0 when unknown).
+        line: usize,
+        /// Start x in metres.
+        x: f64,
+        /// Start y in metres.
+        y: f64,
+        /// Start heading in degrees.
+        theta_deg: f64,
+        /// Distance between the footprint and the nearest obstacle (0 when overlapping).
+        clearance_m: f64,
+    },
+
+    /// A configuration value is out of range.
+    #[error("invalid configuration: {field} = {value}: {reason}")]
+    Config {
+        /// Dotted path of the field, e.g. `sonar.max_range_m`.
+        field: String,
+        /// The offending value, as text.
+        value: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+
+    /// A robot preset name is not known.
+    #[error("unknown robot preset {name:?} (known presets: {known})")]
+    UnknownPreset {
+        /// The name that was asked for.
+        name: String,
+        /// The known preset names, comma-separated.
+        known: String,
+    },
+
+    /// An action index is outside the configured action set.
+    #[error("action {action} is out of range: the action set has {count} actions (0..{count})")]
+    InvalidAction {
+        /// The index that was passed.
+        action: usize,
+        /// The number of configured actions.
+        count: usize,
+    },
+
+    /// `step` was called on an environment that is in a failure state.
+    #[error("the robot is in a failure state: call recover() before the next step")]
+    NeedsRecovery,
+
+    /// A batch call got the wrong number of items.
+    #[error("expected {expected} {what}, got {got}")]
+    BatchSize {
+        /// What was counted (e.g. `actions`).
+        what: &'static str,
+        /// How many were expected.
+        expected: usize,
+        /// How many were passed.
+        got: usize,
+    },
+
+    /// A pose was rejected (non-finite, or the robot would overlap an obstacle there).
+    #[error("pose (x = {x} m, y = {y} m, theta = {theta} rad) is not free: {reason}")]
+    PoseBlocked {
+        /// x in metres.
+        x: f64,
+        /// y in metres.
+        y: f64,
+        /// Heading in radians.
+        theta: f64,
+        /// Why it is rejected.
+        reason: String,
+    },
+
+    /// Rejection sampling found no free pose within its budget.
+    #[error(
+        "world {world:?}: no free pose found in {tries} random tries (clearance {clearance_m} m); \
+         is the world's free space too narrow for the robot?"
+    )]
+    NoFreePose {
+        /// The world's name.
+        world: String,
+        /// How many candidates were drawn.
+        tries: usize,
+        /// The clearance that was required, in metres.
+        clearance_m: f64,
+    },
+}
+
+/// Shorthand for results in this crate.
+pub type Result<T, E = SimError> = std::result::Result<T, E>;
+
+impl SimError {
+    /// A [`SimError::Config`] for `field` with `value` and `reason`.
+    pub(crate) fn config(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        reason: impl Into<String>,
+    ) -> Self {
+        Self::Config { field: field.into(), value: value.to_string(), reason: reason.into() }
+    }
+}

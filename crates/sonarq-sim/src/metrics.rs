@@ -1,0 +1,239 @@
+//! Run metrics as DESIGN.md "Training runs" defines them: distance, failures, collisions,
+//! danger-zone failures, external resets, mean distance between failures, coverage.
+
+use std::sync::Arc;
+
+use serde::{Deserialize, Serialize};
+
+use crate::env::StepOutcome;
+use crate::pose::Pose;
+use crate::recovery::RecoveryOutcome;
+use crate::world::World;
+
+/// Which of a world's free cells (its [`FreeGrid`](crate::FreeGrid), 0.5 m) the robot's centre
+/// has visited.
+#[derive(Debug, Clone)]
+pub struct Coverage {
+    world: Arc<World>,
+    visited: Vec<bool>,
+    visited_count: usize,
+}
+
+impl Coverage {
+    /// Nothing visited yet, over `world`'s free grid.
+    pub fn new(world: Arc<World>) -> Self {
+        let (nx, ny) = world.free_grid().dims();
+        Self { world, visited: vec![false; nx * ny], visited_count: 0 }
+    }
+
+    /// Marks the cell under (`x`, `y`) visited (ignored off the free region).
+    pub fn visit(&mut self, x: f64, y: f64) {
+        let grid = self.world.free_grid();
+        let Some(i) = grid.cell_of(x, y) else {
+            return;
+        };
+        if grid.is_free(i) {
+            if let Some(v) = self.visited.get_mut(i) {
+                if !*v {
+                    *v = true;
+                    self.visited_count += 1;
+                }
+            }
+        }
+    }
+
+    /// Free cells visited so far.
+    pub fn visited_cells(&self) -> usize {
+        self.visited_count
+    }
+
+    /// Free cells of the world.
+    pub fn free_cells(&self) -> usize {
+        self.world.free_grid().free_count()
+    }
+
+    /// Visited fraction of the free cells, in [0, 1] (0 for a world with no free cell).
+    pub fn fraction(&self) -> f64 {
+        match self.free_cells() {
+            0 => 0.0,
+            n => self.visited_count as f64 / n as f64,
+        }
+    }
+
+    /// Forgets every visit.
+    pub fn clear(&mut self) {
+        self.visited.fill(false);
+        self.visited_count = 0;
+    }
+}
+
+/// The figures of a run or of one window of it, as plain data (for CSV / JSON).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MetricsSummary {
+    /// Policy steps.
+    pub steps: u64,
+    /// Path length driven by policy actions, metres (recovery moves excluded).
+    pub distance_m: f64,
+    /// Failures: bumper plus danger zone.
+    pub failures: u64,
+    /// Failures in which the bumper fired.
+    pub collisions: u64,
+    /// Failures from the danger zone alone (no bumper): `failures = collisions + danger_zone`.
+    pub danger_zone: u64,
+    /// Recoveries that gave up and placed the robot at a random free pose.
+    pub external_resets: u64,
+    /// Recovery moves executed.
+    pub recovery_moves: u64,
+    /// `distance_m / max(failures, 1)`.
+    pub mean_distance_between_failures_m: f64,
+    /// Fraction of the world's free cells the robot's centre visited.
+    pub coverage: f64,
+}
+
+/// An accumulator of [`MetricsSummary`] figures; keep one for the whole run and one per
+/// window (call [`RunMetrics::clear`] at each window's end).
+#[derive(Debug, Clone)]
+pub struct RunMetrics {
+    steps: u64,
+    distance_m: f64,
+    failures: u64,
+    collisions: u64,
+    danger_zone: u64,
+    external_resets: u64,
+    recovery_moves: u64,
+    coverage: Coverage,
+}
+
+impl RunMetrics {
+    /// An empty accumulator over `world`.
+    pub fn new(world: Arc<World>) -> Self {
+        Self {
+            steps: 0,
+            distance_m: 0.0,
+            failures: 0,
+            collisions: 0,
+            danger_zone: 0,
+            external_resets: 0,
+            recovery_moves: 0,
+            coverage: Coverage::new(world),
+        }
+    }
+
+    /// Adds one policy step that ended at `pose`.
+    pub fn record_step(&mut self, outcome: &StepOutcome, pose: Pose) {
+        self.steps += 1;
+        self.distance_m += outcome.distance_m;
+        if outcome.failure {
+            self.failures += 1;
+            if outcome.bumped {
+                self.collisions += 1;
+            } else {
+                self.danger_zone += 1;
+            }
+        }
+        self.coverage.visit(pose.x, pose.y);
+    }
+
+    /// Adds one recovery that ended at `pose`.
+    pub fn record_recovery(&mut self, outcome: &RecoveryOutcome, pose: Pose) {
+        self.recovery_moves += outcome.moves as u64;
+        if outcome.external_reset {
+            self.external_resets += 1;
+        }
+        self.coverage.visit(pose.x, pose.y);
+    }
+
+    /// `distance_m / max(failures, 1)`.
+    pub fn mean_distance_between_failures_m(&self) -> f64 {
+        self.distance_m / self.failures.max(1) as f64
+    }
+
+    /// The coverage tracker.
+    pub fn coverage(&self) -> &Coverage {
+        &self.coverage
+    }
+
+    /// The figures so far.
+    pub fn summary(&self) -> MetricsSummary {
+        MetricsSummary {
+            steps: self.steps,
+            distance_m: self.distance_m,
+            failures: self.failures,
+            collisions: self.collisions,
+            danger_zone: self.danger_zone,
+            external_resets: self.external_resets,
+            recovery_moves: self.recovery_moves,
+            mean_distance_between_failures_m: self.mean_distance_between_failures_m(),
+            coverage: self.coverage.fraction(),
+        }
+    }
+
+    /// Starts over (counts and coverage).
+    pub fn clear(&mut self) {
+        self.steps = 0;
+        self.distance_m = 0.0;
+        self.failures = 0;
+        self.collisions = 0;
+        self.danger_zone = 0;
+        self.external_resets = 0;
+        self.recovery_moves = 0;
+        self.coverage.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Obstacle;
+
+    fn world() -> Arc<World> {
+        Arc::new(
+            World::new(
+                "2x1",
+                vec![Obstacle::Wall {
+                    points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]],
+                    closed: true,
+                }],
+                Some(Pose::new(0.5, 0.5, 0.0)),
+            )
+            .expect("valid"),
+        )
+    }
+
+    #[test]
+    fn coverage_counts_each_free_cell_once() {
+        let mut c = Coverage::new(world());
+        assert_eq!(c.free_cells(), 8, "2 x 1 m of 0.5 m cells");
+        c.visit(0.1, 0.1);
+        c.visit(0.2, 0.2);
+        assert_eq!(c.visited_cells(), 1);
+        c.visit(1.9, 0.9);
+        assert!((c.fraction() - 0.25).abs() < 1e-12);
+        c.visit(-3.0, 0.5);
+        c.visit(f64::NAN, 0.5);
+        assert_eq!(c.visited_cells(), 2, "off-grid and NaN visits are ignored");
+        c.clear();
+        assert_eq!(c.visited_cells(), 0);
+    }
+
+    #[test]
+    fn summary_follows_the_design_definitions() {
+        let mut m = RunMetrics::new(world());
+        let ok = StepOutcome { distance_m: 0.1, ..StepOutcome::default() };
+        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.05 };
+        let danger =
+            StepOutcome { reward: -1.0, failure: true, bumped: false, danger: true, distance_m: 0.1 };
+        for o in [ok, ok, bump, danger] {
+            m.record_step(&o, Pose::new(0.5, 0.5, 0.0));
+        }
+        m.record_recovery(&RecoveryOutcome { moves: 3, external_reset: true }, Pose::new(1.5, 0.5, 0.0));
+        let s = m.summary();
+        assert_eq!((s.steps, s.failures, s.collisions, s.danger_zone), (4, 2, 1, 1));
+        assert_eq!((s.external_resets, s.recovery_moves), (1, 3));
+        assert!((s.distance_m - 0.35).abs() < 1e-12);
+        assert!((s.mean_distance_between_failures_m - 0.175).abs() < 1e-12);
+        assert!((s.coverage - 2.0 / 8.0).abs() < 1e-12);
+        m.clear();
+        assert_eq!(m.summary(), MetricsSummary::default());
+    }
+}

@@ -1,0 +1,358 @@
+//! Kinematic motion with collision checks: turn in place (a certified rotational sweep), then
+//! a translational shape cast along the heading. The robot stops short of any contact and never
+//! ends inside an obstacle or passes through one, however thin.
+
+use parry2d::query::ShapeCastOptions;
+use rapier2d::math::Vector;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, SimError};
+use crate::narrow::{self, MAX_CORE_POINTS};
+use crate::pose::Pose;
+use crate::robot::Robot;
+use crate::world::World;
+
+/// A translation that hits something stops this far (metres) from the contact.
+pub const CONTACT_SKIN_M: f64 = 1e-3;
+
+/// No motion ends with the footprint closer than this (metres) to an obstacle.
+pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
+
+/// A rotation stops before the footprint comes closer than this (metres) to an obstacle.
+const ROTATION_CLEARANCE_M: f64 = 5e-4;
+
+/// Smallest rotation increment tried near a contact, in radians.
+const MIN_ROTATION_STEP_RAD: f64 = 1e-4;
+
+/// Budget of distance queries for one rotation.
+const MAX_ROTATION_QUERIES: usize = 200;
+
+/// Longest accepted translation per action, in metres.
+const MAX_ACTION_FORWARD_M: f64 = 100.0;
+
+/// One discrete action: turn in place by `turn_deg` (counter-clockwise positive), then drive
+/// `forward_m` along the new heading (negative drives backwards).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Action {
+    /// Turn in place, degrees, counter-clockwise positive.
+    pub turn_deg: f64,
+    /// Then drive this far along the heading, metres.
+    pub forward_m: f64,
+}
+
+impl Action {
+    /// An action turning `turn_deg` then driving `forward_m`.
+    pub const fn new(turn_deg: f64, forward_m: f64) -> Self {
+        Self { turn_deg, forward_m }
+    }
+}
+
+/// The paper's action set (M = 3): 0 forward 0.10 m; 1 turn left 30° then forward 0.10 m;
+/// 2 turn right 30° then forward 0.10 m.
+pub fn default_actions() -> Vec<Action> {
+    vec![Action::new(0.0, 0.10), Action::new(30.0, 0.10), Action::new(-30.0, 0.10)]
+}
+
+/// Checks an action set: non-empty, finite, turns within ±360°, moves within ±100 m.
+pub fn validate_actions(actions: &[Action]) -> Result<()> {
+    if actions.is_empty() {
+        return Err(SimError::config("actions", "[]", "at least one action is needed"));
+    }
+    for (i, a) in actions.iter().enumerate() {
+        if !(a.turn_deg.is_finite() && a.turn_deg.abs() <= 360.0) {
+            return Err(SimError::config(
+                format!("actions[{i}].turn_deg"),
+                a.turn_deg,
+                "must be finite and within [-360, 360]",
+            ));
+        }
+        if !(a.forward_m.is_finite() && a.forward_m.abs() <= MAX_ACTION_FORWARD_M) {
+            return Err(SimError::config(
+                format!("actions[{i}].forward_m"),
+                a.forward_m,
+                format!("must be finite and within [-{MAX_ACTION_FORWARD_M}, {MAX_ACTION_FORWARD_M}]"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The result of a checked motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Where the robot ended.
+    pub pose: Pose,
+    /// Whether the motion was stopped by a contact (the bumper fired).
+    pub bumped: bool,
+    /// Path length of the robot origin, metres (rotation in place adds none).
+    pub distance_m: f64,
+    /// A lower bound on the footprint's clearance at the end pose, metres, when one is known
+    /// from the checks on the way (it speeds up the next motion's checks).
+    pub clearance_m: Option<f64>,
+    /// For a drive stopped by a contact: where the contact is on the footprint, as the
+    /// robot-frame lateral coordinate in metres (positive: left of the axis). The Pioneer's
+    /// bumper segments tell the side of a hit the same way.
+    pub contact_y_m: Option<f64>,
+}
+
+/// Turns the robot in place by `turn_rad` (counter-clockwise positive), stopping at the last
+/// certified collision-free angle if the footprint would touch something.
+///
+/// The sweep is certified with distance queries: the footprint's clearance changes by at most
+/// `swept_radius · |Δθ|` over a rotation of `Δθ`, so an interval whose end clearances sum to more
+/// than that is free of contact (no thin wall can hide inside it). `clearance_hint` is the
+/// clearance at `pose` when already known.
+pub fn turn_in_place(
+    world: &World,
+    robot: &Robot,
+    pose: Pose,
+    turn_rad: f64,
+    clearance_hint: Option<f64>,
+) -> Motion {
+    let at = |phi: f64| Pose::new(pose.x, pose.y, pose.theta + phi).wrapped();
+    let total = turn_rad.abs();
+    if total == 0.0 || !total.is_finite() {
+        return Motion {
+            pose,
+            bumped: false,
+            distance_m: 0.0,
+            clearance_m: clearance_hint,
+            contact_y_m: None,
+        };
+    }
+    let sign = turn_rad.signum();
+    if robot.rotation_is_free() {
+        return Motion {
+            pose: at(turn_rad),
+            bumped: false,
+            distance_m: 0.0,
+            clearance_m: clearance_hint,
+            contact_y_m: None,
+        };
+    }
+    let r = robot.swept_radius_m();
+    // Clearances beyond what the whole turn can use are capped (a lower bound suffices).
+    let cap = r * total + 0.01;
+    let f0 = clearance_hint.unwrap_or_else(|| world.footprint_clearance_within(robot, pose, cap));
+    let lower_bound = f0 - r * total;
+    if lower_bound >= ROTATION_CLEARANCE_M {
+        return Motion {
+            pose: at(turn_rad),
+            bumped: false,
+            distance_m: 0.0,
+            clearance_m: Some(lower_bound),
+            contact_y_m: None,
+        };
+    }
+    let (mut phi, mut f_phi, mut step) = (0.0_f64, f0, total);
+    for _ in 0..MAX_ROTATION_QUERIES {
+        let b = (phi + step).min(total);
+        let fb = world.footprint_clearance_within(robot, at(sign * b), cap);
+        if fb >= ROTATION_CLEARANCE_M && f_phi + fb > r * (b - phi) + 2.0 * MIN_CLEARANCE_M {
+            phi = b;
+            f_phi = fb;
+            if phi >= total {
+                return Motion {
+                    pose: at(turn_rad),
+                    bumped: false,
+                    distance_m: 0.0,
+                    clearance_m: Some(fb),
+                    contact_y_m: None,
+                };
+            }
+            step *= 2.0;
+        } else {
+            step /= 2.0;
+            if step < MIN_ROTATION_STEP_RAD {
+                break;
+            }
+        }
+    }
+    Motion {
+        pose: at(sign * phi),
+        bumped: true,
+        distance_m: 0.0,
+        clearance_m: Some(f_phi),
+        contact_y_m: None,
+    }
+}
+
+/// Drives the robot `distance_m` metres along its heading (negative: backwards) with a shape
+/// cast of the footprint through rapier's query pipeline; on a hit it stops
+/// [`CONTACT_SKIN_M`] short of the contact and the bumper fires. (When an exact test of the
+/// region the whole move sweeps finds nothing within the skin, the cast is skipped.) The end pose is verified to keep [`MIN_CLEARANCE_M`]. `clearance_hint` is a
+/// lower bound on the clearance at `pose` when one is known.
+///
+/// Starting closer than the skin to an obstacle (after a stopped turn), the cast's target
+/// distance shrinks to half the current clearance, so that sliding along or away from the
+/// contact is free while any approach still stops.
+pub fn drive(
+    world: &World,
+    robot: &Robot,
+    pose: Pose,
+    distance_m: f64,
+    clearance_hint: Option<f64>,
+) -> Motion {
+    let len = distance_m.abs();
+    if len == 0.0 || !len.is_finite() {
+        return Motion { pose, bumped: false, distance_m: 0.0, clearance_m: None, contact_y_m: None };
+    }
+    let sign = distance_m.signum();
+    let (s, c) = pose.theta.sin_cos();
+    let dir = [sign * c, sign * s];
+    let at = |t: f64| Pose::new(pose.x + t * dir[0], pose.y + t * dir[1], pose.theta);
+    // Free motion: when the exact sweep of the whole move keeps more than the skin from every
+    // obstacle, no contact is possible and the shape cast is not needed.
+    let full = swept_clearance(world, robot, pose, at(len));
+    if full > CONTACT_SKIN_M {
+        return Motion {
+            pose: at(len),
+            bumped: false,
+            distance_m: len,
+            clearance_m: Some(full),
+            contact_y_m: None,
+        };
+    }
+    let start_clearance = match clearance_hint {
+        Some(c) if c >= 2.0 * CONTACT_SKIN_M => c,
+        _ => world.footprint_clearance_within(robot, pose, 2.0 * CONTACT_SKIN_M),
+    };
+    let options = ShapeCastOptions {
+        max_time_of_impact: len as f32,
+        target_distance: CONTACT_SKIN_M.min(start_clearance * 0.5) as f32,
+        stop_at_penetration: false,
+        compute_impact_geometry_on_penetration: true,
+    };
+    let hit = world.query_pipeline().cast_shape(
+        &robot.shape_iso(pose),
+        Vector::new(dir[0] as f32, dir[1] as f32),
+        robot.shape(),
+        options,
+    );
+    let mut bumped = hit.is_some();
+    let contact_y_m = hit.map(|(_, h)| f64::from(h.witness2.y) + robot.shape_offset_y());
+    let mut t = hit.map_or(len, |(_, h)| f64::from(h.time_of_impact).clamp(0.0, len));
+    let mut end = at(t);
+    // Verify the swept region exactly (f64): a shape cast that reported too late an impact, or
+    // missed one, is caught here; back off along the path until the sweep is clear.
+    let mut clearance = swept_clearance(world, robot, pose, end);
+    while clearance < MIN_CLEARANCE_M && t > 0.0 {
+        bumped = true;
+        t = if t > 1e-6 { t * 0.5 } else { 0.0 };
+        end = at(t);
+        clearance = swept_clearance(world, robot, pose, end);
+    }
+    Motion { pose: end, bumped, distance_m: t, clearance_m: Some(clearance), contact_y_m }
+}
+
+/// Clearance cap of a drive's sweep check: enough for the next turn's fast path after a drive
+/// (a p2dx turning 30° needs 0.145 m).
+const SWEEP_CLEARANCE_CAP_M: f64 = 0.2;
+
+/// The clearance of the region the footprint sweeps translating from `a` to `b` (same heading),
+/// capped at [`SWEEP_CLEARANCE_CAP_M`]; also a lower bound on the clearance at `b`.
+fn swept_clearance(world: &World, robot: &Robot, a: Pose, b: Pose) -> f64 {
+    let mut ca = [[0.0; 2]; MAX_CORE_POINTS];
+    let mut cb = [[0.0; 2]; MAX_CORE_POINTS];
+    let (na, radius) = robot.core_at(a, &mut ca);
+    let (nb, _) = robot.core_at(b, &mut cb);
+    if na == 1 {
+        // A disc: its sweep is the capsule around the centre's path.
+        return world.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);
+    }
+    let mut pts = [[0.0; 2]; MAX_CORE_POINTS];
+    let n = (na + nb).min(MAX_CORE_POINTS);
+    pts[..na].copy_from_slice(&ca[..na]);
+    pts[na..n].copy_from_slice(&cb[..n - na]);
+    let mut hull = [[0.0; 2]; MAX_CORE_POINTS];
+    let h = narrow::convex_hull(&mut pts[..n], &mut hull);
+    world.clearance_within(&hull[..h], radius, SWEEP_CLEARANCE_CAP_M)
+}
+
+/// Executes `action` from `pose`: the turn, then (unless the turn was stopped) the drive.
+pub fn apply_action(
+    world: &World,
+    robot: &Robot,
+    pose: Pose,
+    action: &Action,
+    clearance_hint: Option<f64>,
+) -> Motion {
+    let turned = turn_in_place(world, robot, pose, action.turn_deg.to_radians(), clearance_hint);
+    if turned.bumped || action.forward_m == 0.0 {
+        return turned;
+    }
+    drive(world, robot, turned.pose, action.forward_m, turned.clearance_m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Obstacle, RobotConfig};
+
+    fn corridor() -> World {
+        World::new(
+            "box",
+            vec![Obstacle::Wall {
+                points: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 2.0], [0.0, 2.0]],
+                closed: true,
+            }],
+            None,
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn drive_stops_one_skin_short_of_a_wall_and_bumps() {
+        let w = corridor();
+        let robot = Robot::new(&RobotConfig::disc()).expect("disc");
+        let m = drive(&w, &robot, Pose::new(3.0, 1.0, 0.0), 2.0, None);
+        assert!(m.bumped);
+        let want = 4.0 - 0.25 - CONTACT_SKIN_M;
+        assert!((m.pose.x - want).abs() < 1e-4, "stopped at {} (want {want})", m.pose.x);
+        assert!((m.distance_m - (want - 3.0)).abs() < 1e-4);
+    }
+
+    #[test]
+    fn free_drive_goes_the_full_distance_without_bump() {
+        let w = corridor();
+        let robot = Robot::new(&RobotConfig::p2dx()).expect("p2dx");
+        let m = drive(&w, &robot, Pose::new(1.0, 1.0, 0.0), 0.1, None);
+        assert!(!m.bumped);
+        assert!((m.pose.x - 1.1).abs() < 1e-12 && m.distance_m == 0.1);
+        let back = drive(&w, &robot, m.pose, -0.1, m.clearance_m);
+        assert!((back.pose.x - 1.0).abs() < 1e-12, "drives backwards");
+    }
+
+    #[test]
+    fn rotation_near_a_wall_is_stopped_by_the_rear_corner() {
+        let w = corridor();
+        let robot = Robot::new(&RobotConfig::p2dx()).expect("p2dx");
+        // Facing +y with the back (x = -0.26 in the robot frame) 5 mm above the bottom wall:
+        // facing +y means the rear points to -y.
+        let start = Pose::new(2.0, 0.26 + 0.005, std::f64::consts::FRAC_PI_2);
+        assert!(w.footprint_clearance(&robot, start) > 0.004);
+        let m = turn_in_place(&w, &robot, start, 30f64.to_radians(), None);
+        assert!(m.bumped, "the rear corner swings into the wall");
+        assert!(w.footprint_clearance(&robot, m.pose) >= MIN_CLEARANCE_M);
+        assert!(m.pose.theta > start.theta, "turned part of the way");
+        assert!(m.pose.theta < start.theta + 30f64.to_radians());
+    }
+
+    #[test]
+    fn rotation_in_the_open_is_complete() {
+        let w = corridor();
+        let robot = Robot::new(&RobotConfig::p2dx()).expect("p2dx");
+        let m = turn_in_place(&w, &robot, Pose::new(2.0, 1.0, 0.0), -1.0, None);
+        assert!(!m.bumped);
+        assert!((m.pose.theta + 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_action_sets_are_rejected() {
+        assert!(validate_actions(&[]).is_err());
+        assert!(validate_actions(&[Action::new(f64::NAN, 0.1)]).is_err());
+        assert!(validate_actions(&[Action::new(0.0, 1e9)]).is_err());
+        assert!(validate_actions(&default_actions()).is_ok());
+    }
+}

@@ -1,0 +1,386 @@
+//! Exact f64 distances between the robot and obstacle parts: the narrow phase behind every
+//! clearance check (the broad phase is rapier's BVH).
+//!
+//! parry's GJK distance works in f32 with a relative tolerance and can be off by a millimetre
+//! or more next to long wall segments (measured: 1.09 mm reported for a 35 µm overlap with an
+//! 8 m wall), too coarse for a motion check that stops a millimetre short of contact. Every
+//! shape here is a *rounded convex core*: a point, a segment or a convex polygon, grown by a
+//! radius. Their distance is the distance of the cores (0 if they overlap) minus both radii.
+
+/// A point in metres.
+pub(crate) type P2 = [f64; 2];
+
+/// The most vertices a convex core may have here (polygon footprints are validated to fit,
+/// a translation's swept hull has at most twice as many).
+pub(crate) const MAX_CORE_POINTS: usize = 64;
+
+/// One static obstacle part, in world coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Part {
+    /// A wall segment.
+    Segment(P2, P2),
+    /// A solid convex polygon, counter-clockwise.
+    Convex(Vec<P2>),
+    /// A solid disc.
+    Disc(P2, f64),
+}
+
+impl Part {
+    /// The part's bounding box `[min_x, min_y, max_x, max_y]`.
+    pub(crate) fn bounding_box(&self) -> [f64; 4] {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut add = |p: P2, r: f64| {
+            b[0] = b[0].min(p[0] - r);
+            b[1] = b[1].min(p[1] - r);
+            b[2] = b[2].max(p[0] + r);
+            b[3] = b[3].max(p[1] + r);
+        };
+        match self {
+            Part::Segment(p, q) => {
+                add(*p, 0.0);
+                add(*q, 0.0);
+            }
+            Part::Convex(pts) => pts.iter().for_each(|p| add(*p, 0.0)),
+            Part::Disc(c, r) => add(*c, *r),
+        }
+        b
+    }
+}
+
+fn sub(a: P2, b: P2) -> P2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn cross3(a: P2, b: P2, c: P2) -> f64 {
+    let (u, v) = (sub(b, a), sub(c, a));
+    u[0] * v[1] - u[1] * v[0]
+}
+
+fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
+    let ab = sub(b, a);
+    let ap = sub(p, a);
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    (ap[0] - t * ab[0]).hypot(ap[1] - t * ab[1])
+}
+
+fn on_box(a: P2, b: P2, p: P2) -> bool {
+    p[0] >= a[0].min(b[0]) && p[0] <= a[0].max(b[0]) && p[1] >= a[1].min(b[1]) && p[1] <= a[1].max(b[1])
+}
+
+/// Whether closed segments `a0 a1` and `b0 b1` share a point.
+fn segments_touch(a0: P2, a1: P2, b0: P2, b1: P2) -> bool {
+    let d1 = cross3(b0, b1, a0);
+    let d2 = cross3(b0, b1, a1);
+    let d3 = cross3(a0, a1, b0);
+    let d4 = cross3(a0, a1, b1);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    (d1 == 0.0 && on_box(b0, b1, a0))
+        || (d2 == 0.0 && on_box(b0, b1, a1))
+        || (d3 == 0.0 && on_box(a0, a1, b0))
+        || (d4 == 0.0 && on_box(a0, a1, b1))
+}
+
+fn segment_segment_distance(a0: P2, a1: P2, b0: P2, b1: P2) -> f64 {
+    if segments_touch(a0, a1, b0, b1) {
+        return 0.0;
+    }
+    point_segment_distance(a0, b0, b1)
+        .min(point_segment_distance(a1, b0, b1))
+        .min(point_segment_distance(b0, a0, a1))
+        .min(point_segment_distance(b1, a0, a1))
+}
+
+/// Whether `p` is inside or on the counter-clockwise convex polygon `poly` (3+ points).
+fn inside_convex(poly: &[P2], p: P2) -> bool {
+    let n = poly.len();
+    n >= 3 && (0..n).all(|i| cross3(poly[i], poly[(i + 1) % n], p) >= 0.0)
+}
+
+/// The `i`-th edge of a core: a polygon's edges cyclically; a segment's one edge; a point's
+/// degenerate edge.
+fn edge(core: &[P2], i: usize) -> (P2, P2) {
+    match core.len() {
+        1 => (core[0], core[0]),
+        2 => (core[0], core[1]),
+        n => (core[i], core[(i + 1) % n]),
+    }
+}
+
+fn edge_count(core: &[P2]) -> usize {
+    if core.len() <= 2 { 1 } else { core.len() }
+}
+
+/// Distance between two convex cores (points, segments or counter-clockwise convex polygons);
+/// 0 when they touch or overlap.
+pub(crate) fn core_distance(a: &[P2], b: &[P2]) -> f64 {
+    if a.is_empty() || b.is_empty() {
+        return f64::INFINITY;
+    }
+    if a.iter().any(|&p| inside_convex(b, p)) || b.iter().any(|&p| inside_convex(a, p)) {
+        return 0.0;
+    }
+    let mut best = f64::INFINITY;
+    for i in 0..edge_count(a) {
+        let (a0, a1) = edge(a, i);
+        for j in 0..edge_count(b) {
+            let (b0, b1) = edge(b, j);
+            best = best.min(segment_segment_distance(a0, a1, b0, b1));
+            if best == 0.0 {
+                return 0.0;
+            }
+        }
+    }
+    best
+}
+
+/// Distance between the rounded core `(a, ra)` and `part`; 0 when they touch or overlap.
+pub(crate) fn distance_to_part(a: &[P2], ra: f64, part: &Part) -> f64 {
+    let d = match part {
+        Part::Segment(p, q) => core_distance(a, &[*p, *q]) - ra,
+        Part::Convex(pts) => core_distance(a, pts) - ra,
+        Part::Disc(c, r) => core_distance(a, std::slice::from_ref(c)) - ra - r,
+    };
+    d.max(0.0)
+}
+
+/// The convex hull of `pts` (counter-clockwise, collinear points dropped), written into `out`;
+/// returns its length. Sorts `pts` in place.
+pub(crate) fn convex_hull(pts: &mut [P2], out: &mut [P2; MAX_CORE_POINTS]) -> usize {
+    pts.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut k = 0;
+    for &p in pts.iter() {
+        while k >= 2 && cross3(out[k - 2], out[k - 1], p) <= 0.0 {
+            k -= 1;
+        }
+        if k < MAX_CORE_POINTS {
+            out[k] = p;
+            k += 1;
+        }
+    }
+    let lower = k + 1;
+    for &p in pts.iter().rev().skip(1) {
+        while k >= lower && cross3(out[k - 2], out[k - 1], p) <= 0.0 {
+            k -= 1;
+        }
+        if k < MAX_CORE_POINTS {
+            out[k] = p;
+            k += 1;
+        }
+    }
+    // The last point repeats the first.
+    k.saturating_sub(1).max(usize::from(!pts.is_empty()))
+}
+
+/// Most rays [`RaySet::cast_fan`] casts at once.
+pub(crate) const MAX_FAN: usize = 64;
+
+/// Rays cast together against each lane of edges.
+const FAN_CHUNK: usize = 8;
+
+/// Four edges side by side: `a + s e`, s in [0, 1]. Unused lanes are zero (they never hit).
+#[derive(Debug, Clone, Copy, Default)]
+struct Lane4 {
+    ax: [f64; 4],
+    ay: [f64; 4],
+    ex: [f64; 4],
+    ey: [f64; 4],
+}
+
+/// Obstacle boundaries prepared for casting many rays at once: edges packed four to a lane
+/// and discs, so that every ray of a sonar cone is tested against every edge in one tight,
+/// vectorisable loop (the beam-parallel scan).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct RaySet {
+    lanes: Vec<Lane4>,
+    edges: usize,
+    discs: Vec<[f64; 3]>,
+    /// For a gathered subset: (world id, centre, reach) it is complete for.
+    key: Option<(u64, P2, f64)>,
+}
+
+impl RaySet {
+    /// Marks the set as holding every boundary of world `id` within `reach` of `center`.
+    pub(crate) fn set_key(&mut self, id: u64, center: P2, reach: f64) {
+        self.key = Some((id, center, reach));
+    }
+
+    /// Whether the set holds every boundary of world `id` within `reach` of `center`.
+    pub(crate) fn covers(&self, id: u64, center: P2, reach: f64) -> bool {
+        self.key.is_some_and(|(kid, c, r)| {
+            kid == id && (center[0] - c[0]).abs() + reach <= r && (center[1] - c[1]).abs() + reach <= r
+        })
+    }
+
+    /// Empties the set, keeping its capacity.
+    pub(crate) fn clear(&mut self) {
+        self.key = None;
+        self.lanes.clear();
+        self.edges = 0;
+        self.discs.clear();
+    }
+
+    fn push_edge(&mut self, a: P2, b: P2) {
+        let l = self.edges % 4;
+        if l == 0 {
+            self.lanes.push(Lane4::default());
+        }
+        if let Some(lane) = self.lanes.last_mut() {
+            lane.ax[l] = a[0];
+            lane.ay[l] = a[1];
+            lane.ex[l] = b[0] - a[0];
+            lane.ey[l] = b[1] - a[1];
+        }
+        self.edges += 1;
+    }
+
+    /// Adds the boundary of `part`.
+    pub(crate) fn push_part(&mut self, part: &Part) {
+        match part {
+            Part::Segment(a, b) => self.push_edge(*a, *b),
+            Part::Convex(pts) => {
+                for i in 0..pts.len() {
+                    self.push_edge(pts[i], pts[(i + 1) % pts.len()]);
+                }
+            }
+            Part::Disc(c, r) => self.discs.push([c[0], c[1], r * r]),
+        }
+    }
+
+    /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
+    /// boundary each meets, or `max` when none is closer (at most [`MAX_FAN`] rays; `out`
+    /// shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
+    /// solid's boundary on the way out; callers that care test the origin first.
+    pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
+        let k = dirs.len().min(out.len()).min(MAX_FAN);
+        for (dirs, out) in dirs[..k].chunks(FAN_CHUNK).zip(out[..k].chunks_mut(FAN_CHUNK)) {
+            self.cast_chunk(o, dirs, max, out);
+        }
+    }
+
+    /// [`Self::cast_fan`] for at most [`FAN_CHUNK`] rays.
+    fn cast_chunk(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
+        let mut best = [[max; 4]; FAN_CHUNK];
+        let best = &mut best[..dirs.len()];
+        for lane in &self.lanes {
+            let mut wx = [0.0; 4];
+            let mut wy = [0.0; 4];
+            let mut wxe = [0.0; 4];
+            for l in 0..4 {
+                wx[l] = lane.ax[l] - o[0];
+                wy[l] = lane.ay[l] - o[1];
+                wxe[l] = wx[l] * lane.ey[l] - wy[l] * lane.ex[l];
+            }
+            for (d, b) in dirs.iter().zip(best.iter_mut()) {
+                for l in 0..4 {
+                    // o + t d = a + s e, solved by cross products; parallel (or unused) lanes
+                    // divide by zero and fail the comparisons.
+                    let inv = 1.0 / (d[0] * lane.ey[l] - d[1] * lane.ex[l]);
+                    let t = wxe[l] * inv;
+                    let s = (wx[l] * d[1] - wy[l] * d[0]) * inv;
+                    let cand = if t >= 0.0 && (0.0..=1.0).contains(&s) { t } else { f64::INFINITY };
+                    b[l] = if cand < b[l] { cand } else { b[l] };
+                }
+            }
+        }
+        for ((d, b), slot) in dirs.iter().zip(best.iter()).zip(out.iter_mut()) {
+            let mut nearest = b[0].min(b[1]).min(b[2].min(b[3]));
+            for &[cx, cy, r2] in &self.discs {
+                let (fx, fy) = (o[0] - cx, o[1] - cy);
+                let bb = fx * d[0] + fy * d[1];
+                let disc = bb * bb - (fx * fx + fy * fy - r2);
+                let t = -bb - disc.max(0.0).sqrt();
+                if disc >= 0.0 && t >= 0.0 && t < nearest {
+                    nearest = t;
+                }
+            }
+            *slot = nearest;
+        }
+    }
+
+    /// Distance along the unit ray `o + t d` to the first boundary it meets, or `max`.
+    #[cfg(test)]
+    pub(crate) fn nearest(&self, o: P2, d: P2, max: f64) -> f64 {
+        let mut out = [max];
+        self.cast_fan(o, &[d], max, &mut out);
+        out[0]
+    }
+
+    /// Number of edges and discs.
+    #[cfg(test)]
+    pub(crate) fn len(&self) -> usize {
+        self.edges + self.discs.len()
+    }
+}
+
+/// Whether `p` lies inside (or on) a solid part (segments are not solid).
+pub(crate) fn inside_part(p: P2, part: &Part) -> bool {
+    match part {
+        Part::Segment(..) => false,
+        Part::Convex(pts) => inside_convex(pts, p),
+        Part::Disc(c, r) => (p[0] - c[0]).hypot(p[1] - c[1]) <= *r,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polygon_to_segment_distance_is_exact() {
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let wall = Part::Segment([1.25, -5.0], [1.25, 5.0]);
+        assert!((distance_to_part(&sq, 0.0, &wall) - 0.25).abs() < 1e-15);
+        let crossing = Part::Segment([0.5, -5.0], [0.5, 5.0]);
+        assert_eq!(distance_to_part(&sq, 0.0, &crossing), 0.0);
+        let inside = Part::Segment([0.4, 0.4], [0.6, 0.6]);
+        assert_eq!(distance_to_part(&sq, 0.0, &inside), 0.0, "a segment inside the polygon");
+    }
+
+    #[test]
+    fn rounded_cores_subtract_their_radii() {
+        let p = [[0.0, 0.0]];
+        assert!((distance_to_part(&p, 0.25, &Part::Disc([1.0, 0.0], 0.5)) - 0.25).abs() < 1e-15);
+        assert!((distance_to_part(&p, 0.25, &Part::Segment([0.0, 1.0], [5.0, 1.0])) - 0.75).abs() < 1e-15);
+        let capsule = [[0.0, 0.0], [2.0, 0.0]];
+        let wall = Part::Segment([3.0, -1.0], [3.0, 1.0]);
+        assert!((distance_to_part(&capsule, 0.25, &wall) - 0.75).abs() < 1e-15);
+    }
+
+    #[test]
+    fn hull_of_a_translated_square_is_a_hexagon() {
+        let mut pts =
+            [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [2.0, 1.0], [3.0, 1.0], [3.0, 2.0], [2.0, 2.0]];
+        let mut out = [[0.0; 2]; MAX_CORE_POINTS];
+        let n = convex_hull(&mut pts, &mut out);
+        assert_eq!(n, 6, "{:?}", &out[..n]);
+        let area2: f64 =
+            (0..n).map(|i| out[i][0] * out[(i + 1) % n][1] - out[(i + 1) % n][0] * out[i][1]).sum();
+        assert!((area2 / 2.0 - 4.0).abs() < 1e-12, "area {}", area2 / 2.0);
+    }
+
+    #[test]
+    fn ray_set_hits_edges_and_discs_at_exact_distances() {
+        let mut set = RaySet::default();
+        set.push_part(&Part::Segment([2.0, -1.0], [2.0, 1.0]));
+        set.push_part(&Part::Disc([0.0, 3.0], 0.5));
+        set.push_part(&Part::Convex(vec![[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]));
+        assert_eq!(set.len(), 6);
+        let o = [0.0, 0.0];
+        assert!((set.nearest(o, [1.0, 0.0], 10.0) - 2.0).abs() < 1e-15);
+        assert!((set.nearest(o, [0.0, 1.0], 10.0) - 2.5).abs() < 1e-15);
+        assert!((set.nearest(o, [-1.0, 0.0], 10.0) - 2.0).abs() < 1e-15);
+        assert_eq!(set.nearest(o, [0.0, -1.0], 10.0), 10.0, "nothing below");
+        assert_eq!(set.nearest(o, [1.0, 0.0], 1.5), 1.5, "beyond max");
+        let n = 4.25f64.sqrt();
+        assert!((set.nearest(o, [2.0 / n, 0.5 / n], 10.0) - n).abs() < 1e-12, "oblique hit");
+        let s = std::f64::consts::FRAC_1_SQRT_2;
+        assert_eq!(set.nearest(o, [s, s], 10.0), 10.0, "passes above the segment's end");
+        set.clear();
+        assert_eq!(set.len(), 0);
+    }
+}

@@ -1,0 +1,191 @@
+//! The native world format: TOML, metres and degrees (DESIGN.md "World files").
+//!
+//! ```toml
+//! name = "L corridor"
+//! [start]
+//! x = 1.0
+//! y = 1.0
+//! theta_deg = 0.0
+//! [[wall]]               # a polyline of wall segments
+//! points = [[0, 0], [20, 0], [20, 10]]
+//! closed = false
+//! [[box]]
+//! center = [5, 2]
+//! size = [1.0, 0.5]
+//! angle_deg = 0
+//! [[circle]]
+//! center = [8, 3]
+//! radius = 0.3
+//! [[polygon]]
+//! points = [[2, 2], [3, 2], [2.5, 3]]
+//! ```
+//!
+//! Unknown keys are errors; every error names the file, the line and the problem.
+
+use std::path::Path;
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::error::{Result, SimError};
+use crate::pose::Pose;
+use crate::world::{Obstacle, WorldSpec};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlWorld {
+    name: Option<String>,
+    start: Option<Spanned<TomlStart>>,
+    #[serde(default)]
+    wall: Vec<Spanned<TomlWall>>,
+    #[serde(default, rename = "box")]
+    boxes: Vec<Spanned<TomlBox>>,
+    #[serde(default)]
+    circle: Vec<Spanned<TomlCircle>>,
+    #[serde(default)]
+    polygon: Vec<Spanned<TomlPolygon>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlStart {
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    theta_deg: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlWall {
+    points: Vec<[f64; 2]>,
+    #[serde(default)]
+    closed: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlBox {
+    center: [f64; 2],
+    size: [f64; 2],
+    #[serde(default)]
+    angle_deg: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlCircle {
+    center: [f64; 2],
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlPolygon {
+    points: Vec<[f64; 2]>,
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(text.len());
+    let before = text.get(..offset).unwrap_or(text);
+    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
+    let column = before.rfind('\n').map_or(before.chars().count(), |nl| before[nl + 1..].chars().count()) + 1;
+    (line, column)
+}
+
+/// Reads and parses a TOML world file.
+pub(crate) fn import(path: &Path, label: &str) -> Result<WorldSpec> {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+    parse(&text, label)
+}
+
+/// Parses TOML world text; `label` names the source in errors.
+pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
+    let doc: TomlWorld = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+        SimError::Parse { file: label.to_owned(), line, column, message: e.message().trim().to_owned() }
+    })?;
+    let line_of = |start: usize| line_col(text, start).0;
+    let mut obstacles: Vec<(usize, Obstacle)> = Vec::new();
+    for w in doc.wall {
+        let at = w.span().start;
+        let w = w.into_inner();
+        obstacles.push((at, Obstacle::Wall { points: w.points, closed: w.closed }));
+    }
+    for b in doc.boxes {
+        let at = b.span().start;
+        let b = b.into_inner();
+        obstacles.push((at, Obstacle::Box { center: b.center, size: b.size, angle_deg: b.angle_deg }));
+    }
+    for c in doc.circle {
+        let at = c.span().start;
+        let c = c.into_inner();
+        obstacles.push((at, Obstacle::Circle { center: c.center, radius: c.radius }));
+    }
+    for p in doc.polygon {
+        let at = p.span().start;
+        obstacles.push((at, Obstacle::Polygon { points: p.into_inner().points }));
+    }
+    // File order, so that collider order (and any tie-break) follows the text.
+    obstacles.sort_by_key(|(at, _)| *at);
+    let start = doc.start.map(|s| {
+        let line = line_of(s.span().start);
+        let s = s.into_inner();
+        (Pose::from_degrees(s.x, s.y, s.theta_deg), line)
+    });
+    let name = doc.name.unwrap_or_else(|| {
+        Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned())
+    });
+    Ok(WorldSpec {
+        name,
+        source: label.to_owned(),
+        start,
+        obstacles: obstacles.into_iter().map(|(at, o)| (o, line_of(at))).collect(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_col_counts_from_one() {
+        let t = "a\nbc\nd";
+        assert_eq!(line_col(t, 0), (1, 1));
+        assert_eq!(line_col(t, 3), (2, 2));
+        assert_eq!(line_col(t, 5), (3, 1));
+    }
+
+    #[test]
+    fn design_example_parses_in_file_order() {
+        let text = r#"
+name = "L corridor"
+[start]
+x = 1.0
+y = 1.0
+theta_deg = 0.0
+[[wall]]
+points = [[0, 0], [20, 0], [20, 10]]
+closed = false
+[[box]]
+center = [5, 2]
+size = [1.0, 0.5]
+angle_deg = 0
+[[circle]]
+center = [8, 3]
+radius = 0.3
+[[polygon]]
+points = [[2, 2], [3, 2], [2.5, 3]]
+"#;
+        let spec = parse(text, "example.toml").expect("the DESIGN.md example parses");
+        assert_eq!(spec.name, "L corridor");
+        assert_eq!(spec.obstacles.len(), 4);
+        assert!(matches!(spec.obstacles[0].0, Obstacle::Wall { .. }));
+        assert!(matches!(spec.obstacles[3].0, Obstacle::Polygon { .. }));
+        let (start, line) = spec.start.expect("start pose");
+        assert_eq!((start.x, start.y, start.theta), (1.0, 1.0, 0.0));
+        assert!((3..=4).contains(&line), "start table near line 3, got {line}");
+    }
+}
