@@ -1,11 +1,33 @@
 //! sonarq: reinforcement-learning obstacle avoidance for mobile robots, after Maček, Petrović &
 //! Perić, *A reinforcement learning approach to obstacle avoidance of mobile robots*.
 //!
-//! This facade re-exports the member crates under one name:
+//! This facade wires the member crates together and holds what the binaries and the Python
+//! package share:
 //! - [`learn`] (`sonarq-learn`): coarse coding, the Kohonen layer, the Q-table with replacing
-//!   traces, [`Agent`](learn::Agent) and its checkpoints.
+//!   traces, [`Agent`](learn::Agent) and its checkpoints;
+//! - [`sim`] (`sonarq-sim`): worlds, the robot, sonars, motion, failure, recovery, `Env`, `VecEnv`;
+//! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
+//! - [`config`] (the run's TOML config), [`run`] (the training/evaluation loop), [`outputs`]
+//!   (the run folder's files), [`job`] (one whole run), [`worlds`] (shipped worlds), [`scene`]
+//!   (plain-data views for the recorder), [`error`].
+
+pub mod cli;
+pub mod config;
+pub mod error;
+pub mod job;
+pub mod outputs;
+pub mod run;
+pub mod scene;
+pub mod worlds;
 
 pub use sonarq_learn as learn;
+pub use sonarq_record as record;
+pub use sonarq_sim as sim;
+
+pub use config::RunConfig;
+pub use error::{Error, Result};
+pub use job::{Job, JobResult};
+pub use run::Mode;
 
 /// The crate version, as written into run summaries.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,56 @@
+//! `eval`: run a saved (or an untrained) agent greedily, without learning, and write the same
+//! summary and figures as `train`.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::bail;
+use clap::Parser;
+use sonarq::cli::{CommonArgs, Reporter, install_stop_flag, print_summary, report};
+use sonarq::learn::Agent;
+use sonarq::{Job, Mode};
+
+/// Evaluate an agent greedily (no learning) and write summary.json, metrics.csv and the figures.
+#[derive(Debug, Parser)]
+#[command(name = "eval", version)]
+struct Cli {
+    #[command(flatten)]
+    common: CommonArgs,
+    /// The agent checkpoint to evaluate (an agent.json written by `train`).
+    #[arg(long, value_name = "PATH", required_unless_present_any = ["untrained", "print_config"])]
+    agent: Option<PathBuf>,
+    /// Evaluate a fresh, untrained agent (seeded by --seed) as the baseline.
+    #[arg(long, conflicts_with = "agent")]
+    untrained: bool,
+}
+
+fn main() -> ExitCode {
+    report(eval(&Cli::parse()))
+}
+
+fn eval(cli: &Cli) -> anyhow::Result<()> {
+    let mut config = cli.common.run_config()?;
+    let agent = match (&cli.agent, cli.untrained) {
+        (Some(path), _) => {
+            let agent = Agent::load(path)?;
+            config.agent = agent.config().clone();
+            Some(agent)
+        }
+        (None, true) => None,
+        (None, false) if cli.common.print_config => None,
+        (None, false) => bail!("give --agent PATH or --untrained"),
+    };
+    if cli.common.print_config {
+        print!("{}", config.to_toml_string()?);
+        return Ok(());
+    }
+    let out = cli.common.out_dir(config.seed);
+    let stop = install_stop_flag()?;
+    let mut reporter = Reporter::new(cli.common.quiet, config.steps);
+    let job =
+        Job { world: cli.common.world.clone(), config, mode: Mode::Eval, agent, out: Some(out.clone()) };
+    let result = job.execute(&stop, &mut |p| reporter.update(p));
+    reporter.finish();
+    print_summary(&result?.summary, &out, cli.common.quiet);
+    Ok(())
+}

@@ -1,0 +1,215 @@
+//! A run's files: `agent.json`, `metrics.csv`, `summary.json`, `trajectory.png`, `learning.png`
+//! (`run.mcap` is written during the run). Every file is written atomically.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+use sonarq_learn::fsutil::write_atomic;
+use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
+use sonarq_sim::{MetricsSummary, World};
+
+use crate::config::RunConfig;
+use crate::error::{Error, Result};
+use crate::run::{Mode, RunOutcome, WindowRow, failures_per_100m};
+
+/// File names inside a run folder.
+pub mod files {
+    /// The agent checkpoint.
+    pub const AGENT: &str = "agent.json";
+    /// One row per window.
+    pub const METRICS: &str = "metrics.csv";
+    /// The run's figures.
+    pub const SUMMARY: &str = "summary.json";
+    /// The path over the last part of the run.
+    pub const TRAJECTORY: &str = "trajectory.png";
+    /// The learning curve.
+    pub const LEARNING: &str = "learning.png";
+    /// The Foxglove-viewable log.
+    pub const MCAP: &str = "run.mcap";
+    /// The effective configuration.
+    pub const CONFIG: &str = "config.toml";
+}
+
+/// A set of figures with the derived failure rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Figures {
+    /// The accumulated figures.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+    /// `100 · failures / distance_m`.
+    pub failures_per_100m: f64,
+}
+
+impl From<MetricsSummary> for Figures {
+    fn from(figures: MetricsSummary) -> Self {
+        Self { figures, failures_per_100m: failures_per_100m(&figures) }
+    }
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// The version of sonarq that made the run.
+    pub sonarq_version: &'static str,
+    /// `train` or `eval`.
+    pub mode: Mode,
+    /// The world's name.
+    pub world: String,
+    /// Where the world came from (file path or shipped name).
+    pub world_source: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Kohonen clusters N.
+    pub clusters: usize,
+    /// The learning policy (`eval` always acts greedily).
+    pub policy: &'static str,
+    /// Policy steps planned.
+    pub planned_steps: u64,
+    /// Whole-run figures (`steps` is the number actually run).
+    #[serde(flatten)]
+    pub total: Figures,
+    /// Figures of the final 10 % of the planned steps; null if the run stopped before them.
+    pub last_window: Option<Figures>,
+    /// Policy steps per wall-clock second (recovery moves not counted).
+    pub steps_per_s: f64,
+    /// Wall-clock seconds of the loop.
+    pub wall_time_s: f64,
+    /// Whether Ctrl-C (or a stop request) ended the run early.
+    pub interrupted: bool,
+    /// What `run.mcap` holds, if recording was on.
+    pub record: Option<RecordStats>,
+}
+
+impl Summary {
+    /// The summary of `outcome`, a run of `config` in `world` loaded from `world_source`.
+    pub fn new(
+        outcome: &RunOutcome,
+        config: &RunConfig,
+        world: &World,
+        world_source: &str,
+        mode: Mode,
+    ) -> Self {
+        let steps = outcome.total.steps;
+        Self {
+            sonarq_version: crate::VERSION,
+            mode,
+            world: world.name().to_owned(),
+            world_source: world_source.to_owned(),
+            seed: config.seed,
+            clusters: outcome.agent.config().n_clusters,
+            policy: outcome.agent.config().policy.name(),
+            planned_steps: config.steps,
+            total: outcome.total.into(),
+            last_window: outcome.last_window.map(Figures::from),
+            steps_per_s: if outcome.wall_time_s > 0.0 { steps as f64 / outcome.wall_time_s } else { 0.0 },
+            wall_time_s: outcome.wall_time_s,
+            interrupted: outcome.interrupted,
+            record: outcome.record_stats.clone(),
+        }
+    }
+
+    /// The summary as pretty JSON.
+    pub fn to_json(&self) -> String {
+        let mut text = serde_json::to_string_pretty(self)
+            .unwrap_or_else(|e| unreachable!("a summary of plain numbers always serialises: {e}"));
+        text.push('\n');
+        text
+    }
+}
+
+/// The columns of `metrics.csv`, in order.
+pub const METRICS_COLUMNS: [&str; 13] = [
+    "window",
+    "end_step",
+    "steps",
+    "distance_m",
+    "failures",
+    "collisions",
+    "danger_zone",
+    "external_resets",
+    "recovery_moves",
+    "mean_distance_between_failures_m",
+    "coverage",
+    "failures_per_100m",
+    "cumulative_distance_m",
+];
+
+/// `metrics.csv`: a header, then one row per window.
+pub fn metrics_csv(windows: &[WindowRow]) -> String {
+    let mut text = METRICS_COLUMNS.join(",");
+    text.push('\n');
+    for w in windows {
+        let f = &w.figures;
+        let _ = writeln!(
+            text,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            w.window,
+            w.end_step,
+            f.steps,
+            f.distance_m,
+            f.failures,
+            f.collisions,
+            f.danger_zone,
+            f.external_resets,
+            f.recovery_moves,
+            f.mean_distance_between_failures_m,
+            f.coverage,
+            w.failures_per_100m,
+            w.cumulative_distance_m
+        );
+    }
+    text
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
+    let path = dir.join(name);
+    write_atomic(&path, bytes).map_err(|source| Error::Io { path: path.clone(), source })?;
+    Ok(path)
+}
+
+/// Writes every output of a run into `dir` (which must exist) and returns the summary.
+pub fn write_outputs(
+    dir: &Path,
+    outcome: &RunOutcome,
+    config: &RunConfig,
+    world: &World,
+    world_source: &str,
+    mode: Mode,
+) -> Result<Summary> {
+    let summary = Summary::new(outcome, config, world, world_source, mode);
+    if mode == Mode::Train {
+        outcome.agent.save(&dir.join(files::AGENT))?;
+    }
+    write(dir, files::CONFIG, config.to_toml_string()?.as_bytes())?;
+    write(dir, files::METRICS, metrics_csv(&outcome.windows).as_bytes())?;
+    let shown = outcome.trajectory.len();
+    let title = format!(
+        "{}: last {shown} steps, {} failures, {} clusters",
+        world.name(),
+        outcome.failure_points.len(),
+        summary.clusters
+    );
+    let plot = TrajectoryPlot::new(world.segments(), &outcome.trajectory, &outcome.failure_points, &title);
+    plot_trajectory(&dir.join(files::TRAJECTORY), &plot)?;
+    let points: Vec<LearningPoint> = outcome
+        .windows
+        .iter()
+        .map(|w| LearningPoint {
+            distance_m: w.cumulative_distance_m,
+            failures_per_100m: w.failures_per_100m,
+            m_per_failure: w.figures.mean_distance_between_failures_m,
+        })
+        .collect();
+    let title = format!("{}: {} ({} seed {})", world.name(), mode_name(mode), summary.policy, config.seed);
+    plot_learning(&dir.join(files::LEARNING), &points, &title)?;
+    write(dir, files::SUMMARY, summary.to_json().as_bytes())?;
+    Ok(summary)
+}
+
+fn mode_name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Train => "training",
+        Mode::Eval => "evaluation",
+    }
+}

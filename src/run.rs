@@ -1,0 +1,333 @@
+//! The training and evaluation loop of DESIGN.md: policy steps, and after each failure the
+//! agent's failure update followed by the simulator's recovery (no external restart).
+
+use std::collections::VecDeque;
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use serde::Serialize;
+use sonarq_learn::Agent;
+use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord, WindowMetrics};
+use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
+
+use crate::config::RunConfig;
+use crate::error::Result;
+use crate::scene::{ray_ranges, scene_info};
+
+/// Whether the agent learns (`train`) or acts greedily without learning (`eval`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// `Agent::step` / `Agent::fail`: act, then learn.
+    Train,
+    /// `Agent::act`: greedy, no learning, no random draws.
+    Eval,
+}
+
+/// The figures of one learning-curve window (one `metrics.csv` row).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WindowRow {
+    /// 0-based window index.
+    pub window: u64,
+    /// Policy steps completed at the window's end.
+    pub end_step: u64,
+    /// Distance driven by policy actions since the run began, metres.
+    pub cumulative_distance_m: f64,
+    /// Failures per 100 m driven in this window.
+    pub failures_per_100m: f64,
+    /// The window's own figures.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+}
+
+/// Progress reported to the caller once per window (and at the end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Policy steps done.
+    pub step: u64,
+    /// Policy steps planned.
+    pub total: u64,
+    /// Failures so far.
+    pub failures: u64,
+    /// Metres per failure in the latest window.
+    pub window_m_per_failure: f64,
+}
+
+/// Everything a finished (or interrupted) run produced, before it is written to disk.
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    /// The agent after the run.
+    pub agent: Agent,
+    /// Whole-run figures.
+    pub total: MetricsSummary,
+    /// Figures of the final 10 % of the planned steps (`None` if the run stopped before them).
+    pub last_window: Option<MetricsSummary>,
+    /// One row per completed (or final partial) window.
+    pub windows: Vec<WindowRow>,
+    /// The robot centre over the last `trajectory_steps` steps.
+    pub trajectory: Vec<[f64; 2]>,
+    /// Where failures happened within those steps.
+    pub failure_points: Vec<[f64; 2]>,
+    /// Wall-clock seconds spent in the loop.
+    pub wall_time_s: f64,
+    /// Whether the stop flag ended the run early.
+    pub interrupted: bool,
+    /// What the MCAP recorder wrote, if recording was on.
+    pub record_stats: Option<RecordStats>,
+}
+
+/// The simulator's RNG for a run with `seed`: stream 1 of the seed, so that it never shares
+/// numbers with the agent's stream 0.
+pub fn sim_rng(seed: u64) -> ChaCha8Rng {
+    env_rng(seed, 1)
+}
+
+/// Runs `config.steps` policy steps of `agent` in `world`.
+///
+/// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
+/// `progress` is called after every window.
+pub fn run(
+    world: &Arc<World>,
+    config: &RunConfig,
+    mut agent: Agent,
+    mode: Mode,
+    mcap_path: Option<&Path>,
+    stop: &AtomicBool,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunOutcome> {
+    config.validate()?;
+    let mut env = Env::with_rng(Arc::clone(world), config.env.clone(), sim_rng(config.seed))?;
+    let coder = config.coding;
+    let mut recorder = match mcap_path {
+        Some(path) => Recorder::create_if_enabled(path, &config.record, &scene_info(&env))?,
+        None => None,
+    };
+    let mut loop_state = LoopState::new(world, config);
+    let mut x = coder.code(env.readings())?;
+    let mut rays = Vec::new();
+    let started = Instant::now();
+    let mut interrupted = false;
+    for step in 0..config.steps {
+        if stop.load(Ordering::Relaxed) {
+            interrupted = true;
+            break;
+        }
+        let (action, cluster, td_error) = match mode {
+            Mode::Train => {
+                let d = agent.step(&x, 0.0)?;
+                (d.action, d.cluster, d.td_error)
+            }
+            Mode::Eval => {
+                let cluster = agent.winner(&x)?;
+                (agent.table().greedy(cluster), cluster, None)
+            }
+        };
+        let outcome = env.step(action)?;
+        let pose = env.pose();
+        loop_state.record_step(step, &outcome, pose);
+        coder.code_into(env.readings(), &mut x)?;
+        if let Some(rec) = recorder.as_mut() {
+            // Every step feeds `/robot/path`; only recorded steps carry the sonar rays.
+            if rec.config().records(step) {
+                ray_ranges(&env, &mut rays);
+            } else {
+                rays.clear();
+            }
+            rec.record_step(&StepRecord {
+                step,
+                pose: [pose.x, pose.y, pose.theta],
+                ray_ranges: &rays,
+                cluster,
+                action,
+                td_error,
+                q_row: agent.table().row(cluster),
+                reward: outcome.reward,
+            })?;
+        }
+        if outcome.failure {
+            if mode == Mode::Train {
+                agent.fail(&x, outcome.reward)?;
+            }
+            let recovery = env.recover()?;
+            loop_state.record_recovery(&recovery, env.pose());
+            coder.code_into(env.readings(), &mut x)?;
+            if let Some(rec) = recorder.as_mut() {
+                for event in failure_events(step, &outcome, &recovery) {
+                    rec.record_event(&event)?;
+                }
+            }
+        }
+        if let Some(row) = loop_state.end_of_step(step) {
+            if let Some(rec) = recorder.as_mut() {
+                rec.record_metrics(&window_metrics(&row))?;
+            }
+            progress(&loop_state.progress(step + 1, &row));
+        }
+    }
+    if let Some(row) = loop_state.flush_partial_window() {
+        if let Some(rec) = recorder.as_mut() {
+            rec.record_metrics(&window_metrics(&row))?;
+        }
+        progress(&loop_state.progress(loop_state.total.summary().steps, &row));
+    }
+    let record_stats = recorder.map(Recorder::finish).transpose()?;
+    Ok(loop_state.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
+}
+
+/// The recorder's events for one failure and the recovery after it.
+fn failure_events(
+    step: u64,
+    outcome: &sonarq_sim::StepOutcome,
+    recovery: &sonarq_sim::RecoveryOutcome,
+) -> Vec<Event> {
+    let cause = if outcome.bumped { "bumper" } else { "danger zone" };
+    let mut events = vec![Event {
+        step,
+        kind: EventKind::Failure { bumped: outcome.bumped, danger: outcome.danger },
+        message: format!("failure at step {step} ({cause})"),
+    }];
+    if recovery.external_reset {
+        events.push(Event {
+            step,
+            kind: EventKind::ExternalReset,
+            message: format!("recovery gave up after {} moves: placed at a random free pose", recovery.moves),
+        });
+    } else {
+        events.push(Event {
+            step,
+            kind: EventKind::Recovery { moves: u32::try_from(recovery.moves).unwrap_or(u32::MAX) },
+            message: format!("recovered in {} moves", recovery.moves),
+        });
+    }
+    events
+}
+
+fn window_metrics(row: &WindowRow) -> WindowMetrics {
+    let f = &row.figures;
+    WindowMetrics {
+        window: row.window,
+        end_step: row.end_step,
+        steps: f.steps,
+        distance_m: f.distance_m,
+        failures: f.failures,
+        collisions: f.collisions,
+        danger_zone: f.danger_zone,
+        external_resets: f.external_resets,
+        mean_distance_between_failures_m: f.mean_distance_between_failures_m,
+        coverage: f.coverage,
+    }
+}
+
+/// `100 · failures / distance`, 0 when nothing was driven.
+pub fn failures_per_100m(figures: &MetricsSummary) -> f64 {
+    if figures.distance_m > 0.0 { 100.0 * figures.failures as f64 / figures.distance_m } else { 0.0 }
+}
+
+/// The loop's bookkeeping: whole-run, window and tail metrics and the trajectory tail.
+struct LoopState {
+    planned: u64,
+    window_len: u64,
+    tail_start: u64,
+    trajectory_len: usize,
+    total: RunMetrics,
+    window: RunMetrics,
+    tail: RunMetrics,
+    windows: Vec<WindowRow>,
+    trajectory: VecDeque<([f64; 2], bool)>,
+}
+
+impl LoopState {
+    fn new(world: &Arc<World>, config: &RunConfig) -> Self {
+        let trajectory_len = match config.trajectory_steps {
+            0 => config.steps,
+            n => n.min(config.steps),
+        };
+        Self {
+            planned: config.steps,
+            window_len: config.window,
+            tail_start: config.steps - config.steps / 10,
+            trajectory_len: usize::try_from(trajectory_len).unwrap_or(usize::MAX),
+            total: RunMetrics::new(Arc::clone(world)),
+            window: RunMetrics::new(Arc::clone(world)),
+            tail: RunMetrics::new(Arc::clone(world)),
+            windows: Vec::new(),
+            trajectory: VecDeque::new(),
+        }
+    }
+
+    fn record_step(&mut self, step: u64, outcome: &sonarq_sim::StepOutcome, pose: sonarq_sim::Pose) {
+        self.total.record_step(outcome, pose);
+        self.window.record_step(outcome, pose);
+        if step >= self.tail_start {
+            self.tail.record_step(outcome, pose);
+        }
+        if self.trajectory.len() == self.trajectory_len {
+            self.trajectory.pop_front();
+        }
+        self.trajectory.push_back(([pose.x, pose.y], outcome.failure));
+    }
+
+    fn record_recovery(&mut self, recovery: &sonarq_sim::RecoveryOutcome, pose: sonarq_sim::Pose) {
+        self.total.record_recovery(recovery, pose);
+        self.window.record_recovery(recovery, pose);
+        if self.tail.summary().steps > 0 {
+            self.tail.record_recovery(recovery, pose);
+        }
+    }
+
+    /// Closes the window if `step` was its last step.
+    fn end_of_step(&mut self, step: u64) -> Option<WindowRow> {
+        ((step + 1) % self.window_len == 0).then(|| self.close_window(step + 1))
+    }
+
+    fn flush_partial_window(&mut self) -> Option<WindowRow> {
+        let steps = self.window.summary().steps;
+        (steps > 0).then(|| self.close_window(self.total.summary().steps))
+    }
+
+    fn close_window(&mut self, end_step: u64) -> WindowRow {
+        let figures = self.window.summary();
+        self.window.clear();
+        let row = WindowRow {
+            window: self.windows.len() as u64,
+            end_step,
+            cumulative_distance_m: self.total.summary().distance_m,
+            failures_per_100m: failures_per_100m(&figures),
+            figures,
+        };
+        self.windows.push(row);
+        row
+    }
+
+    fn progress(&self, step: u64, row: &WindowRow) -> Progress {
+        Progress {
+            step,
+            total: self.planned,
+            failures: self.total.summary().failures,
+            window_m_per_failure: row.figures.mean_distance_between_failures_m,
+        }
+    }
+
+    fn finish(
+        self,
+        agent: Agent,
+        wall_time_s: f64,
+        interrupted: bool,
+        record_stats: Option<RecordStats>,
+    ) -> RunOutcome {
+        let tail = self.tail.summary();
+        RunOutcome {
+            agent,
+            total: self.total.summary(),
+            last_window: (tail.steps > 0).then_some(tail),
+            windows: self.windows,
+            trajectory: self.trajectory.iter().map(|(p, _)| *p).collect(),
+            failure_points: self.trajectory.iter().filter(|(_, f)| *f).map(|(p, _)| *p).collect(),
+            wall_time_s,
+            interrupted,
+            record_stats,
+        }
+    }
+}

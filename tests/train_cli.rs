@@ -1,0 +1,186 @@
+//! The `train` and `eval` binaries end to end: outputs, agreement between files, determinism,
+//! and one clear line for every kind of bad input.
+
+mod common;
+
+use std::path::Path;
+
+use common::{column, eval, metrics, summary, train};
+
+fn out_arg(dir: &Path) -> String {
+    dir.display().to_string()
+}
+
+#[test]
+fn a_short_run_writes_every_output_and_they_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&["--steps", "3000", "--window", "500", "--seed", "3", "--quiet", "--out", &out_arg(&out)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.stderr.is_empty(), "--quiet prints nothing: {}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "agent.json",
+        "metrics.csv",
+        "summary.json",
+        "trajectory.png",
+        "learning.png",
+        "run.mcap",
+        "config.toml",
+    ] {
+        let len = std::fs::metadata(out.join(f)).map_or(0, |m| m.len());
+        assert!(len > 0, "{f} missing or empty");
+    }
+    let s = summary(&out);
+    for key in [
+        "steps",
+        "distance_m",
+        "failures",
+        "collisions",
+        "danger_zone",
+        "external_resets",
+        "mean_distance_between_failures_m",
+        "coverage",
+        "last_window",
+        "world",
+        "seed",
+        "clusters",
+        "steps_per_s",
+        "wall_time_s",
+        "sonarq_version",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(s["steps"], 3000);
+    assert_eq!(s["seed"], 3);
+    assert_eq!(s["world"], "corridor loop");
+    assert_eq!(s["world_source"], "worlds/corridor.toml");
+    let (header, rows) = metrics(&out);
+    assert_eq!(rows.len(), 6, "3000 steps in windows of 500");
+    let sum = |name: &str| column(&header, &rows, name).iter().sum::<f64>();
+    assert_eq!(sum("steps"), 3000.0);
+    assert_eq!(sum("failures"), s["failures"].as_f64().unwrap());
+    assert_eq!(sum("collisions"), s["collisions"].as_f64().unwrap());
+    assert_eq!(sum("external_resets"), s["external_resets"].as_f64().unwrap());
+    assert!((sum("distance_m") - s["distance_m"].as_f64().unwrap()).abs() < 1e-6);
+    let f = s["failures"].as_f64().unwrap();
+    assert_eq!(f, s["collisions"].as_f64().unwrap() + s["danger_zone"].as_f64().unwrap());
+    let mdbf = s["distance_m"].as_f64().unwrap() / f.max(1.0);
+    assert!((s["mean_distance_between_failures_m"].as_f64().unwrap() - mdbf).abs() < 1e-9);
+    assert_eq!(s["last_window"]["steps"], 300, "the final 10 % of the steps");
+}
+
+#[test]
+fn the_same_seed_gives_an_identical_agent() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, seed: &str| {
+        let out = dir.path().join(name);
+        let o = train(&[
+            "--steps",
+            "2000",
+            "--seed",
+            seed,
+            "--record",
+            "off",
+            "--quiet",
+            "--out",
+            &out_arg(&out),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(out.join("agent.json")).unwrap()
+    };
+    assert_eq!(run("a", "11"), run("b", "11"));
+    assert_ne!(run("a", "11"), run("c", "12"));
+}
+
+#[test]
+fn print_config_writes_toml_that_loads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = train(&["--print-config", "--clusters", "20", "--steps", "77"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("steps = 77") && text.contains("n_clusters = 20"), "{text}");
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, &text).unwrap();
+    let o = train(&["--print-config", "--config", &out_arg(&file)]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), text);
+}
+
+fn one_error_line(o: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).trim().to_owned();
+    assert!(!o.status.success());
+    assert_eq!(err.lines().count(), 1, "one line, no backtrace: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn bad_input_gives_one_clear_line_and_a_failing_exit_code() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = train(&["--world", "/no/such/world.toml", "--steps", "10"]);
+    assert!(one_error_line(&o).contains("/no/such/world.toml"));
+    assert_eq!(o.status.code(), Some(1));
+
+    let bad_world = dir.path().join("bad.toml");
+    std::fs::write(&bad_world, "name = \"x\"\n[[wall]]\npoints = [[0, 0], [1, 0]]\nclosed = maybe\n")
+        .unwrap();
+    let err = one_error_line(&train(&["--world", &out_arg(&bad_world), "--steps", "10"]));
+    assert!(err.contains("bad.toml:4"), "{err}");
+
+    let bad_config = dir.path().join("c.toml");
+    std::fs::write(&bad_config, "steps = 10\n[agent]\nclusterz = 3\n").unwrap();
+    let err = one_error_line(&train(&["--config", &out_arg(&bad_config)]));
+    assert!(err.contains("c.toml:3") && err.contains("clusterz"), "{err}");
+
+    let err = one_error_line(&train(&["--steps", "0"]));
+    assert!(err.contains("steps"), "{err}");
+    let err = one_error_line(&train(&["--clusters", "0", "--steps", "5"]));
+    assert!(err.contains("n_clusters"), "{err}");
+    let err = one_error_line(&train(&["--robot", "tank", "--steps", "5"]));
+    assert!(err.contains("tank"), "{err}");
+    let err = one_error_line(&train(&["--policy", "random", "--steps", "5"]));
+    assert!(err.contains("random"), "{err}");
+
+    let file = dir.path().join("a_file");
+    std::fs::write(&file, "").unwrap();
+    let err = one_error_line(&train(&["--steps", "5", "--out", &out_arg(&file.join("sub"))]));
+    assert!(err.contains("a_file"), "{err}");
+
+    let o = train(&["--steps", "many"]);
+    assert_eq!(o.status.code(), Some(2), "usage errors exit with 2");
+    let o = eval(&["--world", "corridor"]);
+    assert_eq!(o.status.code(), Some(2), "eval needs --agent or --untrained");
+}
+
+#[test]
+fn eval_of_a_missing_or_broken_agent_is_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = one_error_line(&eval(&["--agent", "/no/agent.json", "--steps", "5"]));
+    assert!(err.contains("/no/agent.json"), "{err}");
+    let broken = dir.path().join("agent.json");
+    std::fs::write(&broken, "{\"format\": \"sonarq-agent\", \"version\": 99}").unwrap();
+    let err = one_error_line(&eval(&["--agent", &out_arg(&broken), "--steps", "5"]));
+    assert!(err.contains("version 99"), "{err}");
+}
+
+#[test]
+fn help_lists_every_option_with_units_and_defaults() {
+    let o = train(&["--help"]);
+    let help = String::from_utf8(o.stdout).unwrap();
+    for flag in [
+        "--world",
+        "--config",
+        "--steps",
+        "--seed",
+        "--clusters",
+        "--policy",
+        "--robot",
+        "--out",
+        "--record",
+        "--quiet",
+        "--print-config",
+        "--window",
+    ] {
+        assert!(help.contains(flag), "--help lacks {flag}");
+    }
+    assert!(help.contains("default: 100000") && help.contains("corridor"), "{help}");
+}
