@@ -6,6 +6,8 @@ use pyo3::exceptions::{
     PyValueError,
 };
 use sonarq::learn::LearnError;
+use sonarq::record::RecordError;
+use sonarq::sim::SimError;
 
 /// Every failure a binding can report, mapped to one Python exception class.
 #[derive(Debug, thiserror::Error)]
@@ -13,6 +15,12 @@ pub enum BindError {
     /// An error of the learning core.
     #[error(transparent)]
     Learn(#[from] LearnError),
+    /// An error of the simulator (world files included).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// An error of the recorder or the plots.
+    #[error(transparent)]
+    Record(#[from] RecordError),
     /// An argument with the right type but a bad value (shape, range, name).
     #[error("{0}")]
     Value(String),
@@ -47,12 +55,28 @@ impl From<BindError> for PyErr {
     fn from(err: BindError) -> Self {
         let message = err.to_string();
         match err {
-            BindError::Learn(LearnError::Io { source, .. }) | BindError::Io { source, .. } => {
-                io_error(message, source.kind())
+            BindError::Learn(LearnError::Io { source, .. })
+            | BindError::Sim(SimError::Io { source, .. })
+            | BindError::Record(RecordError::Io { source, .. })
+            | BindError::Io { source, .. } => io_error(message, source.kind()),
+            BindError::Sim(SimError::NeedsRecovery) | BindError::State(_) => PyRuntimeError::new_err(message),
+            BindError::Learn(_) | BindError::Sim(_) | BindError::Record(_) | BindError::Value(_) => {
+                PyValueError::new_err(message)
             }
-            BindError::Learn(_) | BindError::Value(_) => PyValueError::new_err(message),
             BindError::Type(_) => PyTypeError::new_err(message),
-            BindError::State(_) => PyRuntimeError::new_err(message),
+        }
+    }
+}
+
+/// Unwraps the facade's error into the bridge, keeping the underlying error's class.
+pub fn from_facade(err: sonarq::Error) -> BindError {
+    match err {
+        sonarq::Error::Learn(e) => BindError::Learn(e),
+        sonarq::Error::Sim(e) => BindError::Sim(e),
+        sonarq::Error::Record(e) => BindError::Record(e),
+        sonarq::Error::Io { path, source } => BindError::Io { path: path.display().to_string(), source },
+        other @ (sonarq::Error::Config { .. } | sonarq::Error::Invalid { .. }) => {
+            BindError::Value(other.to_string())
         }
     }
 }

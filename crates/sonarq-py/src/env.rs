@@ -1,0 +1,308 @@
+//! `sonarq.Env` and `sonarq.VecEnv`: the simulator from Python.
+
+use std::sync::Arc;
+
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sonarq::sim::{Env, Pose, SimError, VecEnv, World};
+
+use crate::arrays::float_array;
+use crate::error::{BindError, BindResult};
+use crate::options::{env_config, world_arg};
+
+/// A step's info dict: `bumped`, `danger`, `distance` (metres).
+fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("bumped", outcome.bumped)?;
+    d.set_item("danger", outcome.danger)?;
+    d.set_item("distance", outcome.distance_m)?;
+    Ok(d)
+}
+
+fn sim_error(err: SimError) -> BindError {
+    match err {
+        SimError::NeedsRecovery => BindError::State(err.to_string()),
+        other => BindError::from(other),
+    }
+}
+
+/// Reads an action: a non-negative integer (NumPy integers too).
+fn action_arg(action: &Bound<'_, PyAny>, count: usize) -> BindResult<usize> {
+    if action.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(BindError::Type("`action` must be an integer, got bool".into()));
+    }
+    let Ok(a) = action.extract::<i64>() else {
+        let type_name = action.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string());
+        return Err(BindError::Type(format!("`action` must be an integer, got {type_name}")));
+    };
+    usize::try_from(a)
+        .ok()
+        .filter(|&a| a < count)
+        .ok_or_else(|| BindError::Value(format!("`action` must be in 0..{count}, got {a}")))
+}
+
+/// `Env.step`'s `(ranges, reward, failure, info)`.
+type StepResult<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, Bound<'py, PyDict>);
+
+/// One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
+#[pyclass(name = "Env", module = "sonarq._sonarq")]
+pub struct PyEnv {
+    inner: Env,
+    seed: u64,
+    external_resets: u64,
+}
+
+#[pymethods]
+impl PyEnv {
+    #[new]
+    #[pyo3(signature = (world, *, seed = 0, **options))]
+    fn new(world: &Bound<'_, PyAny>, seed: u64, options: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
+        let (world, _) = world_arg(world)?;
+        let config = env_config(options)?;
+        Ok(Self { inner: Env::new(world, config, seed)?, seed, external_resets: 0 })
+    }
+
+    /// Back to the start pose (or a seeded random free pose); `seed` first reseeds the RNG.
+    #[pyo3(signature = (*, seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(seed) = seed {
+            self.seed = seed;
+            self.inner.reseed(seed);
+        }
+        Ok(PyArray1::from_slice(py, self.inner.reset()?))
+    }
+
+    /// To a seeded random free pose in the safe zone.
+    fn reset_random<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        Ok(PyArray1::from_slice(py, self.inner.reset_random()?))
+    }
+
+    /// Executes an action: `(ranges, reward, failure, info)`.
+    fn step<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> BindResult<StepResult<'py>> {
+        let action = action_arg(action, self.inner.num_actions())?;
+        let outcome = self.inner.step(action).map_err(sim_error)?;
+        let info = info(py, &outcome).map_err(|e| BindError::State(e.to_string()))?;
+        Ok((PyArray1::from_slice(py, self.inner.readings()), outcome.reward, outcome.failure, info))
+    }
+
+    /// Runs the recovery rules after a failure and returns the new ranges.
+    fn recover<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        let outcome = self.inner.recover()?;
+        self.external_resets += u64::from(outcome.external_reset);
+        Ok(PyArray1::from_slice(py, self.inner.readings()))
+    }
+
+    /// Places the robot at `(x, y, theta)` and returns the ranges there.
+    fn set_pose<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: f64,
+        y: f64,
+        theta: f64,
+    ) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        Ok(PyArray1::from_slice(py, self.inner.set_pose(Pose::new(x, y, theta))?))
+    }
+
+    /// The robot's pose `(x, y, theta)`, metres and radians.
+    #[getter]
+    fn pose(&self) -> (f64, f64, f64) {
+        let p = self.inner.pose();
+        (p.x, p.y, p.theta)
+    }
+
+    /// The latest ranges, metres (a copy).
+    #[getter]
+    fn ranges<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.readings())
+    }
+
+    /// Distance from the robot's footprint to the nearest obstacle, metres.
+    #[getter]
+    fn clearance(&self) -> f64 {
+        self.inner.world().footprint_clearance(self.inner.robot(), self.inner.pose())
+    }
+
+    /// Whether a failure awaits `recover()`.
+    #[getter]
+    fn failed(&self) -> bool {
+        self.inner.is_failed()
+    }
+
+    /// Recoveries that gave up and placed the robot at a random free pose.
+    #[getter]
+    fn external_resets(&self) -> u64 {
+        self.external_resets
+    }
+
+    /// Number of actions.
+    #[getter]
+    fn n_actions(&self) -> usize {
+        self.inner.num_actions()
+    }
+
+    /// Number of sonars.
+    #[getter]
+    fn n_sonars(&self) -> usize {
+        self.inner.num_sonars()
+    }
+
+    /// Sonar maximum range, metres.
+    #[getter]
+    fn max_range(&self) -> f64 {
+        self.inner.sonar().max_range_m()
+    }
+
+    /// The seed of the current RNG stream.
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The robot's outline in the world frame at its pose, shape (P, 2).
+    fn outline<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> =
+            self.inner.robot().outline_at(self.inner.pose()).iter().map(|p| p.to_vec()).collect();
+        crate::arrays::rows_to_array(py, &rows)
+    }
+
+    /// Sonar mounts `(x, y, heading)` in the robot frame (metres, radians), shape (S, 3).
+    fn sonar_poses<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> = self
+            .inner
+            .robot()
+            .sonars()
+            .iter()
+            .map(|m| vec![m.x_m, m.y_m, m.heading_deg.to_radians()])
+            .collect();
+        crate::arrays::rows_to_array(py, &rows)
+    }
+
+    /// The world.
+    #[getter]
+    fn world(&self) -> crate::world::PyWorld {
+        crate::world::PyWorld {
+            inner: Arc::clone(self.inner.world()),
+            source: self.inner.world().source().to_owned(),
+        }
+    }
+}
+
+/// B environments stepped in parallel (GIL released), bit-identical to stepping them one by one.
+#[pyclass(name = "VecEnv", module = "sonarq._sonarq")]
+pub struct PyVecEnv {
+    inner: VecEnv,
+}
+
+fn batch<'py>(
+    py: Python<'py>,
+    flat: &[f64],
+    rows: usize,
+    cols: usize,
+) -> BindResult<Bound<'py, PyArray2<f64>>> {
+    PyArray1::from_slice(py, flat).reshape([rows, cols]).map_err(|e| BindError::Value(e.to_string()))
+}
+
+#[pymethods]
+impl PyVecEnv {
+    #[new]
+    #[pyo3(signature = (world, n, *, seed = 0, **options))]
+    fn new(
+        world: &Bound<'_, PyAny>,
+        n: usize,
+        seed: u64,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> BindResult<Self> {
+        if n == 0 {
+            return Err(BindError::Value("`n` must be at least 1".into()));
+        }
+        let (world, _): (Arc<World>, String) = world_arg(world)?;
+        let config = env_config(options)?;
+        Ok(Self { inner: VecEnv::new(&world, &config, n, seed)? })
+    }
+
+    /// Resets every environment; ranges of shape (n, sonars).
+    fn reset<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
+        let (n, s) = (self.inner.len(), self.inner.num_sonars());
+        let flat = self.inner.reset()?.to_vec();
+        batch(py, &flat, n, s)
+    }
+
+    /// Steps every environment: `(ranges (n, S), rewards (n,), failures (n,), bumped (n,))`.
+    #[expect(clippy::type_complexity, reason = "the Python tuple of four arrays")]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> BindResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+    )> {
+        let n = self.inner.len();
+        let array = float_array(actions, "actions")?;
+        let view = array.as_array();
+        if view.ndim() != 1 || view.len() != n {
+            return Err(BindError::Value(format!(
+                "`actions` must have shape ({n},), got {:?}",
+                view.shape()
+            )));
+        }
+        let count = self.inner.num_actions();
+        let mut acts = Vec::with_capacity(n);
+        for &a in view {
+            if a.fract() != 0.0 || a < 0.0 || a >= count as f64 {
+                return Err(BindError::Value(format!(
+                    "every action must be an integer in 0..{count}, got {a}"
+                )));
+            }
+            acts.push(a as usize);
+        }
+        let inner = &mut self.inner;
+        py.detach(|| inner.step(&acts).map(|_| ()))?;
+        let outcomes = self.inner.outcomes();
+        let rewards: Vec<f64> = outcomes.iter().map(|o| o.reward).collect();
+        let failures: Vec<bool> = outcomes.iter().map(|o| o.failure).collect();
+        let bumped: Vec<bool> = outcomes.iter().map(|o| o.bumped).collect();
+        let ranges = batch(py, self.inner.readings(), n, self.inner.num_sonars())?;
+        Ok((
+            ranges,
+            PyArray1::from_vec(py, rewards),
+            PyArray1::from_vec(py, failures),
+            PyArray1::from_vec(py, bumped),
+        ))
+    }
+
+    /// Poses of every environment, shape (n, 3).
+    #[getter]
+    fn poses<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = self
+            .inner
+            .envs()
+            .iter()
+            .flat_map(|e| {
+                let p = e.pose();
+                [p.x, p.y, p.theta]
+            })
+            .collect();
+        batch(py, &flat, self.inner.len(), 3)
+    }
+
+    /// Number of environments.
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Number of actions.
+    #[getter]
+    fn n_actions(&self) -> usize {
+        self.inner.num_actions()
+    }
+
+    /// Number of sonars.
+    #[getter]
+    fn n_sonars(&self) -> usize {
+        self.inner.num_sonars()
+    }
+}

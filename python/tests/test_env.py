@@ -1,0 +1,170 @@
+"""sonarq.World, Env and VecEnv: geometry against hand computation, the failure/recovery
+protocol, determinism, and errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sonarq
+
+BOX = """
+name = "box"
+[start]
+x = 2.0
+y = 1.5
+theta_deg = 0
+[[wall]]
+points = [[0, 0], [4, 0], [4, 3], [0, 3]]
+closed = true
+"""
+
+
+@pytest.fixture
+def box() -> sonarq.World:
+    return sonarq.World.from_toml(BOX, source="box.toml")
+
+
+def test_world_geometry(box: sonarq.World) -> None:
+    np.testing.assert_allclose(box.bounds, [0, 0, 4, 3])
+    assert box.segments.shape == (4, 4)
+    assert box.start == (2.0, 1.5, 0.0)
+    assert box.name == "box"
+    assert "corridor" in sonarq.World.shipped()
+
+
+def test_shipped_worlds_load_by_name_and_path(repo) -> None:
+    for name in sonarq.World.shipped():
+        by_name = sonarq.World.load(name)
+        by_path = sonarq.World.load(repo / "worlds" / f"{name}.toml")
+        np.testing.assert_array_equal(by_name.segments, by_path.segments)
+        assert by_name.start is not None
+
+
+def test_single_ray_readings_equal_exact_distances(box: sonarq.World) -> None:
+    env = sonarq.Env(box, robot="disc", sonar_rays=1, reduction="single")
+    ranges = env.set_pose(2.0, 1.5, 0.0)
+    poses = env.sonar_poses()
+    for (mx, my, heading), r in zip(poses, ranges):
+        ox, oy = 2.0 + mx, 1.5 + my
+        dx, dy = math.cos(heading), math.sin(heading)
+        hits = []
+        if dx > 1e-12:
+            hits.append((4.0 - ox) / dx)
+        if dx < -1e-12:
+            hits.append(-ox / dx)
+        if dy > 1e-12:
+            hits.append((3.0 - oy) / dy)
+        if dy < -1e-12:
+            hits.append(-oy / dy)
+        assert r == pytest.approx(min(hits), abs=1e-4)
+
+
+def test_reset_step_protocol(box: sonarq.World) -> None:
+    env = sonarq.Env(box, seed=1)
+    ranges = env.reset()
+    assert ranges.shape == (8,) and ranges.dtype == np.float64
+    ranges, reward, failure, info = env.step(0)
+    assert type(reward) is float and type(failure) is bool
+    assert set(info) >= {"bumped", "distance"} and type(info["bumped"]) is bool
+    assert info["distance"] == pytest.approx(0.1)
+    x, y, theta = env.pose
+    assert (x, y, theta) == pytest.approx((2.1, 1.5, 0.0))
+    for _ in range(200):
+        ranges, reward, failure, info = env.step(0)
+        if failure:
+            break
+    assert failure and reward == -1.0, "driving straight at a wall fails"
+    with pytest.raises(RuntimeError, match="recover"):
+        env.step(0)
+    ranges = env.recover()
+    assert not env.failed
+    assert ranges.min() > 0.25 - 1e-9, "recovery ends in the safe zone"
+    env.step(1)
+
+
+def test_failure_is_bumper_or_danger_zone(box: sonarq.World) -> None:
+    env = sonarq.Env(box, seed=0)
+    for _ in range(500):
+        ranges, _reward, failure, info = env.step(0)
+        assert failure == (info["bumped"] or bool(ranges.min() < 0.15))
+        assert env.clearance >= 0.0
+        if failure:
+            env.recover()
+
+
+def test_same_seed_same_run(box: sonarq.World) -> None:
+    def run(seed: int) -> bytes:
+        env = sonarq.Env(box, seed=seed, noise_std=0.02, dropout=0.05)
+        out = [env.reset()]
+        rng = np.random.default_rng(0)
+        for a in rng.integers(0, 3, 400):
+            ranges, _, failure, _ = env.step(int(a))
+            out.append(ranges)
+            if failure:
+                out.append(env.recover())
+        return np.concatenate(out).tobytes()
+
+    assert run(3) == run(3)
+    assert run(3) != run(4)
+
+
+def test_reset_with_seed_restarts_identically(box: sonarq.World) -> None:
+    env = sonarq.Env(box, noise_std=0.05)
+    a = env.reset(seed=9)
+    env.step(0)
+    b = env.reset(seed=9)
+    np.testing.assert_array_equal(a, b)
+    assert env.pose == (2.0, 1.5, 0.0)
+
+
+def test_bad_arguments(box: sonarq.World, tmp_path) -> None:
+    env = sonarq.Env(box)
+    with pytest.raises(ValueError, match="action"):
+        env.step(3)
+    with pytest.raises(ValueError, match="action"):
+        env.step(-1)
+    with pytest.raises(TypeError):
+        env.step("left")  # type: ignore[arg-type]
+    with pytest.raises(TypeError):
+        env.step(1.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        env.set_pose(0.05, 1.5, 0.0)
+    with pytest.raises(ValueError, match="tank"):
+        sonarq.Env(box, robot="tank")
+    with pytest.raises(ValueError, match="danger_zone"):
+        sonarq.Env(box, danger_zone=-1.0)
+    with pytest.raises(TypeError, match="colour"):
+        sonarq.Env(box, colour="red")
+    with pytest.raises(FileNotFoundError):
+        sonarq.Env(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = 'x'\n[[wall]]\npoints = 3\n")
+    with pytest.raises(ValueError, match=r"bad\.toml:3"):
+        sonarq.World.load(bad)
+    assert env.pose == (2.0, 1.5, 0.0), "rejected calls change nothing"
+
+
+def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
+    n = 4
+    vec = sonarq.VecEnv(box, n, seed=5, noise_std=0.01)
+    obs = vec.reset()
+    assert obs.shape == (n, 8) and len(vec) == n
+    rng = np.random.default_rng(1)
+    actions = rng.integers(0, 3, (300, n))
+    history = []
+    for a in actions:
+        ranges, rewards, failures, _bumped = vec.step(a)
+        assert ranges.shape == (n, 8) and rewards.shape == (n,) and failures.dtype == np.bool_
+        history.append(ranges.copy())
+    vec2 = sonarq.VecEnv(box, n, seed=5, noise_std=0.01)
+    vec2.reset()
+    for a, h in zip(actions, history):
+        np.testing.assert_array_equal(vec2.step(a)[0], h)
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros(n + 1))
+    with pytest.raises(ValueError, match="action"):
+        vec.step(np.full(n, 7))
+    with pytest.raises(ValueError):
+        sonarq.VecEnv(box, 0)

@@ -1,0 +1,101 @@
+"""sonarq.gym: registration, Gymnasium's checker, the continuing-task reset semantics."""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium
+import numpy as np
+import pytest
+import sonarq
+import sonarq.gym as sgym
+from gymnasium.utils.env_checker import check_env
+
+
+def test_every_shipped_world_is_registered() -> None:
+    for name in sonarq.World.shipped():
+        assert sgym.env_id(name) in gymnasium.registry
+    assert "sonarq/World-v0" in gymnasium.registry
+    assert sgym.env_id("l_corridor") == "sonarq/LCorridor-v0"
+
+
+def test_passes_gymnasiums_checker_without_warnings() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        env = gymnasium.make("sonarq/Corridor-v0")
+        check_env(env.unwrapped, skip_render_check=False)
+        coded = gymnasium.make("sonarq/World-v0", world="ring", observation="coded")
+        check_env(coded.unwrapped)
+
+
+def test_spaces_and_types() -> None:
+    env = gymnasium.make("sonarq/Corridor-v0")
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.shape == (8,) and env.observation_space.dtype == np.float32
+    assert env.action_space == gymnasium.spaces.Discrete(3)
+    assert obs in env.observation_space and info == {}
+    obs, reward, terminated, truncated, info = env.step(0)
+    assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+    assert all(not isinstance(v, float) or k == "distance" for k, v in info.items())
+
+
+def test_terminated_on_failure_and_reset_recovers_in_place() -> None:
+    env = gymnasium.make("sonarq/Corridor-v0").unwrapped
+    env.reset(seed=0)
+    for _ in range(2000):
+        obs, reward, terminated, _, _ = env.step(0)
+        if terminated:
+            break
+    assert terminated and reward == -1.0
+    before = env.sim.pose
+    with pytest.raises(RuntimeError):
+        env.step(0)
+    obs, _ = env.reset()
+    after = env.sim.pose
+    assert np.hypot(after[0] - before[0], after[1] - before[1]) < 2.0, "recovery continues nearby"
+    assert obs.min() > 0.25 - 1e-6
+
+
+def test_seeded_resets_are_identical_and_restart_is_random() -> None:
+    env = gymnasium.make("sonarq/Corridor-v0", noise_std=0.05).unwrapped
+    a, _ = env.reset(seed=3)
+    env.step(1)
+    b, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(a, b)
+    start = env.sim.pose
+    env.reset(options={"restart": True})
+    assert env.sim.pose != start
+
+
+def test_time_limit_truncates() -> None:
+    env = gymnasium.make("sonarq/Ring-v0", max_episode_steps=5)
+    env.reset(seed=0)
+    truncated = False
+    for _ in range(5):
+        _, _, terminated, truncated, _ = env.step(0)
+        if terminated:
+            env.reset()
+    assert truncated
+
+
+def test_render_rgb_array() -> None:
+    env = gymnasium.make("sonarq/Office-v0", render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8
+    assert (frame == 0).all(axis=2).any(), "walls are drawn"
+    assert ((frame[..., 0] > 200) & (frame[..., 1] < 80)).any(), "sonar beams are drawn"
+
+
+def test_vector_env() -> None:
+    envs = gymnasium.make_vec("sonarq/Corridor-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    obs, _ = envs.reset(seed=0)
+    assert obs.shape == (4, 8) and obs.dtype == np.float32
+    obs, rewards, terminated, _truncated, _info = envs.step(np.array([0, 1, 2, 0]))
+    assert rewards.shape == (4,) and terminated.dtype == np.bool_
+    short = gymnasium.make_vec(
+        "sonarq/Ring-v0", num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=3
+    )
+    short.reset(seed=1)
+    truncations = [short.step(np.array([0, 0]))[3] for _ in range(3)]
+    assert truncations[-1].all() and not truncations[0].any()
