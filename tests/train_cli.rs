@@ -184,3 +184,36 @@ fn help_lists_every_option_with_units_and_defaults() {
     }
     assert!(help.contains("default: 100000") && help.contains("corridor"), "{help}");
 }
+
+#[test]
+fn ctrl_c_ends_the_run_with_every_output_valid() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .spawn()
+        .unwrap();
+    // Wait until the run is under way (run.mcap is created at the start), then interrupt it.
+    let started = std::time::Instant::now();
+    while !out.join("run.mcap").exists() && started.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let killed = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert!(status.success(), "an interrupted run exits cleanly: {status:?}");
+    let s = summary(&out);
+    assert_eq!(s["interrupted"], true);
+    let steps = s["steps"].as_u64().unwrap();
+    assert!(steps > 0 && steps < 100_000_000, "{steps}");
+    let (header, rows) = metrics(&out);
+    assert_eq!(
+        column(&header, &rows, "steps").iter().sum::<f64>(),
+        steps as f64,
+        "the partial window is kept"
+    );
+    sonarq::learn::Agent::load(&out.join("agent.json")).expect("a valid checkpoint");
+    let mcap = std::fs::read(out.join("run.mcap")).unwrap();
+    assert!(mcap.ends_with(b"\x89MCAP0\r\n"), "the MCAP footer was written");
+}
