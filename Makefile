@@ -45,15 +45,19 @@ py-test: wheel ## pytest against the installed wheel
 
 .PHONY: py-lint
 py-lint: venv ## ruff, and mypy's stubtest of the hand-written stubs against the wheel
-	$(VENV_ABS)/bin/ruff check python
-	$(VENV_ABS)/bin/ruff format --check python
+	$(VENV_ABS)/bin/ruff check python benches
+	$(VENV_ABS)/bin/ruff format --check python benches
 	$(PY) -m mypy.stubtest sonarq._sonarq
 
 .PHONY: bench
 bench: ## Criterion benchmarks (release)
 	cargo bench --locked
 
+.PHONY: bench-py
+bench-py: wheel ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
+	$(PY) benches/python_step.py
+
 .PHONY: fmt
 fmt: ## Format the Rust and Python code
 	cargo fmt --all
-	$(VENV_ABS)/bin/ruff format python
+	$(VENV_ABS)/bin/ruff format python benches
