@@ -3,11 +3,14 @@ protocol, determinism, and errors."""
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
 import pytest
 import sonarq
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 BOX = """
 name = "box"
@@ -168,3 +171,23 @@ def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
         vec.step(np.full(n, 7))
     with pytest.raises(ValueError):
         sonarq.VecEnv(box, 0)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    action=st.one_of(st.integers(-5, 10), st.floats(allow_nan=True), st.text(max_size=3), st.none()),
+    pose=st.tuples(*[st.floats(allow_nan=True, allow_infinity=True, width=32)] * 3),
+    kwargs=st.dictionaries(
+        st.sampled_from(["sonar_rays", "beam_width_deg", "max_range", "noise_std", "dropout", "danger_zone"]),
+        st.one_of(st.integers(-3, 100), st.floats(allow_nan=True, allow_infinity=True)),
+        max_size=2,
+    ),
+)
+def test_no_argument_panics(action: object, pose: tuple[float, float, float], kwargs: dict) -> None:
+    try:
+        env = sonarq.Env("ring", **kwargs)
+    except (ValueError, TypeError):
+        return
+    for call in (lambda: env.step(action), lambda: env.set_pose(*pose), env.recover):
+        with contextlib.suppress(ValueError, TypeError, RuntimeError):
+            call()
