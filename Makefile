@@ -7,6 +7,9 @@ VENV_ABS := $(abspath $(VENV))
 PY := $(VENV_ABS)/bin/python
 PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mypy ruff
 WHEEL_DIR := target/wheels
+# `make test` builds the wheel in the dev profile, reusing the test build's optimised
+# dependencies; `pip install .` and the benchmarks use release.
+WHEEL_PROFILE ?= dev
 
 .PHONY: help
 help: ## List the targets
@@ -34,9 +37,9 @@ $(VENV_ABS)/.deps: pyproject.toml
 venv: $(VENV_ABS)/.deps ## Create .venv with the Python build and test tools
 
 .PHONY: wheel
-wheel: venv ## Build the release wheel with maturin and install it into .venv
+wheel: venv ## Build the wheel with maturin (WHEEL_PROFILE=dev|release) and install it into .venv
 	rm -rf $(WHEEL_DIR)
-	$(VENV_ABS)/bin/maturin build --release --locked --quiet --interpreter $(PY) --out $(WHEEL_DIR)
+	$(VENV_ABS)/bin/maturin build --profile $(WHEEL_PROFILE) --locked --quiet --interpreter $(PY) --out $(WHEEL_DIR)
 	$(PY) -m pip install --quiet --force-reinstall --no-deps $(WHEEL_DIR)/*.whl
 
 .PHONY: py-test
@@ -54,7 +57,8 @@ bench: ## Criterion benchmarks (release)
 	cargo bench --locked
 
 .PHONY: bench-py
-bench-py: wheel ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
+bench-py: ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
+	$(MAKE) wheel WHEEL_PROFILE=release
 	$(PY) benches/python_step.py
 
 .PHONY: fmt
