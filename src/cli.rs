@@ -11,11 +11,13 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use sonarq_learn::PolicyKind;
+use sonarq_learn::{Agent, PolicyKind};
 use sonarq_sim::RobotConfig;
 
 use crate::config::RunConfig;
+use crate::job::Job;
 use crate::outputs::Summary;
+use crate::run::Mode;
 use crate::run::Progress;
 use crate::worlds::DEFAULT_WORLD;
 
@@ -227,6 +229,28 @@ pub fn print_summary(summary: &Summary, out: &Path, quiet: bool) {
         );
     }
     eprintln!("outputs in {}", out.display());
+}
+
+/// The rest of `train` and `eval` once the config is known: `--print-config`, or the job with
+/// Ctrl-C handling, progress display and the closing summary.
+pub fn run_job(
+    common: &CommonArgs,
+    config: RunConfig,
+    mode: Mode,
+    agent: Option<Agent>,
+) -> anyhow::Result<()> {
+    if common.print_config {
+        print!("{}", config.to_toml_string()?);
+        return Ok(());
+    }
+    let out = common.out_dir(config.seed);
+    let stop = install_stop_flag()?;
+    let mut reporter = Reporter::new(common.quiet, config.steps);
+    let job = Job { world: common.world.clone(), config, mode, agent, out: Some(out.clone()) };
+    let result = job.execute(&stop, &mut |p| reporter.update(p));
+    reporter.finish();
+    print_summary(&result?.summary, &out, common.quiet);
+    Ok(())
 }
 
 /// Runs `main`, printing an error as one line (with its causes) and exiting 1.

@@ -6,9 +6,9 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 use clap::Parser;
-use sonarq::cli::{CommonArgs, Reporter, install_stop_flag, print_summary, report};
+use sonarq::Mode;
+use sonarq::cli::{CommonArgs, report, run_job};
 use sonarq::learn::Agent;
-use sonarq::{Job, Mode};
 
 /// Evaluate an agent greedily (no learning) and write summary.json, metrics.csv and the figures.
 #[derive(Debug, Parser)]
@@ -40,17 +40,5 @@ fn eval(cli: &Cli) -> anyhow::Result<()> {
         (None, false) if cli.common.print_config => None,
         (None, false) => bail!("give --agent PATH or --untrained"),
     };
-    if cli.common.print_config {
-        print!("{}", config.to_toml_string()?);
-        return Ok(());
-    }
-    let out = cli.common.out_dir(config.seed);
-    let stop = install_stop_flag()?;
-    let mut reporter = Reporter::new(cli.common.quiet, config.steps);
-    let job =
-        Job { world: cli.common.world.clone(), config, mode: Mode::Eval, agent, out: Some(out.clone()) };
-    let result = job.execute(&stop, &mut |p| reporter.update(p));
-    reporter.finish();
-    print_summary(&result?.summary, &out, cli.common.quiet);
-    Ok(())
+    run_job(&cli.common, config, Mode::Eval, agent)
 }

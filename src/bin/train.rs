@@ -5,8 +5,8 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use sonarq::cli::{CommonArgs, Reporter, install_stop_flag, parse_policy, print_summary, report};
-use sonarq::{Job, Mode};
+use sonarq::Mode;
+use sonarq::cli::{CommonArgs, parse_policy, report, run_job};
 
 /// Learn reactive obstacle avoidance (Kohonen states + Q-learning with replacing traces).
 ///
@@ -36,22 +36,5 @@ fn train(cli: &Cli) -> anyhow::Result<()> {
         config.agent.policy = parse_policy(policy)?;
         config.validate()?;
     }
-    if cli.common.print_config {
-        print!("{}", config.to_toml_string()?);
-        return Ok(());
-    }
-    let out = cli.common.out_dir(config.seed);
-    let stop = install_stop_flag()?;
-    let mut reporter = Reporter::new(cli.common.quiet, config.steps);
-    let job = Job {
-        world: cli.common.world.clone(),
-        config,
-        mode: Mode::Train,
-        agent: None,
-        out: Some(out.clone()),
-    };
-    let result = job.execute(&stop, &mut |p| reporter.update(p));
-    reporter.finish();
-    print_summary(&result?.summary, &out, cli.common.quiet);
-    Ok(())
+    run_job(&cli.common, config, Mode::Train, None)
 }
