@@ -18,9 +18,14 @@
 //! radius = 0.3
 //! [[polygon]]
 //! points = [[2, 2], [3, 2], [2.5, 3]]
+//! [[point]]              # a named point of interest (not an obstacle), e.g. an ARIA goal
+//! name = "Goal 1"
+//! x = 3.0
+//! y = 1.5
 //! ```
 //!
 //! Unknown keys are errors; every error names the file, the line and the problem.
+//! [`write`] turns any [`World`] (whatever format it came from) back into this format.
 
 use std::path::Path;
 
@@ -29,7 +34,7 @@ use toml::Spanned;
 
 use crate::error::{Result, SimError};
 use crate::pose::Pose;
-use crate::world::{Obstacle, WorldSpec};
+use crate::world::{ImportOptions, NamedPoint, Obstacle, World, WorldSpec};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -44,6 +49,19 @@ struct TomlWorld {
     circle: Vec<Spanned<TomlCircle>>,
     #[serde(default)]
     polygon: Vec<Spanned<TomlPolygon>>,
+    #[serde(default)]
+    point: Vec<Spanned<TomlPoint>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlPoint {
+    #[serde(default)]
+    name: String,
+    x: f64,
+    y: f64,
+    #[serde(default)]
+    theta_deg: f64,
 }
 
 #[derive(Deserialize)]
@@ -95,7 +113,7 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Reads and parses a TOML world file.
-pub(crate) fn import(path: &Path, label: &str) -> Result<WorldSpec> {
+pub(crate) fn import(path: &Path, label: &str, _options: ImportOptions) -> Result<WorldSpec> {
     let text =
         std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     parse(&text, label)
@@ -138,12 +156,96 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
     let name = doc.name.unwrap_or_else(|| {
         Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned())
     });
+    let points = doc
+        .point
+        .into_iter()
+        .map(|p| {
+            let line = line_of(p.span().start);
+            let p = p.into_inner();
+            (NamedPoint { name: p.name, pose: Pose::from_degrees(p.x, p.y, p.theta_deg) }, line)
+        })
+        .collect();
     Ok(WorldSpec {
         name,
         source: label.to_owned(),
         start,
         obstacles: obstacles.into_iter().map(|(at, o)| (o, line_of(at))).collect(),
+        points,
     })
+}
+
+/// A float as TOML: Rust's shortest round-trip form (`1.0`, `0.25`, `1e-7`), so that reading
+/// it back gives the same bits.
+fn num(v: f64) -> String {
+    format!("{v:?}")
+}
+
+fn pair(p: [f64; 2]) -> String {
+    format!("[{}, {}]", num(p[0]), num(p[1]))
+}
+
+fn pairs(points: &[[f64; 2]]) -> String {
+    let items: Vec<String> = points.iter().map(|p| pair(*p)).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// Writes `world` in the native TOML format: name, start pose, every obstacle in order, and
+/// the named points. Loading the text back gives the same obstacles (bit for bit), start and
+/// points.
+///
+/// # Example
+/// ```
+/// use sonarq_sim::{Obstacle, Pose, World, toml_format};
+/// let room = vec![Obstacle::Wall { points: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]], closed: true }];
+/// let world = World::new("room", room, Some(Pose::new(2.0, 1.0, 0.0)))?;
+/// let again = World::from_toml_str(&toml_format::write(&world), "again.toml")?;
+/// assert_eq!(again.obstacles(), world.obstacles());
+/// # Ok::<(), sonarq_sim::SimError>(())
+/// ```
+pub fn write(world: &World) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    let quoted = |s: &str| toml::Value::String(s.to_owned()).to_string();
+    let _ = writeln!(out, "# Written by sonarq from {}", world.source().replace(['\n', '\r'], " "));
+    let _ = writeln!(out, "name = {}", quoted(world.name()));
+    if let Some(s) = world.start() {
+        let _ = writeln!(
+            out,
+            "\n[start]\nx = {}\ny = {}\ntheta_deg = {}",
+            num(s.x),
+            num(s.y),
+            num(s.theta.to_degrees())
+        );
+    }
+    for obstacle in world.obstacles() {
+        let _ = match obstacle {
+            Obstacle::Wall { points, closed } => {
+                writeln!(out, "\n[[wall]]\npoints = {}\nclosed = {closed}", pairs(points))
+            }
+            Obstacle::Box { center, size, angle_deg } => writeln!(
+                out,
+                "\n[[box]]\ncenter = {}\nsize = {}\nangle_deg = {}",
+                pair(*center),
+                pair(*size),
+                num(*angle_deg)
+            ),
+            Obstacle::Circle { center, radius } => {
+                writeln!(out, "\n[[circle]]\ncenter = {}\nradius = {}", pair(*center), num(*radius))
+            }
+            Obstacle::Polygon { points } => writeln!(out, "\n[[polygon]]\npoints = {}", pairs(points)),
+        };
+    }
+    for p in world.points() {
+        let _ = writeln!(
+            out,
+            "\n[[point]]\nname = {}\nx = {}\ny = {}\ntheta_deg = {}",
+            quoted(&p.name),
+            num(p.pose.x),
+            num(p.pose.y),
+            num(p.pose.theta.to_degrees())
+        );
+    }
+    out
 }
 
 #[cfg(test)]

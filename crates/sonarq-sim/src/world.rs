@@ -124,14 +124,58 @@ pub(crate) struct WorldSpec {
     pub start: Option<(Pose, usize)>,
     /// Obstacles with the 1-based line each was read from (0 if none).
     pub obstacles: Vec<(Obstacle, usize)>,
+    /// Named points (e.g. ARIA Goal cairns) with the line each was read from.
+    pub points: Vec<(NamedPoint, usize)>,
+}
+
+/// A named point of interest kept from a world file (an ARIA `Goal` cairn, a TOML `[[point]]`):
+/// not an obstacle, just a labelled pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedPoint {
+    /// The point's label (may be empty).
+    pub name: String,
+    /// Where it is, in metres and radians.
+    pub pose: Pose,
+}
+
+/// Options for the importers of other tools' formats.
+///
+/// # Example
+/// ```no_run
+/// use sonarq_sim::{ImportOptions, World};
+/// let opts = ImportOptions { unknown_is_obstacle: false };
+/// let world = World::load_with("maps/floor.yaml", opts)?;
+/// # Ok::<(), sonarq_sim::SimError>(())
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ImportOptions {
+    /// Occupancy grids (ROS `map_server`): whether unknown cells, and the unknown space beyond the
+    /// image, are obstacles (default `true`: the robot stays where the map is known).
+    pub unknown_is_obstacle: bool,
+}
+
+impl Default for ImportOptions {
+    fn default() -> Self {
+        Self { unknown_is_obstacle: true }
+    }
 }
 
 /// A world importer: reads the file at the path into a [`WorldSpec`].
-type Importer = fn(&Path, &str) -> Result<WorldSpec>;
+type Importer = fn(&Path, &str, ImportOptions) -> Result<WorldSpec>;
 
-/// Supported world formats, by lower-case file extension. New importers (`.wld`, `.map`, ROS
-/// `.yaml`) add a row here.
-const FORMATS: &[(&str, Importer)] = &[("toml", crate::toml_format::import)];
+/// Supported world formats, by lower-case file extension.
+const FORMATS: &[(&str, Importer)] = &[
+    ("toml", crate::toml_format::import),
+    ("wld", crate::wld_format::import),
+    ("map", crate::aria_map::import),
+    ("yaml", crate::ros_map::import),
+    ("yml", crate::ros_map::import),
+];
+
+/// The file extensions [`World::load`] reads, lower-case, without the dot.
+pub fn supported_extensions() -> Vec<&'static str> {
+    FORMATS.iter().map(|(e, _)| *e).collect()
+}
 
 /// A static world: named obstacles, bounds, an optional start pose, and the rapier2d colliders
 /// that sonar rays and robot motion are checked against.
@@ -159,6 +203,7 @@ pub struct World {
     start: Option<Pose>,
     start_line: usize,
     obstacles: Vec<Obstacle>,
+    points: Vec<NamedPoint>,
     segments: Vec<[f64; 4]>,
     bounds: Bounds,
     bodies: RigidBodySet,
@@ -195,11 +240,19 @@ impl World {
             source: "<memory>".to_owned(),
             start: start.map(|s| (s, 0)),
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
+            points: Vec::new(),
         })
     }
 
-    /// Loads a world file, choosing the format by its extension (`.toml` today).
+    /// Loads a world file, choosing the format by its extension: `.toml` (native), `.wld`
+    /// (Saphira), `.map` (ARIA / `MobileSim`), `.yaml` / `.yml` (ROS `map_server`), with default
+    /// [`ImportOptions`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        Self::load_with(path, ImportOptions::default())
+    }
+
+    /// [`Self::load`] with explicit import options.
+    pub fn load_with(path: impl AsRef<Path>, options: ImportOptions) -> Result<Self> {
         let path = path.as_ref();
         let extension = path.extension().map(|e| e.to_string_lossy().to_lowercase()).unwrap_or_default();
         let Some((_, import)) = FORMATS.iter().find(|(ext, _)| *ext == extension) else {
@@ -210,7 +263,7 @@ impl World {
             });
         };
         let label = path.display().to_string();
-        Self::from_spec(import(path, &label)?)
+        Self::from_spec(import(path, &label, options)?)
     }
 
     /// Parses a world in the native TOML format; `source_label` names it in error messages.
@@ -220,7 +273,7 @@ impl World {
 
     /// Validates a spec and builds the colliders, the query structure and the free-cell grid.
     pub(crate) fn from_spec(spec: WorldSpec) -> Result<Self> {
-        let WorldSpec { name, source, start, obstacles } = spec;
+        let WorldSpec { name, source, start, obstacles, points } = spec;
         let label = source.clone();
         let geometry_error =
             move |line: usize, message: String| SimError::Geometry { file: label.clone(), line, message };
@@ -229,6 +282,11 @@ impl World {
                 0,
                 "the world has no obstacles (it must be closed so the robot cannot leave)".into(),
             ));
+        }
+        for (point, line) in &points {
+            let p = point.pose;
+            check_finite(&format!("point {:?}", point.name), &[p.x, p.y, p.theta])
+                .map_err(|msg| geometry_error(*line, msg))?;
         }
         let mut colliders = ColliderSet::new();
         let mut exact: Vec<Part> = Vec::new();
@@ -271,6 +329,7 @@ impl World {
             start: None,
             start_line: 0,
             obstacles: obstacles.into_iter().map(|(o, _)| o).collect(),
+            points: points.into_iter().map(|(p, _)| p).collect(),
             segments,
             bounds,
             bodies: RigidBodySet::new(),
@@ -323,6 +382,11 @@ impl World {
     /// The obstacles, as given.
     pub fn obstacles(&self) -> &[Obstacle] {
         &self.obstacles
+    }
+
+    /// Named points of interest (ARIA Goal cairns, TOML `[[point]]`s), in file order.
+    pub fn points(&self) -> &[NamedPoint] {
+        &self.points
     }
 
     /// The bounding box of all obstacles.

@@ -1,0 +1,278 @@
+//! ARIA / `MobileSim` map files (`.map`, written by Mapper3): the maps of Pioneer robots.
+//!
+//! ```text
+//! 2D-Map
+//! MinPos: 0 0
+//! MaxPos: 4000 3000
+//! Resolution: 100
+//! Cairn: RobotHome 1000 1500 90 "" ICON "Home"
+//! Cairn: Goal 3000 1500 0 "" ICON "Goal 1"
+//! LINES
+//! 0 0 4000 0
+//! DATA
+//! 2000 1500
+//! ```
+//!
+//! The first line is `2D-Map` or a `2D-Map-Ex*` variant. Header lines are `Key: values`; only
+//! `Resolution:` and `Cairn:` are used, every other key (`NumPoints`, `NumLines`, `MinPos`,
+//! `MapInfo`, ...) is ignored — counts are not trusted, the data is. `LINES` sections (also
+//! `<Scan>_LINES` of the Ex formats) hold `x1 y1 x2 y2` wall segments; `DATA` sections (and
+//! `<Scan>_DATA`) hold `x y` points, each an obstacle square of `Resolution` mm centred on the
+//! point's cell of the `Resolution` lattice (default [`DEFAULT_RESOLUTION_MM`]); adjacent squares
+//! are merged into rectangles (`cell_merge`). `Cairn: RobotHome x y th ...` is the start pose
+//! (the first one); `Goal` and `GoalWithHeading` cairns are kept as named points; other cairns
+//! (forbidden lines and areas, docks) are not obstacles and are ignored. Units are mm and degrees.
+
+use std::path::Path;
+
+use crate::cell_merge::{self, CellRect};
+use crate::error::Result;
+use crate::pose::Pose;
+use crate::wld_format::{MAX_MM, number, parse_error, read_text, tokens};
+use crate::world::{ImportOptions, NamedPoint, Obstacle, WorldSpec};
+
+/// DATA square side when the header gives no positive `Resolution:`, in millimetres.
+pub const DEFAULT_RESOLUTION_MM: f64 = 20.0;
+
+/// Smallest accepted `Resolution:`, in millimetres.
+pub const MIN_RESOLUTION_MM: f64 = 1.0;
+
+/// Reads an ARIA `.map` file.
+pub(crate) fn import(path: &Path, label: &str, _options: ImportOptions) -> Result<WorldSpec> {
+    parse(&read_text(path, label)?, label)
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Section {
+    Header,
+    Lines,
+    Data,
+}
+
+/// Splits a cairn's arguments, keeping `"quoted strings"` (possibly empty) as one token.
+fn cairn_tokens(s: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut chars = s.chars().peekable();
+    while let Some(&c) = chars.peek() {
+        if c.is_whitespace() {
+            chars.next();
+        } else if c == '"' {
+            chars.next();
+            let mut t = String::new();
+            for c in chars.by_ref() {
+                if c == '"' {
+                    break;
+                }
+                t.push(c);
+            }
+            out.push(t);
+        } else {
+            let mut t = String::new();
+            while let Some(&c) = chars.peek() {
+                if c.is_whitespace() {
+                    break;
+                }
+                t.push(c);
+                chars.next();
+            }
+            out.push(t);
+        }
+    }
+    out
+}
+
+/// Parses `.map` text; `label` names the source in errors.
+#[expect(clippy::too_many_lines, reason = "one pass over the lines, one arm per kind of line")]
+pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
+    let mut lines = text.lines().enumerate();
+    let header = loop {
+        match lines.next() {
+            Some((_, l)) if l.trim().is_empty() => {}
+            Some((i, l)) => break Some((i + 1, l.trim())),
+            None => break None,
+        }
+    };
+    match header {
+        Some((_, h)) if h == "2D-Map" || h.starts_with("2D-Map-Ex") => {}
+        Some((line, h)) => {
+            let shown: String = h.chars().take(40).collect();
+            return Err(parse_error(
+                label,
+                line,
+                1,
+                format!(
+                    "not an ARIA map: the first line must be `2D-Map` (or `2D-Map-Ex...`), found {shown:?}"
+                ),
+            ));
+        }
+        None => return Err(parse_error(label, 1, 0, "the file is empty (an ARIA map starts with `2D-Map`)")),
+    }
+    let mut section = Section::Header;
+    let mut resolution_mm: Option<f64> = None;
+    let mut obstacles = Vec::new();
+    let mut points = Vec::new();
+    let mut start = None;
+    // DATA points in mm, with their line numbers (for the first DATA line's report).
+    let mut data: Vec<[f64; 2]> = Vec::new();
+    let mut first_data_line = 0;
+    for (index, raw) in lines {
+        let line_no = index + 1;
+        let toks = tokens(raw);
+        let Some(&(col0, first)) = toks.first() else {
+            continue;
+        };
+        let err = |col: usize, msg: String| parse_error(label, line_no, col, msg);
+        if toks.len() == 1 && (first == "LINES" || first.ends_with("_LINES")) {
+            section = Section::Lines;
+            continue;
+        }
+        if toks.len() == 1 && (first == "DATA" || first.ends_with("_DATA")) {
+            section = Section::Data;
+            continue;
+        }
+        let numeric = first.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '+' || c == '.');
+        if section != Section::Header && numeric {
+            let (n, what) = if section == Section::Lines {
+                (4, "a LINES segment (x1 y1 x2 y2)")
+            } else {
+                (2, "a DATA point (x y)")
+            };
+            if toks.len() != n {
+                return Err(err(col0, format!("{what} takes {n} numbers, found {}", toks.len())));
+            }
+            let mut v = [0.0; 4];
+            for (slot, &(col, t)) in v.iter_mut().zip(&toks) {
+                *slot = number(t, "coordinate (mm)", MAX_MM).map_err(|m| err(col, m))?;
+            }
+            if section == Section::Lines {
+                if (v[0] - v[2]).hypot(v[1] - v[3]) >= 1e-3 {
+                    let points = vec![[v[0] / 1000.0, v[1] / 1000.0], [v[2] / 1000.0, v[3] / 1000.0]];
+                    obstacles.push((Obstacle::Wall { points, closed: false }, line_no));
+                }
+            } else {
+                if data.is_empty() {
+                    first_data_line = line_no;
+                }
+                data.push([v[0], v[1]]);
+            }
+            continue;
+        }
+        let Some(key) = first.strip_suffix(':') else {
+            let shown: String = raw.trim().chars().take(40).collect();
+            return Err(err(
+                col0,
+                format!("expected `Key: values`, LINES, DATA or numbers, found {shown:?}"),
+            ));
+        };
+        let rest = raw.trim_start().get(first.len()..).unwrap_or("");
+        match key {
+            "Resolution" => {
+                let Some(&(col, t)) = toks.get(1) else {
+                    return Err(err(col0, "`Resolution:` needs a value (mm)".into()));
+                };
+                let r = number(t, "Resolution", MAX_MM).map_err(|m| err(col, m))?;
+                if r < MIN_RESOLUTION_MM {
+                    return Err(err(
+                        col,
+                        format!("Resolution must be at least {MIN_RESOLUTION_MM} mm, got {r}"),
+                    ));
+                }
+                resolution_mm = Some(r);
+            }
+            "Cairn" => {
+                let args = cairn_tokens(rest);
+                let Some(kind) = args.first() else {
+                    return Err(err(col0, "`Cairn:` needs a type, x, y and heading".into()));
+                };
+                if !matches!(kind.as_str(), "RobotHome" | "Goal" | "GoalWithHeading") {
+                    continue;
+                }
+                if args.len() < 4 {
+                    return Err(err(col0, format!("a {kind} cairn needs x y th (mm, mm, degrees)")));
+                }
+                let mut v = [0.0; 3];
+                for (slot, t) in v.iter_mut().zip(&args[1..4]) {
+                    *slot = number(t, &format!("{kind} cairn value"), MAX_MM).map_err(|m| err(col0, m))?;
+                }
+                let pose = Pose::from_degrees(v[0] / 1000.0, v[1] / 1000.0, v[2]);
+                if kind == "RobotHome" {
+                    if start.is_none() {
+                        start = Some((pose, line_no));
+                    }
+                } else {
+                    // Cairn: Goal x y th "description" ICON "name"
+                    let name = args.get(6).or_else(|| args.get(4)).cloned().unwrap_or_default();
+                    points.push((NamedPoint { name, pose }, line_no));
+                }
+            }
+            _ => {}
+        }
+    }
+    let res = resolution_mm.unwrap_or(DEFAULT_RESOLUTION_MM);
+    if !data.is_empty() {
+        let mut cells: Vec<(i64, i64)> =
+            data.iter().map(|p| ((p[0] / res).round() as i64, (p[1] / res).round() as i64)).collect();
+        for rect in cell_merge::merge_cells(&mut cells) {
+            obstacles.push((data_box(rect, res), first_data_line));
+        }
+    }
+    let name =
+        Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned());
+    Ok(WorldSpec { name, source: label.to_owned(), start, obstacles, points })
+}
+
+/// The box (metres) of merged DATA cells: cell `i` spans `[(i - 1/2) r, (i + 1/2) r]` mm.
+fn data_box(r: CellRect, res_mm: f64) -> Obstacle {
+    let to_m = res_mm / 1000.0;
+    let cx = (r.x0 + r.x1 - 1) as f64 / 2.0 * to_m;
+    let cy = (r.y0 + r.y1 - 1) as f64 / 2.0 * to_m;
+    Obstacle::Box {
+        center: [cx, cy],
+        size: [(r.x1 - r.x0) as f64 * to_m, (r.y1 - r.y0) as f64 * to_m],
+        angle_deg: 0.0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_cairns_lines_and_data() {
+        let text = "2D-Map-Ex4\nNumPoints: 99\nResolution: 100\nMapInfo: GoalType Name=Goal\n\
+                    Cairn: RobotHome 1000 1500 90 \"\" ICON \"Home\"\n\
+                    Cairn: Goal -3196 4846 0.000000 \"\" ICON \"Goal 1\"\n\
+                    Cairn: ForbiddenLine 0 0 0 \"\" ICON \"\" 0 0 10 10\n\
+                    LINES\n0 0 4000 0\n5 5 5 5\nDATA\n2000 1500\n2100 1500\n2000 1600\n2100 1600\n";
+        let spec = parse(text, "m.map").expect("valid");
+        let (home, line) = spec.start.expect("RobotHome");
+        assert_eq!(line, 5);
+        assert_eq!((home.x, home.y), (1.0, 1.5));
+        assert!((home.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(spec.points.len(), 1);
+        assert_eq!(spec.points[0].0.name, "Goal 1");
+        assert!((spec.points[0].0.pose.x + 3.196).abs() < 1e-12);
+        // One line (the zero-length one is skipped) and one merged 2 x 2 block of DATA squares.
+        assert_eq!(spec.obstacles.len(), 2, "{:?}", spec.obstacles);
+        let Obstacle::Box { center, size, .. } = &spec.obstacles[1].0 else {
+            panic!("DATA becomes a box");
+        };
+        assert!((center[0] - 2.05).abs() < 1e-12 && (center[1] - 1.55).abs() < 1e-12, "{center:?}");
+        assert!((size[0] - 0.2).abs() < 1e-12 && (size[1] - 0.2).abs() < 1e-12, "{size:?}");
+        assert_eq!(spec.obstacles[1].1, 12, "the first DATA line");
+    }
+
+    #[test]
+    fn bad_maps_name_line_and_problem() {
+        let msg = parse("P5\n", "x.map").expect_err("not a map").to_string();
+        assert!(msg.starts_with("x.map:1:1:") && msg.contains("2D-Map"), "{msg}");
+        let msg = parse("2D-Map\nLINES\n1 2 3\n", "x.map").expect_err("arity").to_string();
+        assert!(msg.starts_with("x.map:3:") && msg.contains("4 numbers"), "{msg}");
+        let msg = parse("2D-Map\nResolution: 0\n", "x.map").expect_err("resolution").to_string();
+        assert!(msg.starts_with("x.map:2:") && msg.contains("Resolution"), "{msg}");
+        let msg = parse("2D-Map\nhello world\n", "x.map").expect_err("garbage").to_string();
+        assert!(msg.starts_with("x.map:2:1:"), "{msg}");
+        let msg = parse("2D-Map\nCairn: RobotHome 1 two 3\n", "x.map").expect_err("cairn").to_string();
+        assert!(msg.starts_with("x.map:2:") && msg.contains("two"), "{msg}");
+    }
+}

@@ -1,0 +1,162 @@
+//! Occupied grid cells merged into few axis-aligned rectangles, shared by the ARIA `.map` DATA
+//! points and the ROS occupancy grids.
+//!
+//! Cells are given sorted by row, then column. Each row is cut into runs of adjacent cells; a run
+//! that spans exactly the columns of a rectangle open in the row below extends it, any other run
+//! opens a new rectangle. The same is done column by column, and the decomposition with fewer
+//! rectangles wins. The rectangles partition the cells exactly (no overlap, nothing added), in
+//! time linear in the number of cells (plus a sort for unsorted input).
+
+/// A rectangle of cells: columns `x0..x1` and rows `y0..y1`, half-open, in cell units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct CellRect {
+    /// First column.
+    pub x0: i64,
+    /// One past the last column.
+    pub x1: i64,
+    /// First row.
+    pub y0: i64,
+    /// One past the last row.
+    pub y1: i64,
+}
+
+/// Merges cells sorted by `(major, minor)` (duplicates allowed) into rectangles, in
+/// `(major, minor)` coordinates: `x` is the minor axis, `y` the major one.
+fn merge_sorted(cells: impl IntoIterator<Item = (i64, i64)>) -> Vec<CellRect> {
+    let mut done = Vec::new();
+    // Rectangles open in the previous major row: (x0, x1, y0), sorted by x0.
+    let mut open: Vec<(i64, i64, i64)> = Vec::new();
+    let mut next_open: Vec<(i64, i64, i64)> = Vec::new();
+    let mut runs: Vec<(i64, i64)> = Vec::new();
+    let mut row: Option<i64> = None;
+    let mut flush =
+        |y: i64, runs: &mut Vec<(i64, i64)>, open: &mut Vec<(i64, i64, i64)>, next: &mut Vec<_>| {
+            // Two-pointer walk over the open rectangles and this row's runs, both sorted by x0.
+            let mut i = 0;
+            for &(x0, x1) in runs.iter() {
+                while i < open.len() && open[i].0 < x0 {
+                    let (ox0, ox1, oy0) = open[i];
+                    done.push(CellRect { x0: ox0, x1: ox1, y0: oy0, y1: y });
+                    i += 1;
+                }
+                if i < open.len() && open[i].0 == x0 && open[i].1 == x1 {
+                    next.push(open[i]);
+                    i += 1;
+                } else {
+                    next.push((x0, x1, y));
+                }
+            }
+            for &(ox0, ox1, oy0) in &open[i..] {
+                done.push(CellRect { x0: ox0, x1: ox1, y0: oy0, y1: y });
+            }
+            runs.clear();
+            std::mem::swap(open, next);
+            next.clear();
+        };
+    for (y, x) in cells {
+        if row != Some(y) {
+            if let Some(r) = row {
+                flush(r, &mut runs, &mut open, &mut next_open);
+                if y != r + 1 {
+                    // A gap of empty rows closes everything still open.
+                    flush(r + 1, &mut runs, &mut open, &mut next_open);
+                }
+            }
+            row = Some(y);
+        }
+        match runs.last_mut() {
+            Some(last) if x < last.1 => {} // a duplicate cell (input is sorted)
+            Some(last) if x == last.1 => last.1 = x + 1,
+            _ => runs.push((x, x + 1)),
+        }
+    }
+    if let Some(r) = row {
+        flush(r, &mut runs, &mut open, &mut next_open);
+        flush(r + 1, &mut runs, &mut open, &mut next_open);
+    }
+    done
+}
+
+/// Merges occupied cells `(column, row)` (any order, duplicates allowed) into rectangles.
+pub(crate) fn merge_cells(cells: &mut Vec<(i64, i64)>) -> Vec<CellRect> {
+    cells.sort_unstable_by_key(|&(x, y)| (y, x));
+    cells.dedup();
+    let by_rows = merge_sorted(cells.iter().map(|&(x, y)| (y, x)));
+    cells.sort_unstable();
+    let by_cols = merge_sorted(cells.iter().copied());
+    pick(by_rows, by_cols)
+}
+
+/// Merges the occupied cells of a dense `width` × `height` grid (`occupied[row * width + col]`).
+pub(crate) fn merge_grid(width: usize, height: usize, occupied: &[bool]) -> Vec<CellRect> {
+    let (w, h) = (width as i64, height as i64);
+    let at = |x: i64, y: i64| occupied.get((y * w + x) as usize).copied().unwrap_or(false);
+    let by_rows = merge_sorted((0..h).flat_map(|y| (0..w).filter(move |&x| at(x, y)).map(move |x| (y, x))));
+    let by_cols = merge_sorted((0..w).flat_map(|x| (0..h).filter(move |&y| at(x, y)).map(move |y| (x, y))));
+    pick(by_rows, by_cols)
+}
+
+/// The row-major decomposition, or the column-major one (transposed back) when it is smaller.
+fn pick(by_rows: Vec<CellRect>, by_cols: Vec<CellRect>) -> Vec<CellRect> {
+    if by_cols.len() < by_rows.len() {
+        by_cols.into_iter().map(|r| CellRect { x0: r.y0, x1: r.y1, y0: r.x0, y1: r.x1 }).collect()
+    } else {
+        by_rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn area(rects: &[CellRect]) -> i64 {
+        rects.iter().map(|r| (r.x1 - r.x0) * (r.y1 - r.y0)).sum()
+    }
+
+    fn covers(rects: &[CellRect], x: i64, y: i64) -> usize {
+        rects.iter().filter(|r| r.x0 <= x && x < r.x1 && r.y0 <= y && y < r.y1).count()
+    }
+
+    #[test]
+    fn a_filled_block_becomes_one_rectangle() {
+        let mut cells: Vec<_> = (0..5).flat_map(|x| (0..3).map(move |y| (x, y))).collect();
+        let rects = merge_cells(&mut cells);
+        assert_eq!(rects, vec![CellRect { x0: 0, x1: 5, y0: 0, y1: 3 }]);
+    }
+
+    #[test]
+    fn an_l_shape_takes_two_rectangles_and_covers_each_cell_once() {
+        // A 4-cell bar along x plus a 3-cell bar up from its left end.
+        let mut cells = vec![(0, 0), (1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (0, 3)];
+        let rects = merge_cells(&mut cells);
+        assert_eq!(rects.len(), 2, "{rects:?}");
+        assert_eq!(area(&rects), 7);
+        for &(x, y) in &cells {
+            assert_eq!(covers(&rects, x, y), 1, "cell ({x}, {y})");
+        }
+    }
+
+    #[test]
+    fn rows_separated_by_a_gap_do_not_merge() {
+        let mut cells = vec![(0, 0), (1, 0), (0, 2), (1, 2), (1, 2)];
+        let rects = merge_cells(&mut cells);
+        assert_eq!(rects.len(), 2, "{rects:?}");
+        assert_eq!(area(&rects), 4);
+    }
+
+    #[test]
+    fn dense_and_sparse_inputs_agree_on_the_cells() {
+        let (w, h) = (7, 5);
+        let occ: Vec<bool> = (0..w * h).map(|i| (i * 7 + i / 3) % 5 < 2).collect();
+        let rects = merge_grid(w, h, &occ);
+        for y in 0..h {
+            for x in 0..w {
+                let want = usize::from(occ[y * w + x]);
+                assert_eq!(covers(&rects, x as i64, y as i64), want, "cell ({x}, {y})");
+            }
+        }
+        let mut cells: Vec<_> =
+            (0..w * h).filter(|&i| occ[i]).map(|i| ((i % w) as i64, (i / w) as i64)).collect();
+        assert_eq!(area(&merge_cells(&mut cells)), area(&rects));
+    }
+}
