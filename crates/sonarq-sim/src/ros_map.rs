@@ -186,7 +186,7 @@ fn decode_pnm(bytes: &[u8], label: &str) -> Result<Image> {
     };
     let mut pos = 2;
     // Reads the next unsigned decimal integer, skipping whitespace and `#` comments.
-    let next_int = |pos: &mut usize, what: &str| -> Result<u64> {
+    let next_int = |pos: &mut usize, what: &str| -> Result<(u64, usize)> {
         loop {
             match bytes.get(*pos) {
                 Some(b) if b.is_ascii_whitespace() => *pos += 1,
@@ -210,19 +210,19 @@ fn decode_pnm(bytes: &[u8], label: &str) -> Result<Image> {
                 .map_or_else(|| "the end of the file".to_owned(), |b| format!("{:?}", char::from(*b)));
             return Err(err(*pos, format!("expected the {what} (a number), found {found}")));
         }
-        Ok(v)
+        Ok((v, start))
     };
-    let width = next_int(&mut pos, "width")?;
-    let height = next_int(&mut pos, "height")?;
-    let maxval = next_int(&mut pos, "maxval")?;
+    let (width, size_at) = next_int(&mut pos, "width")?;
+    let (height, _) = next_int(&mut pos, "height")?;
+    let (maxval, maxval_at) = next_int(&mut pos, "maxval")?;
     if width == 0 || height == 0 {
-        return Err(err(pos, format!("the image is empty ({width} × {height})")));
+        return Err(err(size_at, format!("the image is empty ({width} × {height})")));
     }
     if let Some(msg) = too_big(width, height) {
-        return Err(err(pos, msg));
+        return Err(err(size_at, msg));
     }
     if maxval == 0 || maxval > 65535 {
-        return Err(err(pos, format!("maxval must be 1..=65535, got {maxval}")));
+        return Err(err(maxval_at, format!("maxval must be 1..=65535, got {maxval}")));
     }
     let count = (width * height) as usize * channels;
     let mut samples = Vec::new();
@@ -256,7 +256,7 @@ fn decode_pnm(bytes: &[u8], label: &str) -> Result<Image> {
         }
         samples.reserve_exact(count);
         for _ in 0..count {
-            let v = next_int(&mut pos, "next pixel value")?;
+            let (v, _) = next_int(&mut pos, "next pixel value")?;
             samples.push(u16::try_from(v).unwrap_or(u16::MAX));
         }
     }
