@@ -11,11 +11,11 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use sonarq_learn::{Agent, PolicyKind};
+use sonarq_learn::{AnyLearner, LearnerKind, PolicyKind};
 use sonarq_sim::RobotConfig;
 
 use crate::config::RunConfig;
-use crate::job::Job;
+use crate::job::AnyJob;
 use crate::outputs::Summary;
 use crate::run::Mode;
 use crate::run::Progress;
@@ -128,6 +128,11 @@ pub fn default_out_dir(world: &str, seed: u64) -> PathBuf {
     PathBuf::from("runs").join(format!("{stem}-{seed}-{time}"))
 }
 
+/// Parses a learner name for `--learner`.
+pub fn parse_learner(name: &str) -> anyhow::Result<LearnerKind> {
+    Ok(LearnerKind::from_name(name)?)
+}
+
 /// Parses a policy name for `--policy`.
 pub fn parse_policy(name: &str) -> anyhow::Result<PolicyKind> {
     Ok(PolicyKind::from_name(name)?)
@@ -237,7 +242,7 @@ pub fn run_job(
     common: &CommonArgs,
     config: RunConfig,
     mode: Mode,
-    agent: Option<Agent>,
+    agent: Option<AnyLearner>,
 ) -> anyhow::Result<()> {
     if common.print_config {
         print!("{}", config.to_toml_string()?);
@@ -246,7 +251,7 @@ pub fn run_job(
     let out = common.out_dir(config.seed);
     let stop = install_stop_flag()?;
     let mut reporter = Reporter::new(common.quiet, config.steps);
-    let job = Job { world: common.world.clone(), config, mode, agent, out: Some(out.clone()) };
+    let job = AnyJob { world: common.world.clone(), config, mode, agent, out: Some(out.clone()) };
     let result = job.execute(&stop, &mut |p| reporter.update(p));
     reporter.finish();
     print_summary(&result?.summary, &out, common.quiet);

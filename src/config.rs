@@ -8,9 +8,16 @@
 //! steps = 100000           # policy steps
 //! window = 1000            # steps per metrics.csv row
 //! trajectory_steps = 3000  # the last steps drawn in trajectory.png
+//! learner = "kohonen"      # or "grid" ([grid] bins) or "linear" ([linear] tilings, tiles, ...)
 //!
 //! [agent]                  # sonarq_learn::AgentConfig: n_clusters, eta, alpha, gamma, lam,
 //! n_clusters = 30          # policy, epsilon, temperature, watkins_cut, bootstrap_on_failure
+//!
+//! [grid]                   # learner = "grid": tabular Q(λ) over bins^L cells
+//! bins = 3
+//!
+//! [linear]                 # learner = "linear": tile coding (tilings, tiles, pairs, traces)
+//! tilings = 8
 //!
 //! [coding]                 # eq. 12's active range, metres
 //! range_min_m = 0.15
@@ -29,7 +36,7 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use sonarq_learn::{AgentConfig, CoarseCoder};
+use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, LearnerKind, LinearConfig};
 use sonarq_record::RecordConfig;
 use sonarq_sim::EnvConfig;
 
@@ -47,8 +54,15 @@ pub struct RunConfig {
     pub window: u64,
     /// How many of the final policy steps `trajectory.png` shows (0: the whole run).
     pub trajectory_steps: u64,
-    /// The learning agent.
+    /// Which learner: the paper's Kohonen agent (default) or a baseline.
+    pub learner: LearnerKind,
+    /// The learning agent: the Kohonen layer's N and η, and what every learner shares (α, γ, λ,
+    /// policy, inputs, actions).
     pub agent: AgentConfig,
+    /// The grid of `learner = "grid"`.
+    pub grid: GridConfig,
+    /// The tile coder of `learner = "linear"`.
+    pub linear: LinearConfig,
     /// Coarse coding of the sonar ranges.
     pub coding: CoarseCoder,
     /// World, robot, sonar, failure and recovery parameters.
@@ -70,7 +84,10 @@ impl Default for RunConfig {
             steps: DEFAULT_STEPS,
             window: 1000,
             trajectory_steps: 3000,
+            learner: LearnerKind::Kohonen,
             agent: AgentConfig::default(),
+            grid: GridConfig::default(),
+            linear: LinearConfig::default(),
             coding: CoarseCoder::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
@@ -109,6 +126,11 @@ impl RunConfig {
             return Err(Error::Invalid { field: "window", message: "must be at least 1".into() });
         }
         self.agent.validate()?;
+        match self.learner {
+            LearnerKind::Kohonen => {}
+            LearnerKind::Grid => self.grid.validate(self.agent.n_inputs)?,
+            LearnerKind::Linear => self.linear.validate(self.agent.n_inputs)?,
+        }
         CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)?;
         self.env.validate()?;
         self.record.validate()?;
@@ -161,6 +183,24 @@ mod tests {
         let msg = err.to_string();
         assert!(msg.starts_with("c.toml:3:"), "{msg}");
         assert!(msg.contains("clusters"), "{msg}");
+    }
+
+    #[test]
+    fn learner_tables_parse_and_reject_unknown_keys() {
+        let c = RunConfig::from_toml_str("learner = \"grid\"\n[grid]\nbins = 4\n", "c.toml").unwrap();
+        assert_eq!((c.learner, c.grid.bins), (LearnerKind::Grid, 4));
+        let c = RunConfig::from_toml_str("learner = \"linear\"\n[linear]\ntilings = 2\n", "c.toml").unwrap();
+        assert_eq!((c.learner, c.linear.tilings, c.linear.tiles), (LearnerKind::Linear, 2, 4));
+        let err = RunConfig::from_toml_str("[grid]\nbinz = 4\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("c.toml:2:") && err.contains("binz"), "{err}");
+        let err = RunConfig::from_toml_str("learner = \"dqn\"\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("dqn"), "{err}");
+        let c =
+            RunConfig { learner: LearnerKind::Grid, grid: GridConfig { bins: 0 }, ..RunConfig::default() };
+        assert!(c.validate().unwrap_err().to_string().contains("grid.bins"));
+        let text =
+            RunConfig { learner: LearnerKind::Linear, ..RunConfig::default() }.to_toml_string().unwrap();
+        assert_eq!(RunConfig::from_toml_str(&text, "x").unwrap().learner, LearnerKind::Linear);
     }
 
     #[test]

@@ -26,7 +26,7 @@ pub use sonarq_sim as sim;
 
 pub use config::RunConfig;
 pub use error::{Error, Result};
-pub use job::{Job, JobResult};
+pub use job::{AnyJob, Job, JobResult};
 pub use run::Mode;
 
 /// The crate version, as written into run summaries.

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use sonarq_learn::fsutil::write_atomic;
+use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
 use sonarq_sim::{MetricsSummary, World};
 
@@ -60,8 +61,12 @@ pub struct Summary {
     pub world_source: String,
     /// The run's seed.
     pub seed: u64,
-    /// Kohonen clusters N.
-    pub clusters: usize,
+    /// The learner: `kohonen`, `grid` or `linear`.
+    pub learner: &'static str,
+    /// Kohonen clusters N (null for the other learners).
+    pub clusters: Option<usize>,
+    /// The learner's size: Kohonen clusters, grid cells, or tile-coding features per action.
+    pub states: usize,
     /// The learning policy (`eval` always acts greedily).
     pub policy: &'static str,
     /// Policy steps planned.
@@ -83,8 +88,8 @@ pub struct Summary {
 
 impl Summary {
     /// The summary of `outcome`, a run of `config` in `world` loaded from `world_source`.
-    pub fn new(
-        outcome: &RunOutcome,
+    pub fn new<L: Learner>(
+        outcome: &RunOutcome<L>,
         config: &RunConfig,
         world: &World,
         world_source: &str,
@@ -97,8 +102,11 @@ impl Summary {
             world: world.name().to_owned(),
             world_source: world_source.to_owned(),
             seed: config.seed,
-            clusters: outcome.agent.config().n_clusters,
-            policy: outcome.agent.config().policy.name(),
+            learner: outcome.agent.kind().name(),
+            clusters: (outcome.agent.kind() == LearnerKind::Kohonen)
+                .then(|| outcome.agent.agent_config().n_clusters),
+            states: outcome.agent.size(),
+            policy: outcome.agent.agent_config().policy.name(),
             planned_steps: config.steps,
             total: outcome.total.into(),
             last_window: outcome.last_window.map(Figures::from),
@@ -169,9 +177,9 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf> {
 }
 
 /// Writes every output of a run into `dir` (which must exist) and returns the summary.
-pub fn write_outputs(
+pub fn write_outputs<L: Learner>(
     dir: &Path,
-    outcome: &RunOutcome,
+    outcome: &RunOutcome<L>,
     config: &RunConfig,
     world: &World,
     world_source: &str,
@@ -179,17 +187,18 @@ pub fn write_outputs(
 ) -> Result<Summary> {
     let summary = Summary::new(outcome, config, world, world_source, mode);
     if mode == Mode::Train {
-        outcome.agent.save(&dir.join(files::AGENT))?;
+        outcome.agent.save_checkpoint(&dir.join(files::AGENT))?;
     }
     write(dir, files::CONFIG, config.to_toml_string()?.as_bytes())?;
     write(dir, files::METRICS, metrics_csv(&outcome.windows).as_bytes())?;
     let shown = outcome.trajectory.len();
-    let title = format!(
-        "{}: last {shown} steps, {} failures, {} clusters",
-        world.name(),
-        outcome.failure_points.len(),
-        summary.clusters
-    );
+    let size = match summary.clusters {
+        Some(n) => format!("{n} clusters"),
+        None if summary.learner == "linear" => format!("linear, {} features", summary.states),
+        None => format!("{}, {} cells", summary.learner, summary.states),
+    };
+    let title =
+        format!("{}: last {shown} steps, {} failures, {size}", world.name(), outcome.failure_points.len());
     let plot = TrajectoryPlot::new(world.segments(), &outcome.trajectory, &outcome.failure_points, &title);
     plot_trajectory(&dir.join(files::TRAJECTORY), &plot)?;
     let points: Vec<LearningPoint> = outcome

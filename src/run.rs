@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
-use sonarq_learn::Agent;
+use sonarq_learn::{Agent, Learner};
 use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord, WindowMetrics};
 use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
 
@@ -20,9 +20,9 @@ use crate::scene::{ray_ranges, scene_info};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
-    /// `Agent::step` / `Agent::fail`: act, then learn.
+    /// `Learner::step` / `Learner::fail`: act, then learn.
     Train,
-    /// `Agent::act`: greedy, no learning, no random draws.
+    /// `Learner::act`: greedy, no learning, no random draws.
     Eval,
 }
 
@@ -56,10 +56,12 @@ pub struct Progress {
 }
 
 /// Everything a finished (or interrupted) run produced, before it is written to disk.
+///
+/// `L` is the learner (the paper's Kohonen [`Agent`] by default).
 #[derive(Debug, Clone)]
-pub struct RunOutcome {
-    /// The agent after the run.
-    pub agent: Agent,
+pub struct RunOutcome<L = Agent> {
+    /// The learner after the run.
+    pub agent: L,
     /// Whole-run figures.
     pub total: MetricsSummary,
     /// Figures of the final 10 % of the planned steps (`None` if the run stopped before them).
@@ -78,25 +80,43 @@ pub struct RunOutcome {
     pub record_stats: Option<RecordStats>,
 }
 
+impl<L> RunOutcome<L> {
+    /// The same outcome with the learner converted (e.g. into an `AnyLearner`).
+    pub fn map_agent<M>(self, f: impl FnOnce(L) -> M) -> RunOutcome<M> {
+        RunOutcome {
+            agent: f(self.agent),
+            total: self.total,
+            last_window: self.last_window,
+            windows: self.windows,
+            trajectory: self.trajectory,
+            failure_points: self.failure_points,
+            wall_time_s: self.wall_time_s,
+            interrupted: self.interrupted,
+            record_stats: self.record_stats,
+        }
+    }
+}
+
 /// The simulator's RNG for a run with `seed`: stream 1 of the seed, so that it never shares
 /// numbers with the agent's stream 0.
 pub fn sim_rng(seed: u64) -> ChaCha8Rng {
     env_rng(seed, 1)
 }
 
-/// Runs `config.steps` policy steps of `agent` in `world`.
+/// Runs `config.steps` policy steps of `agent` (any [`Learner`]) in `world`.
 ///
+/// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
 /// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
 /// `progress` is called after every window.
-pub fn run(
+pub fn run<L: Learner>(
     world: &Arc<World>,
     config: &RunConfig,
-    mut agent: Agent,
+    mut agent: L,
     mode: Mode,
     mcap_path: Option<&Path>,
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<RunOutcome> {
+) -> Result<RunOutcome<L>> {
     config.validate()?;
     let mut env = Env::with_rng(Arc::clone(world), config.env.clone(), sim_rng(config.seed))?;
     let coder = config.coding;
@@ -114,16 +134,11 @@ pub fn run(
             interrupted = true;
             break;
         }
-        let (action, cluster, td_error) = match mode {
-            Mode::Train => {
-                let d = agent.step(&x, 0.0)?;
-                (d.action, d.cluster, d.td_error)
-            }
-            Mode::Eval => {
-                let cluster = agent.winner(&x)?;
-                (agent.table().greedy(cluster), cluster, None)
-            }
+        let d = match mode {
+            Mode::Train => agent.step(&x, 0.0)?,
+            Mode::Eval => agent.act(&x)?,
         };
+        let (action, cluster, td_error) = (d.action, d.cluster, d.td_error);
         let outcome = env.step(action)?;
         let pose = env.pose();
         loop_state.record_step(step, &outcome, pose);
@@ -142,7 +157,7 @@ pub fn run(
                 cluster,
                 action,
                 td_error,
-                q_row: agent.table().row(cluster),
+                q_row: agent.q_row(cluster),
                 reward: outcome.reward,
             })?;
         }
@@ -310,13 +325,13 @@ impl LoopState {
         }
     }
 
-    fn finish(
+    fn finish<L>(
         self,
-        agent: Agent,
+        agent: L,
         wall_time_s: f64,
         interrupted: bool,
         record_stats: Option<RecordStats>,
-    ) -> RunOutcome {
+    ) -> RunOutcome<L> {
         let tail = self.tail.summary();
         RunOutcome {
             agent,

@@ -240,5 +240,9 @@ def train(
     ``config`` is a TOML run config used as the base; keywords (n_clusters, eta, alpha, gamma,
     lam, policy, epsilon, temperature, watkins_cut, bootstrap_on_failure, window,
     trajectory_steps, range_min, range_max, record, and the simulator keywords of ``Env``)
-    override it. With ``out``, every output file is written there.
+    override it. ``learner="grid"`` (tabular Q(lambda) over ``bins`` per sonar) or
+    ``learner="linear"`` (linear Q(lambda) over tile coding: ``tilings``, ``tiles``, ``pairs``,
+    ``traces="replacing"|"accumulating"``) picks a baseline instead of the paper's Kohonen agent
+    (``"kohonen"``). With ``out``, every output file is written there; ``agent.json`` then holds
+    that learner's checkpoint.
     """

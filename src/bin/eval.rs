@@ -8,7 +8,8 @@ use anyhow::bail;
 use clap::Parser;
 use sonarq::Mode;
 use sonarq::cli::{CommonArgs, report, run_job};
-use sonarq::learn::Agent;
+use sonarq::job::adopt_learner;
+use sonarq::learn::AnyLearner;
 
 /// Evaluate an agent greedily (no learning) and write summary.json, metrics.csv and the figures.
 #[derive(Debug, Parser)]
@@ -16,7 +17,7 @@ use sonarq::learn::Agent;
 struct Cli {
     #[command(flatten)]
     common: CommonArgs,
-    /// The agent checkpoint to evaluate (an agent.json written by `train`).
+    /// The agent checkpoint to evaluate (an agent.json written by `train`, any learner).
     #[arg(long, value_name = "PATH", required_unless_present_any = ["untrained", "print_config"])]
     agent: Option<PathBuf>,
     /// Evaluate a fresh, untrained agent (seeded by --seed) as the baseline.
@@ -32,8 +33,8 @@ fn eval(cli: &Cli) -> anyhow::Result<()> {
     let mut config = cli.common.run_config()?;
     let agent = match (&cli.agent, cli.untrained) {
         (Some(path), _) => {
-            let agent = Agent::load(path)?;
-            config.agent = agent.config().clone();
+            let agent = AnyLearner::load(path)?;
+            adopt_learner(&mut config, &agent);
             Some(agent)
         }
         (None, true) => None,

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use sonarq::Mode;
-use sonarq::cli::{CommonArgs, parse_policy, report, run_job};
+use sonarq::cli::{CommonArgs, parse_learner, parse_policy, report, run_job};
 
 /// Learn reactive obstacle avoidance (Kohonen states + Q-learning with replacing traces).
 ///
@@ -24,6 +24,14 @@ struct Cli {
         help = "Learning policy: greedy (the paper's), epsilon_greedy or softmax [default: greedy]"
     )]
     policy: Option<String>,
+    /// The learner.
+    #[arg(
+        long,
+        value_name = "NAME",
+        help = "Learner: kohonen (the paper's), grid (tabular Q(lambda) over [grid] bins per sonar) or \
+                linear (linear Q(lambda) over [linear] tile coding) [default: kohonen]"
+    )]
+    learner: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -34,6 +42,10 @@ fn train(cli: &Cli) -> anyhow::Result<()> {
     let mut config = cli.common.run_config()?;
     if let Some(policy) = &cli.policy {
         config.agent.policy = parse_policy(policy)?;
+        config.validate()?;
+    }
+    if let Some(learner) = &cli.learner {
+        config.learner = parse_learner(learner)?;
         config.validate()?;
     }
     run_job(&cli.common, config, Mode::Train, None)

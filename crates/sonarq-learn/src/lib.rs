@@ -7,9 +7,13 @@
 //! [`Agent`] wires them together in DESIGN.md's exact update order and saves versioned
 //! checkpoints. This crate knows nothing of the simulator.
 //!
+//! Baselines for comparison sit behind the same [`Learner`] trait: [`GridQ`] (tabular Q(λ) over a
+//! uniform grid of the coded inputs) and [`LinearQ`] (linear Q(λ) over tile coding);
+//! [`AnyLearner`] loads any checkpoint.
+//!
 //! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`qtable`],
 //! [`policy`] (greedy, ε-greedy, softmax), [`agent`], [`checkpoint`], [`fsutil`] (atomic writes),
-//! [`error`].
+//! [`learner`] (the trait, [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
 
 pub mod agent;
 pub mod checkpoint;
@@ -17,7 +21,10 @@ pub mod coding;
 pub mod config;
 pub mod error;
 pub mod fsutil;
+pub mod grid_q;
 pub mod kohonen;
+pub mod learner;
+pub mod linear_q;
 pub mod policy;
 pub mod qtable;
 
@@ -26,5 +33,8 @@ pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
 pub use coding::{CoarseCoder, RANGE_MAX_M, RANGE_MIN_M};
 pub use config::{AgentConfig, PolicyKind};
 pub use error::{LearnError, Result};
+pub use grid_q::{GridConfig, GridQ};
 pub use kohonen::KohonenLayer;
+pub use learner::{AnyLearner, Learner, LearnerKind};
+pub use linear_q::{LinearConfig, LinearQ, TraceKind};
 pub use qtable::{QTable, TRACE_FLOOR};

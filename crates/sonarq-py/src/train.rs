@@ -5,8 +5,8 @@ use std::sync::atomic::AtomicBool;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::learn::PolicyKind;
-use sonarq::{Job, Mode, RunConfig};
+use sonarq::learn::{LearnerKind, PolicyKind, TraceKind};
+use sonarq::{AnyJob, Mode, RunConfig};
 
 use crate::error::{BindError, BindResult, from_facade};
 use crate::json::to_python;
@@ -27,6 +27,22 @@ fn apply_run_key(config: &mut RunConfig, key: &str, value: &Bound<'_, PyAny>) ->
         "watkins_cut" => a.watkins_cut = value.extract().map_err(wrong)?,
         "bootstrap_on_failure" => a.bootstrap_on_failure = value.extract().map_err(wrong)?,
         "policy" => a.policy = PolicyKind::from_name(&value.extract::<String>().map_err(wrong)?)?,
+        "learner" => config.learner = LearnerKind::from_name(&value.extract::<String>().map_err(wrong)?)?,
+        "bins" => config.grid.bins = value.extract().map_err(wrong)?,
+        "tilings" => config.linear.tilings = value.extract().map_err(wrong)?,
+        "tiles" => config.linear.tiles = value.extract().map_err(wrong)?,
+        "pairs" => config.linear.pairs = value.extract().map_err(wrong)?,
+        "traces" => {
+            config.linear.traces = match value.extract::<String>().map_err(wrong)?.as_str() {
+                "replacing" => TraceKind::Replacing,
+                "accumulating" => TraceKind::Accumulating,
+                other => {
+                    return Err(BindError::Value(format!(
+                        "`traces` must be replacing or accumulating, got {other:?}"
+                    )));
+                }
+            }
+        }
         "window" => config.window = value.extract().map_err(wrong)?,
         "trajectory_steps" => config.trajectory_steps = value.extract().map_err(wrong)?,
         "range_min" => config.coding.range_min_m = value.extract().map_err(wrong)?,
@@ -48,7 +64,8 @@ fn apply_run_key(config: &mut RunConfig, key: &str, value: &Bound<'_, PyAny>) ->
 
 /// Trains an agent with the Rust loop (GIL released) and returns `summary.json` as a dict.
 ///
-/// `config` is a TOML config file used as the base; keywords override it. With `out`, every
+/// `config` is a TOML config file used as the base; keywords override it (`learner="grid"` or
+/// `"linear"` picks a baseline learner, with `bins`, or `tilings`, `tiles`, `pairs`, `traces`). With `out`, every
 /// output (agent.json, metrics.csv, summary.json, PNGs, run.mcap) is written there.
 #[pyfunction]
 #[pyo3(signature = (*, world, steps, seed = 0, out = None, config = None, **options))]
@@ -83,7 +100,7 @@ pub fn train(
             apply_run_key(&mut run_config, &key, &value)?;
         }
     }
-    let job = Job { world, config: run_config, mode: Mode::Train, agent: None, out };
+    let job = AnyJob { world, config: run_config, mode: Mode::Train, agent: None, out };
     let stop = AtomicBool::new(false);
     let result = py.detach(|| job.execute(&stop, &mut |_| {})).map_err(from_facade)?;
     let value = serde_json::to_value(&result.summary).map_err(|e| BindError::Value(e.to_string()))?;

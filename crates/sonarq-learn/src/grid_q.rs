@@ -1,0 +1,330 @@
+//! Tabular Q(λ) over a uniform grid of the coded inputs: the paper's learner without the
+//! Kohonen layer, so that what clustering buys can be measured.
+//!
+//! Each coded input `x_i ∈ [−1, 1]` falls into one of `bins` equal bins; the cell index is the
+//! mixed-radix number of the L bin indices (sonar 0 the least significant digit), so 3 bins over
+//! 8 sonars give 3⁸ = 6561 states. The Q-table, its replacing traces, the policies and the update
+//! order are exactly [`Agent`](crate::Agent)'s (DESIGN.md `step`/`fail`), minus the Kohonen update.
+
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::{Decision, FailureUpdate};
+use crate::config::AgentConfig;
+use crate::error::{LearnError, Result};
+use crate::learner::{
+    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input, check_learner_header, check_reward,
+    to_pretty_json,
+};
+use crate::policy::select_action;
+use crate::qtable::QTable;
+
+/// The most grid cells a [`GridQ`] may have (`bins^L`): 2²² cells × M actions stay well under
+/// a gigabyte of Q and traces.
+pub const MAX_GRID_CELLS: usize = 1 << 22;
+
+/// The grid's parameters (`[grid]` in a run config).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GridConfig {
+    /// Equal bins per coded input over `[−1, 1]`, ≥ 1.
+    pub bins: usize,
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        Self { bins: 3 }
+    }
+}
+
+impl GridConfig {
+    /// Checks `bins ≥ 1` and that `bins^n_inputs` is at most [`MAX_GRID_CELLS`].
+    pub fn validate(&self, n_inputs: usize) -> Result<()> {
+        if self.bins == 0 {
+            return Err(LearnError::InvalidConfig {
+                field: "grid.bins",
+                value: self.bins.to_string(),
+                reason: "must be >= 1",
+            });
+        }
+        if self.cells(n_inputs).is_none_or(|c| c > MAX_GRID_CELLS) {
+            return Err(LearnError::InvalidConfig {
+                field: "grid.bins",
+                value: self.bins.to_string(),
+                reason: "bins^n_inputs must be at most 2^22 cells",
+            });
+        }
+        Ok(())
+    }
+
+    /// `bins^n_inputs`, or `None` on overflow.
+    pub fn cells(&self, n_inputs: usize) -> Option<usize> {
+        u32::try_from(n_inputs).ok().and_then(|n| self.bins.checked_pow(n))
+    }
+
+    /// The bin of one coded input: `floor((clip(x, −1, 1) + 1) / 2 · bins)`, the top edge in the
+    /// last bin.
+    pub fn bin(&self, x: f64) -> usize {
+        let u = f64::midpoint(x.clamp(-1.0, 1.0), 1.0);
+        ((u * self.bins as f64) as usize).min(self.bins - 1)
+    }
+
+    /// The cell of a coded input vector: `Σ_i bin(x_i) · bins^i`.
+    pub fn cell(&self, x: &[f64]) -> usize {
+        x.iter().rev().fold(0, |acc, &v| acc * self.bins + self.bin(v))
+    }
+}
+
+/// Tabular Q(λ) with replacing traces over a uniform grid of the coded inputs.
+///
+/// # Example
+/// ```
+/// use sonarq_learn::{AgentConfig, GridConfig, GridQ, Learner};
+/// let mut grid = GridQ::new(AgentConfig::default(), GridConfig { bins: 3 }, 7).unwrap();
+/// let x = [0.2, -0.4, -1.0, -1.0, -1.0, -1.0, -0.4, 0.2];
+/// let d = grid.step(&x, 0.0).unwrap();
+/// assert!(d.action < 3 && d.cluster < 6561);
+/// grid.fail(&x, -1.0).unwrap();
+/// ```
+#[derive(Debug, Clone)]
+pub struct GridQ {
+    config: AgentConfig,
+    grid: GridConfig,
+    table: QTable,
+    previous: Option<(usize, usize)>,
+    rng: ChaCha8Rng,
+}
+
+/// Equal when config, grid, Q, traces, previous step and RNG are equal.
+impl PartialEq for GridQ {
+    fn eq(&self, other: &Self) -> bool {
+        self.config == other.config
+            && self.grid == other.grid
+            && self.table == other.table
+            && self.previous == other.previous
+            && self.rng == other.rng
+    }
+}
+
+/// The on-disk layout of a grid checkpoint.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GridFile {
+    format: String,
+    version: u64,
+    learner: String,
+    config: AgentConfig,
+    grid: GridConfig,
+    /// `bins^L` rows of M.
+    q: Vec<Vec<f64>>,
+    /// `bins^L` rows of M.
+    traces: Vec<Vec<f64>>,
+    previous: Option<[usize; 2]>,
+    rng: ChaCha8Rng,
+}
+
+impl GridQ {
+    /// A fresh learner: Q uniform in [−0.1, 0.1] from `ChaCha8Rng::seed_from_u64(seed)`, as the
+    /// Kohonen agent's table. `config.n_clusters` and `config.eta` are not used.
+    pub fn new(config: AgentConfig, grid: GridConfig, seed: u64) -> Result<Self> {
+        config.validate()?;
+        grid.validate(config.n_inputs)?;
+        let cells = grid.cells(config.n_inputs).unwrap_or(0);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let table = QTable::random(cells, config.n_actions, &mut rng);
+        Ok(Self { config, grid, table, previous: None, rng })
+    }
+
+    /// The grid parameters.
+    pub fn grid(&self) -> &GridConfig {
+        &self.grid
+    }
+
+    /// The Q-table and traces, one row per cell.
+    pub fn table(&self) -> &QTable {
+        &self.table
+    }
+
+    /// The previous (cell, action) of the current trial.
+    pub fn previous(&self) -> Option<(usize, usize)> {
+        self.previous
+    }
+
+    /// The cell of `x`, without learning.
+    pub fn cell(&self, x: &[f64]) -> Result<usize> {
+        check_input(x, self.config.n_inputs)?;
+        Ok(self.grid.cell(x))
+    }
+
+    /// Parses a checkpoint written by [`Learner::checkpoint_json`]; `path` only labels errors.
+    pub fn from_checkpoint_json(text: &str, path: &Path) -> Result<Self> {
+        let bad = |reason: String| LearnError::Checkpoint { path: path.to_owned(), reason };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
+        check_learner_header(&value, LearnerKind::Grid, path)?;
+        let file: GridFile = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
+        let in_file = |e: LearnError| bad(e.to_string());
+        file.config.validate().map_err(in_file)?;
+        file.grid.validate(file.config.n_inputs).map_err(in_file)?;
+        let cells = file.grid.cells(file.config.n_inputs).unwrap_or(0);
+        let mut table = QTable::zeros(cells, file.config.n_actions);
+        table.set_q_rows(&file.q).map_err(in_file)?;
+        table.set_trace_rows(&file.traces).map_err(in_file)?;
+        let previous = match file.previous {
+            Some([k, a]) if k < cells && a < file.config.n_actions => Some((k, a)),
+            Some([k, a]) => return Err(bad(format!("`previous` = [{k}, {a}] is out of range"))),
+            None => None,
+        };
+        Ok(Self { config: file.config, grid: file.grid, table, previous, rng: file.rng })
+    }
+}
+
+impl Learner for GridQ {
+    fn kind(&self) -> LearnerKind {
+        LearnerKind::Grid
+    }
+
+    fn agent_config(&self) -> &AgentConfig {
+        &self.config
+    }
+
+    fn size(&self) -> usize {
+        self.table.n_clusters()
+    }
+
+    /// The Kohonen agent's step with the grid cell as the state: select, TD update with the
+    /// previous traces, decay (or Watkins's cut), mark.
+    fn step(&mut self, x: &[f64], reward: f64) -> Result<Decision> {
+        check_input(x, self.config.n_inputs)?;
+        check_reward(reward)?;
+        let c = &self.config;
+        let k = self.grid.cell(x);
+        let row = self.table.row(k);
+        let action = select_action(row, c, &mut self.rng);
+        let explored = row[action] < self.table.max(k);
+        let td_error = self.previous.map(|(kp, ap)| {
+            let delta = reward + c.gamma * self.table.max(k) - self.table.get(kp, ap);
+            self.table.apply_td(c.alpha * delta);
+            delta
+        });
+        if c.watkins_cut && explored {
+            self.table.clear_traces();
+        } else {
+            self.table.decay_traces(c.lam);
+        }
+        self.table.mark(k, action);
+        self.previous = Some((k, action));
+        Ok(Decision { action, cluster: k, td_error })
+    }
+
+    fn fail(&mut self, x: &[f64], reward: f64) -> Result<FailureUpdate> {
+        check_input(x, self.config.n_inputs)?;
+        check_reward(reward)?;
+        let c = &self.config;
+        let k = self.grid.cell(x);
+        let td_error = self.previous.map(|(kp, ap)| {
+            let bootstrap = if c.bootstrap_on_failure { c.gamma * self.table.max(k) } else { 0.0 };
+            let delta = reward + bootstrap - self.table.get(kp, ap);
+            self.table.apply_td(c.alpha * delta);
+            delta
+        });
+        self.reset_traces();
+        Ok(FailureUpdate { cluster: k, td_error })
+    }
+
+    fn reset_traces(&mut self) {
+        self.table.clear_traces();
+        self.previous = None;
+    }
+
+    fn act(&mut self, x: &[f64]) -> Result<Decision> {
+        let cluster = self.cell(x)?;
+        Ok(Decision { action: self.table.greedy(cluster), cluster, td_error: None })
+    }
+
+    fn q_row(&self, state: usize) -> &[f64] {
+        self.table.row(state)
+    }
+
+    fn checkpoint_json(&self) -> String {
+        to_pretty_json(&GridFile {
+            format: LEARNER_FORMAT.to_owned(),
+            version: LEARNER_VERSION,
+            learner: LearnerKind::Grid.name().to_owned(),
+            config: self.config.clone(),
+            grid: self.grid,
+            q: self.table.q_rows(),
+            traces: self.table.trace_rows(),
+            previous: self.previous.map(|(k, a)| [k, a]),
+            rng: self.rng.clone(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bins_split_minus_one_to_one_evenly_and_clip() {
+        let g = GridConfig { bins: 3 };
+        // edges at −1/3 and +1/3
+        let got: Vec<usize> =
+            [-5.0, -1.0, -0.34, -0.33, 0.0, 0.33, 0.34, 1.0, 9.0].map(|x| g.bin(x)).to_vec();
+        assert_eq!(got, vec![0, 0, 0, 1, 1, 1, 2, 2, 2]);
+        assert_eq!(GridConfig { bins: 1 }.bin(0.7), 0);
+    }
+
+    #[test]
+    fn the_cell_is_the_mixed_radix_number_of_the_bins_sonar_0_least_significant() {
+        let g = GridConfig { bins: 3 };
+        assert_eq!(g.cell(&[-1.0, -1.0, -1.0]), 0);
+        assert_eq!(g.cell(&[1.0, -1.0, -1.0]), 2);
+        assert_eq!(g.cell(&[-1.0, 0.0, -1.0]), 3);
+        assert_eq!(g.cell(&[0.0, 0.0, 1.0]), 1 + 3 + 2 * 9);
+        assert_eq!(g.cell(&[1.0; 8]), 6560);
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        assert!(GridConfig { bins: 0 }.validate(8).unwrap_err().to_string().contains("grid.bins"));
+        assert!(GridConfig { bins: 10 }.validate(8).is_err(), "10^8 cells is too many");
+        GridConfig { bins: 6 }.validate(8).expect("6^8 = 1.7 M cells is fine");
+    }
+
+    #[test]
+    fn step_follows_the_agents_order_by_hand() {
+        let config =
+            AgentConfig { n_inputs: 1, n_actions: 2, alpha: 0.5, gamma: 0.5, lam: 0.5, ..Default::default() };
+        let mut g = GridQ::new(config, GridConfig { bins: 2 }, 0).unwrap();
+        g.table.set_q_rows(&[vec![0.0, 1.0], vec![2.0, 0.0]]).unwrap();
+        let d = g.step(&[-0.5], 0.0).unwrap(); // cell 0, greedy action 1
+        assert_eq!((d.cluster, d.action, d.td_error), (0, 1, None));
+        let d = g.step(&[0.5], 1.0).unwrap(); // cell 1, action 0; δ = 1 + 0.5·2 − 1 = 1
+        assert_eq!((d.cluster, d.action, d.td_error), (1, 0, Some(1.0)));
+        assert_eq!(g.table.q_rows(), vec![vec![0.0, 1.5], vec![2.0, 0.0]]);
+        assert_eq!(g.table.trace_rows(), vec![vec![0.0, 0.5], vec![1.0, 0.0]]);
+        let f = g.fail(&[0.5], -1.0).unwrap(); // δ = −1 − 2 = −3; Q += 0.5·(−3)·e
+        assert_eq!(f.td_error, Some(-3.0));
+        assert_eq!(g.table.q_rows(), vec![vec![0.0, 0.75], vec![0.5, 0.0]]);
+        assert_eq!(g.table.active_traces(), 0);
+        assert_eq!(g.previous(), None);
+    }
+
+    #[test]
+    fn checkpoints_round_trip_and_check_the_tag() {
+        let mut g = GridQ::new(AgentConfig::default(), GridConfig { bins: 2 }, 9).unwrap();
+        g.step(&[0.3; 8], 0.0).unwrap();
+        let text = g.checkpoint_json();
+        let back = GridQ::from_checkpoint_json(&text, Path::new("g.json")).unwrap();
+        assert_eq!(back, g);
+        let wrong = text.replace("\"grid\",", "\"linear\",");
+        assert!(GridQ::from_checkpoint_json(&wrong, Path::new("g.json")).is_err());
+        let v2 = text.replace("\"version\": 1", "\"version\": 2");
+        let err = GridQ::from_checkpoint_json(&v2, Path::new("g.json")).unwrap_err().to_string();
+        assert!(err.contains("version 2"), "{err}");
+    }
+}
