@@ -3,7 +3,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::coding::{check_finite, normalize_in_place};
+use crate::coding::normalize_into;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
 use crate::kohonen::KohonenLayer;
@@ -91,10 +91,7 @@ impl Agent {
         if x.len() != self.config.n_inputs {
             return Err(LearnError::InputLength { expected: self.config.n_inputs, got: x.len() });
         }
-        check_finite(x)?;
-        self.x_hat.copy_from_slice(x);
-        normalize_in_place(&mut self.x_hat);
-        Ok(())
+        normalize_into(x, &mut self.x_hat)
     }
 
     fn check_reward(reward: f64) -> Result<()> {
@@ -122,16 +119,15 @@ impl Agent {
         let k = self.layer.winner(&self.x_hat);
         let row = self.table.row(k);
         let action = select_action(row, c, &mut self.rng);
-        let explored = row[action] < self.table.max(k);
-        let td_error = self.previous.map(|(kp, ap)| {
-            let delta = reward + c.gamma * self.table.max(k) - self.table.get(kp, ap);
-            self.table.apply_td(c.alpha * delta);
-            delta
-        });
+        let max_q = self.table.max(k);
+        let explored = row[action] < max_q;
+        let td_error = self.previous.map(|(kp, ap)| reward + c.gamma * max_q - self.table.get(kp, ap));
+        let alpha_delta = td_error.map_or(0.0, |delta| c.alpha * delta);
         if c.watkins_cut && explored {
+            self.table.apply_td(alpha_delta);
             self.table.clear_traces();
         } else {
-            self.table.decay_traces(c.lam);
+            self.table.apply_td_and_decay(alpha_delta, c.lam);
         }
         self.table.mark(k, action);
         self.layer.update(k, &self.x_hat, c.eta);

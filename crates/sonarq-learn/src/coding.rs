@@ -82,14 +82,21 @@ impl CoarseCoder {
     }
 }
 
-/// Scales `x` to unit Euclidean length in place; a zero vector stays zero.
-pub fn normalize_in_place(x: &mut [f64]) {
-    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if norm > 0.0 {
-        for v in x.iter_mut() {
-            *v /= norm;
-        }
+/// Writes `x / ‖x‖₂` into `out` (same length); a zero vector stays zero. A NaN or infinite
+/// element is an error (found from the norm, so finite inputs cost no separate check).
+pub fn normalize_into(x: &[f64], out: &mut [f64]) -> Result<()> {
+    let norm2: f64 = x.iter().map(|v| v * v).sum();
+    if !norm2.is_finite() {
+        // A non-finite element, or finite ones whose squares overflow (those code to zero).
+        check_finite(x)?;
     }
+    let norm = norm2.sqrt();
+    if norm > 0.0 {
+        out.iter_mut().zip(x).for_each(|(o, &v)| *o = v / norm);
+    } else {
+        out.copy_from_slice(x);
+    }
+    Ok(())
 }
 
 /// Checks that every element of `x` is finite (the error names the first that is not).
@@ -139,11 +146,22 @@ mod tests {
 
     #[test]
     fn normalisation_gives_unit_length_and_keeps_zero() {
-        let mut x = [3.0, 4.0];
-        normalize_in_place(&mut x);
-        assert_eq!(x, [0.6, 0.8]);
-        let mut z = [0.0; 4];
-        normalize_in_place(&mut z);
+        let mut out = [0.0; 2];
+        normalize_into(&[3.0, 4.0], &mut out).unwrap();
+        assert_eq!(out, [0.6, 0.8]);
+        let mut z = [1.0; 4];
+        normalize_into(&[0.0; 4], &mut z).unwrap();
         assert_eq!(z, [0.0; 4]);
+    }
+
+    #[test]
+    fn normalisation_rejects_non_finite_and_zeroes_overflow() {
+        let mut out = [0.0; 3];
+        let err = normalize_into(&[0.0, f64::NAN, 1.0], &mut out).unwrap_err();
+        assert!(matches!(err, LearnError::NonFiniteInput { index: 1, .. }), "{err}");
+        let err = normalize_into(&[f64::NEG_INFINITY, 0.0, 1.0], &mut out).unwrap_err();
+        assert!(matches!(err, LearnError::NonFiniteInput { index: 0, .. }), "{err}");
+        normalize_into(&[1e300, 1e300, 0.0], &mut out).unwrap();
+        assert_eq!(out, [0.0; 3], "finite inputs whose squares overflow code to zero, as before");
     }
 }

@@ -1,45 +1,97 @@
 //! The Kohonen winner-take-all layer (eqs. 7–8).
 
-use nalgebra::DMatrix;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::error::{LearnError, Result};
-
-/// Clusters whose distances [`KohonenLayer::winner`] accumulates side by side in registers.
-pub const WINNER_LANES: usize = 8;
+use crate::screen::Screen;
 
 /// N weight vectors of length L on the unit sphere; the nearest one to an input wins.
 ///
-/// Stored as an N × L column-major matrix: each input dimension is one contiguous column across
-/// all clusters, so the winner search is a run of element-wise, vectorisable column passes.
-#[derive(Debug, Clone, PartialEq)]
+/// The weights are stored row-major in f64 (the learning state). A [`Screen`], an f32 copy kept
+/// in step with them, rules out the clusters that cannot win, so that the exact distance of
+/// eq. 7 is computed for only the one or two clusters left: the winner is exactly the one a
+/// plain f64 scan finds, several times faster.
+#[derive(Debug, Clone)]
 pub struct KohonenLayer {
-    weights: DMatrix<f64>,
+    n_inputs: usize,
+    /// N × L, row-major.
+    weights: Vec<f64>,
+    screen: Screen,
+}
+
+/// Equal when the weights are equal (the screen is derived from them).
+impl PartialEq for KohonenLayer {
+    fn eq(&self, other: &Self) -> bool {
+        self.n_inputs == other.n_inputs && self.weights == other.weights
+    }
+}
+
+/// The paper's input length, for which the row loops below are unrolled.
+const PAPER_INPUTS: usize = 8;
+
+/// `Σ (x_i − w_i)²`, summed in index order: eq. 7's squared distance.
+fn squared_distance(x: &[f64], w: &[f64]) -> f64 {
+    #[inline]
+    fn sum(x: &[f64], w: &[f64]) -> f64 {
+        x.iter().zip(w).map(|(&x, &w)| (x - w).powi(2)).sum()
+    }
+    match (<&[f64; PAPER_INPUTS]>::try_from(x), <&[f64; PAPER_INPUTS]>::try_from(w)) {
+        (Ok(x), Ok(w)) => sum(x, w),
+        _ => sum(x, w),
+    }
+}
+
+/// Eq. 8 on one row, then renormalisation; returns whether the row moved (it keeps its value
+/// when the moved vector has zero length).
+fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
+    #[inline]
+    fn apply(row: &mut [f64], x: &[f64], eta: f64) -> bool {
+        let moved = |w: f64, x: f64| w + eta * (x - w);
+        let norm = row.iter().zip(x).map(|(&w, &x)| moved(w, x).powi(2)).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            let inv = norm.recip();
+            row.iter_mut().zip(x).for_each(|(w, &x)| *w = moved(*w, x) * inv);
+        }
+        norm > 0.0
+    }
+    match (<&mut [f64; PAPER_INPUTS]>::try_from(&mut *row), <&[f64; PAPER_INPUTS]>::try_from(x)) {
+        (Ok(row), Ok(x)) => apply(row, x, eta),
+        _ => apply(row, x, eta),
+    }
 }
 
 impl KohonenLayer {
+    fn from_weights(weights: Vec<f64>, n_clusters: usize, n_inputs: usize) -> Self {
+        let screen = Screen::new(&weights, n_clusters, n_inputs);
+        Self { n_inputs, weights, screen }
+    }
+
     /// `n_clusters` rows drawn uniformly on the unit sphere S^(L−1) (normalised Gaussian draws,
     /// row by row).
     pub fn random(n_clusters: usize, n_inputs: usize, rng: &mut impl Rng) -> Self {
-        let mut weights = DMatrix::zeros(n_clusters, n_inputs);
-        for mut row in weights.row_iter_mut() {
+        let mut weights = vec![0.0; n_clusters * n_inputs];
+        for row in weights.chunks_exact_mut(n_inputs.max(1)) {
             loop {
-                row.iter_mut().for_each(|w| *w = StandardNormal.sample(rng));
-                let norm = row.norm();
+                for w in row.iter_mut() {
+                    *w = StandardNormal.sample(rng);
+                }
+                let norm = row.iter().map(|w| w * w).sum::<f64>().sqrt();
                 // A zero (or denormal) draw has no direction: draw again.
                 if norm > 1e-12 {
-                    row /= norm;
+                    for w in row.iter_mut() {
+                        *w /= norm;
+                    }
                     break;
                 }
             }
         }
-        Self { weights }
+        Self::from_weights(weights, n_clusters, n_inputs)
     }
 
     /// A layer from N rows of length L (checked for shape and finiteness, used as given).
     pub fn from_rows(rows: &[Vec<f64>], n_inputs: usize) -> Result<Self> {
-        let mut weights = DMatrix::zeros(rows.len(), n_inputs);
+        let mut weights = Vec::with_capacity(rows.len() * n_inputs);
         for (j, row) in rows.iter().enumerate() {
             if row.len() != n_inputs {
                 return Err(LearnError::Shape {
@@ -48,70 +100,57 @@ impl KohonenLayer {
                     got: (rows.len(), row.len()),
                 });
             }
-            for (i, &w) in row.iter().enumerate() {
-                if !w.is_finite() {
-                    return Err(LearnError::NonFiniteEntry { what: "weights", row: j, col: i, value: w });
-                }
-                weights[(j, i)] = w;
+            if let Some(i) = row.iter().position(|w| !w.is_finite()) {
+                return Err(LearnError::NonFiniteEntry { what: "weights", row: j, col: i, value: row[i] });
             }
+            weights.extend_from_slice(row);
         }
-        Ok(Self { weights })
+        Ok(Self::from_weights(weights, rows.len(), n_inputs))
     }
 
     /// Number of clusters N.
     pub fn n_clusters(&self) -> usize {
-        self.weights.nrows()
+        self.weights.len().checked_div(self.n_inputs).unwrap_or(0)
     }
 
     /// Length L of each weight vector.
     pub fn n_inputs(&self) -> usize {
-        self.weights.ncols()
+        self.n_inputs
     }
 
-    /// The N × L weight matrix.
-    pub fn matrix(&self) -> &DMatrix<f64> {
-        &self.weights
+    /// Weight row `j` (length L).
+    ///
+    /// # Panics
+    /// If `j >= n_clusters()`.
+    pub fn row(&self, j: usize) -> &[f64] {
+        &self.weights[j * self.n_inputs..(j + 1) * self.n_inputs]
     }
 
     /// The weights as N rows of length L.
     pub fn rows(&self) -> Vec<Vec<f64>> {
-        self.weights.row_iter().map(|r| r.iter().copied().collect()).collect()
+        self.weights.chunks_exact(self.n_inputs.max(1)).map(<[f64]>::to_vec).collect()
     }
 
     /// Eq. 7: the cluster nearest to `x_hat` in Euclidean distance, ties to the lowest index.
     ///
-    /// `x_hat` must have length L (the agent checks it). Squared distances are accumulated
-    /// dimension by dimension, [`WINNER_LANES`] clusters at a time in registers; the square root
-    /// is monotone and skipped.
-    pub fn winner(&self, x_hat: &[f64]) -> usize {
-        let n = self.n_clusters();
-        let columns = self.weights.as_slice();
+    /// `x_hat` must have length L (the agent checks it). The screen picks the candidates; their
+    /// squared distances are then compared exactly (the square root is monotone and skipped).
+    pub fn winner(&mut self, x_hat: &[f64]) -> usize {
+        let x_norm2: f64 = x_hat.iter().map(|x| x * x).sum();
         let mut best = (0, f64::INFINITY);
-        let mut consider = |j: usize, d: f64| {
+        let weights = &self.weights;
+        let n_inputs = self.n_inputs;
+        let consider = |j: usize| {
+            let d = squared_distance(x_hat, &weights[j * n_inputs..(j + 1) * n_inputs]);
             if d < best.1 {
                 best = (j, d);
             }
         };
-        let full_blocks = n / WINNER_LANES;
-        for block in 0..full_blocks {
-            let start = block * WINNER_LANES;
-            let mut acc = [0.0_f64; WINNER_LANES];
-            for (i, &x) in x_hat.iter().enumerate() {
-                let Some(lanes) = columns[i * n + start..].first_chunk::<WINNER_LANES>() else {
-                    unreachable!("block {block} lies inside an N = {n} column")
-                };
-                for (a, &w) in acc.iter_mut().zip(lanes) {
-                    let diff = x - w;
-                    *a += diff * diff;
-                }
-            }
-            for (lane, &d) in acc.iter().enumerate() {
-                consider(start + lane, d);
-            }
-        }
-        for j in full_blocks * WINNER_LANES..n {
-            let d = x_hat.iter().enumerate().map(|(i, &x)| (x - columns[i * n + j]).powi(2)).sum();
-            consider(j, d);
+        if self.screen.accepts(x_norm2) {
+            let margin = self.screen.margin(x_norm2);
+            self.screen.survivors(x_hat, margin, consider);
+        } else {
+            (0..self.n_clusters()).for_each(consider);
         }
         best.0
     }
@@ -121,12 +160,10 @@ impl KohonenLayer {
     /// If the moved vector has zero length (only possible with η = 1 and x̂ = 0), `w_k` keeps its
     /// previous value rather than dividing by zero.
     pub fn update(&mut self, k: usize, x_hat: &[f64], eta: f64) {
-        let mut row = self.weights.row_mut(k);
-        let moved = |w: f64, x: f64| w + eta * (x - w);
-        let norm = row.iter().zip(x_hat).map(|(&w, &x)| moved(w, x).powi(2)).sum::<f64>().sqrt();
-        if norm > 0.0 {
-            let inv = norm.recip();
-            row.iter_mut().zip(x_hat).for_each(|(w, &x)| *w = moved(*w, x) * inv);
+        let row = &mut self.weights[k * self.n_inputs..(k + 1) * self.n_inputs];
+        if move_and_renormalise(row, x_hat, eta) {
+            // ‖w_k‖² is now 1 up to rounding, which the screen's margin covers.
+            self.screen.set_row(k, row, 1.0);
         }
     }
 }
@@ -134,7 +171,7 @@ impl KohonenLayer {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
     fn layer(rows: &[[f64; 2]]) -> KohonenLayer {
@@ -155,30 +192,109 @@ mod tests {
 
     #[test]
     fn eq7_picks_the_nearest_row() {
-        let l = layer(&[[1.0, 0.0], [0.0, 1.0]]);
+        let mut l = layer(&[[1.0, 0.0], [0.0, 1.0]]);
         assert_eq!(l.winner(&[0.6, 0.8]), 1);
         assert_eq!(l.winner(&[0.8, 0.6]), 0);
     }
 
     #[test]
     fn eq7_ties_go_to_the_lowest_index() {
-        let l = layer(&[[1.0, 0.0], [0.0, 1.0]]);
+        let mut l = layer(&[[1.0, 0.0], [0.0, 1.0]]);
         let s = std::f64::consts::FRAC_1_SQRT_2;
         assert_eq!(l.winner(&[s, s]), 0);
-        let same = layer(&[[0.0, 1.0], [0.0, 1.0]]);
+        let mut same = layer(&[[0.0, 1.0], [0.0, 1.0]]);
         assert_eq!(same.winner(&[1.0, 0.0]), 0);
     }
 
     #[test]
     fn blocked_search_matches_a_plain_scan_across_block_edges() {
         for n in [1, 7, 8, 9, 30, 200] {
-            let layer = KohonenLayer::random(n, 8, &mut ChaCha8Rng::seed_from_u64(2));
+            let mut layer = KohonenLayer::random(n, 8, &mut ChaCha8Rng::seed_from_u64(2));
             let rows = layer.rows();
             for t in 0..100 {
                 let x: Vec<f64> = (0..8).map(|i| f64::from(t * 8 + i).sin()).collect();
                 let d = |w: &Vec<f64>| w.iter().zip(&x).map(|(a, b)| (a - b).powi(2)).sum::<f64>();
                 let plain = (0..n).fold(0, |best, j| if d(&rows[j]) < d(&rows[best]) { j } else { best });
                 assert_eq!(layer.winner(&x), plain, "n = {n}");
+            }
+        }
+    }
+
+    /// The winner by a plain f64 scan of the rows: eq. 7 with nothing clever.
+    fn plain_winner(layer: &KohonenLayer, x: &[f64]) -> usize {
+        let d = |w: &Vec<f64>| w.iter().zip(x).map(|(a, b)| (b - a).powi(2)).sum::<f64>();
+        let rows = layer.rows();
+        (0..rows.len()).fold(0, |best, j| if d(&rows[j]) < d(&rows[best]) { j } else { best })
+    }
+
+    #[test]
+    fn the_screen_never_loses_a_near_tie() {
+        // Rows 1e-12 apart: f32 cannot tell them apart, the exact comparison must.
+        let base = [0.6, 0.8, 0.0];
+        for eps in [1e-9, 1e-12, 1e-15] {
+            let far = vec![base[0] + eps, base[1] - eps, 0.0];
+            let near = base.to_vec();
+            for rows in [vec![far.clone(), near.clone()], vec![near.clone(), far.clone()]] {
+                let mut l = KohonenLayer::from_rows(&rows, 3).unwrap();
+                let x = [0.6, 0.8, 0.0];
+                assert_eq!(l.winner(&x), plain_winner(&l, &x), "eps = {eps}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_screen_keeps_winners_that_f32_alone_would_misorder() {
+        // Pairs of unit rows 1e-8 apart, below f32 resolution: f32 scores order many of them
+        // wrongly, so only the margin keeps the exact winner among the survivors.
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for trial in 0..3000 {
+            let x = KohonenLayer::random(1, 8, &mut rng).rows().remove(0);
+            let mut w0: Vec<f64> = x.iter().map(|v| v + rng.random_range(-0.3..0.3)).collect();
+            let mut w1: Vec<f64> = w0.iter().map(|v| v + rng.random_range(-1e-8..1e-8)).collect();
+            for w in [&mut w0, &mut w1] {
+                let n = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+                for v in w.iter_mut() {
+                    *v /= n;
+                }
+            }
+            let mut l = KohonenLayer::from_rows(&[w0, w1], 8).unwrap();
+            assert_eq!(l.winner(&x), plain_winner(&l, &x), "trial {trial}");
+        }
+    }
+
+    #[test]
+    fn huge_and_tiny_weights_fall_back_or_still_agree() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for scale in [1e-30, 1e-3, 1.0, 1e10, 1e20, 1e200] {
+            let rows: Vec<Vec<f64>> =
+                (0..11).map(|_| (0..8).map(|_| scale * rng.random_range(-1.0..1.0)).collect()).collect();
+            let mut l = KohonenLayer::from_rows(&rows, 8).unwrap();
+            for _ in 0..50 {
+                let x: Vec<f64> = (0..8).map(|_| scale * rng.random_range(-1.0..1.0)).collect();
+                assert_eq!(l.winner(&x), plain_winner(&l, &x), "scale = {scale}");
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Through any sequence of updates (which refresh the screen), the winner is the one a
+        /// plain scan finds, for the paper's L = 8 and for other lengths.
+        #[test]
+        fn screened_winner_equals_the_plain_scan(
+            n in 1_usize..40,
+            l in 1_usize..12,
+            seed in 0_u64..1000,
+            eta in 0.001_f64..1.0,
+        ) {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut layer = KohonenLayer::random(n, l, &mut rng);
+            for _ in 0..200 {
+                let mut x: Vec<f64> = (0..l).map(|_| rng.random_range(-1.0..1.0)).collect();
+                crate::coding::normalize_into(&x.clone(), &mut x).unwrap();
+                let k = layer.winner(&x);
+                proptest::prop_assert_eq!(k, plain_winner(&layer, &x));
+                layer.update(k, &x, eta);
             }
         }
     }

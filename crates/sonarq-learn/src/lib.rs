@@ -11,9 +11,10 @@
 //! uniform grid of the coded inputs) and [`LinearQ`] (linear Q(λ) over tile coding);
 //! [`AnyLearner`] loads any checkpoint.
 //!
-//! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`qtable`],
-//! [`policy`] (greedy, ε-greedy, softmax), [`agent`], [`checkpoint`], [`fsutil`] (atomic writes),
-//! [`learner`] (the trait, [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
+//! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`screen`] (the
+//! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax),
+//! [`agent`], [`checkpoint`], [`fsutil`] (atomic writes), [`learner`] (the trait,
+//! [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
 
 pub mod agent;
 pub mod checkpoint;
@@ -27,6 +28,7 @@ pub mod learner;
 pub mod linear_q;
 pub mod policy;
 pub mod qtable;
+pub mod screen;
 
 pub use agent::{Agent, Decision, FailureUpdate};
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION};

@@ -87,9 +87,9 @@ impl QTable {
         self.q[(a, k)]
     }
 
-    /// `max_i Q[k, i]`.
+    /// `max_i Q[k, i]` (Q is always finite, so no NaN handling is needed).
     pub fn max(&self, k: usize) -> f64 {
-        self.row(k).iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        self.row(k).iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m })
     }
 
     /// `argmax_i Q[k, i]`, ties to the lowest index.
@@ -108,16 +108,29 @@ impl QTable {
 
     /// Eq. 10 decay: `e ← λ·e`, flushing traces under [`TRACE_FLOOR`] to exact zero.
     pub fn decay_traces(&mut self, lam: f64) {
+        self.apply_td_and_decay(0.0, lam);
+    }
+
+    /// Eq. 11 then eq. 10's decay in one pass over the non-zero traces: `Q += α·δ·e`, then
+    /// `e ← λ·e` with the flush. The same arithmetic as [`apply_td`](Self::apply_td) followed by
+    /// [`decay_traces`](Self::decay_traces); `alpha_delta = 0` leaves Q as it is.
+    pub fn apply_td_and_decay(&mut self, alpha_delta: f64, lam: f64) {
+        let q = self.q.as_mut_slice();
         let e = self.traces.as_mut_slice();
-        self.active.retain(|&i| {
-            e[i] *= lam;
-            if e[i] < TRACE_FLOOR {
+        let mut kept = 0;
+        for r in 0..self.active.len() {
+            let i = self.active[r];
+            q[i] += alpha_delta * e[i];
+            let decayed = e[i] * lam;
+            if decayed < TRACE_FLOOR {
                 e[i] = 0.0;
-                false
             } else {
-                true
+                e[i] = decayed;
+                self.active[kept] = i;
+                kept += 1;
             }
-        });
+        }
+        self.active.truncate(kept);
     }
 
     /// Eq. 10 replacement: `e[k, a] ← 1`.
