@@ -1,7 +1,11 @@
 //! Agent update throughput: one `Agent::step` (winner search, Q update, trace decay, Kohonen
 //! update) in steady state, after a long warm-up, so that a trace slowdown would show.
 //!
+//! Times are the bench thread's CPU time (see `common`), so a busy machine does not inflate them.
+//!
 //! Run: `cargo bench --bench agent_update`.
+
+mod common;
 
 use std::hint::black_box;
 
@@ -57,9 +61,11 @@ fn agent_step(c: &mut Criterion) {
         let mut agent = warmed(n, &xs, WARM_UP_STEPS);
         let mut t = WARM_UP_STEPS;
         group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| {
-                t += 1;
-                black_box(run(&mut agent, &xs, t, 1))
+            b.iter_custom(|iters| {
+                common::time_on_cpu(iters, || {
+                    t += 1;
+                    black_box(run(&mut agent, &xs, t, 1));
+                })
             });
         });
     }

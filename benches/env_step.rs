@@ -9,10 +9,11 @@
 //! (`/proc/thread-self/schedstat`), so that other load on a shared machine does not inflate it;
 //! elsewhere it is wall-clock time.
 
+mod common;
+
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
@@ -28,12 +29,6 @@ fn corridor() -> Arc<World> {
         .find(|p| p.exists())
         .expect("worlds/corridor.toml next to the workspace root");
     Arc::new(World::load(path).expect("the default world loads"))
-}
-
-/// This thread's on-CPU time, where the OS reports it.
-fn cpu_time() -> Option<Duration> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse::<u64>().ok().map(Duration::from_nanos)
 }
 
 /// One random action; a failure is followed by the recovery. Returns the reward.
@@ -69,14 +64,9 @@ fn env_step(c: &mut Criterion) {
         }
         group.bench_function(id, |b| {
             b.iter_custom(|iters| {
-                let (cpu0, wall0) = (cpu_time(), Instant::now());
-                for _ in 0..iters {
+                common::time_on_cpu(iters, || {
                     black_box(step(&mut env, &mut rng));
-                }
-                match (cpu0, cpu_time()) {
-                    (Some(a), Some(b)) => b.saturating_sub(a),
-                    _ => wall0.elapsed(),
-                }
+                })
             });
         });
     }
