@@ -65,7 +65,7 @@ fn mutated(text: Vec<u8>) -> impl Strategy<Value = Vec<u8>> {
     })
 }
 
-fn lines_of(tokens: Vec<Vec<String>>) -> Vec<u8> {
+fn lines_of(tokens: &[Vec<String>]) -> Vec<u8> {
     tokens.iter().map(|l| l.join(" ")).collect::<Vec<_>>().join("\n").into_bytes()
 }
 
@@ -80,7 +80,7 @@ proptest! {
     ) {
         load_checked("m.wld", &mutant, &[]);
         load_checked("g.wld", &garbage, &[]);
-        load_checked("l.wld", &lines_of(lines), &[]);
+        load_checked("l.wld", &lines_of(&lines), &[]);
     }
 
     #[test]
@@ -92,7 +92,7 @@ proptest! {
         load_checked("m.map", &mutant, &[]);
         load_checked("g.map", &garbage, &[]);
         let mut text = b"2D-Map\n".to_vec();
-        text.extend(lines_of(lines));
+        text.extend(lines_of(&lines));
         load_checked("l.map", &text, &[]);
     }
 
@@ -106,7 +106,7 @@ proptest! {
         load_checked("m.yaml", &mutant, &[("room.pgm", &pgm)]);
         load_checked("g.yaml", &garbage, &[("room.pgm", &pgm)]);
         let mut text = b"image: room.pgm\n".to_vec();
-        text.extend(lines_of(lines).iter().map(|&b| if b == b' ' { b':' } else { b }));
+        text.extend(lines_of(&lines).iter().map(|&b| if b == b' ' { b':' } else { b }));
         load_checked("l.yaml", &text, &[("room.pgm", &pgm)]);
     }
 
