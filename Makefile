@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 VENV_ABS := $(abspath $(VENV))
 PY := $(VENV_ABS)/bin/python
-PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mypy ruff
+PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mypy ruff "matplotlib>=3.5"
 WHEEL_DIR := target/wheels
 # `make test` builds the wheel in the dev profile, reusing the test build's optimised
 # dependencies; `pip install .` and the benchmarks use release.
@@ -48,9 +48,14 @@ py-test: wheel ## pytest against the installed wheel
 
 .PHONY: py-lint
 py-lint: venv ## ruff, and mypy's stubtest of the hand-written stubs against the wheel
-	$(VENV_ABS)/bin/ruff check python benches
-	$(VENV_ABS)/bin/ruff format --check python benches
+	$(VENV_ABS)/bin/ruff check python benches experiments
+	$(VENV_ABS)/bin/ruff format --check python benches experiments
 	$(PY) -m mypy.stubtest sonarq._sonarq
+
+.PHONY: results
+results: ## Run experiments/ (release wheel) and write docs/RESULTS.md + docs/results/*.png
+	$(MAKE) wheel WHEEL_PROFILE=release
+	$(PY) experiments/make_results.py
 
 .PHONY: bench
 bench: ## Criterion benchmarks (release)
@@ -64,4 +69,4 @@ bench-py: ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
 .PHONY: fmt
 fmt: ## Format the Rust and Python code
 	cargo fmt --all
-	$(VENV_ABS)/bin/ruff format python benches
+	$(VENV_ABS)/bin/ruff format python benches experiments

@@ -1,0 +1,91 @@
+"""Every experiment script (experiments/) runs on a tiny budget and writes outputs that parse,
+so none of them rots (issue 9). The figures need matplotlib (the ``experiments`` extra)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+PNG = b"\x89PNG\r\n\x1a\n"
+
+sys.path.insert(0, str(EXPERIMENTS))
+import common  # noqa: E402
+
+
+def run(script: str, *args: str) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, str(EXPERIMENTS / script), "--budget", "tiny", "--runner", "pool", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=900, check=False)
+
+
+def test_make_results_runs_every_script_and_writes_the_page(tmp_path: Path) -> None:
+    out, page = tmp_path / "results", tmp_path / "RESULTS.md"
+    done = run("make_results.py", "--out", str(out), "--results", str(page), "--runs", str(tmp_path / "runs"))
+    assert done.returncode == 0, done.stderr
+    for script in ["paper_setting.py", "learning_curves.py", "sensitivity.py"]:
+        assert script in done.stderr, f"make_results did not run {script}"
+    curves = json.loads((out / "learning_curves.json").read_text())
+    labels = [r["label"] for r in curves["learners"]]
+    assert any(x.startswith("grid") for x in labels) and any(x.startswith("linear") for x in labels)
+    for r in curves["learners"]:
+        assert len(r["seeds"]) == common.BUDGETS["tiny"].seeds
+        assert len(r["curves"]["failures_per_100m"]["mean"]) == len(r["steps"]) > 0
+    paper = json.loads((out / "paper_setting.json").read_text())
+    assert {r["clusters"] for r in paper["runs"]} == {20, 30}
+    sens = json.loads((out / "sensitivity.json").read_text())
+    assert set(sens["sweeps"]) == {"n_clusters", "lam", "eta", "alpha"}
+    figures = ["learning_curves.png", "sensitivity.png", *[r["figure"] for r in paper["runs"]]]
+    for name in figures:
+        assert (out / name).read_bytes().startswith(PNG), name
+    text = page.read_text()
+    for name in figures:
+        assert f"results/{name}" in text, f"RESULTS.md does not show {name}"
+    assert "Kohonen agent" in text and "| grid 3^8 greedy |" in text
+    assert not (out / "runs").exists(), "run folders go to --runs, not among the figures"
+
+
+def test_a_script_alone_writes_its_outputs(tmp_path: Path) -> None:
+    done = run("learning_curves.py", "--out", str(tmp_path), "--workers", "1", "--runner", "auto")
+    assert done.returncode == 0, done.stderr
+    if importlib.util.find_spec("ray") is None:
+        assert "local process pool" in done.stderr, done.stderr
+    assert (tmp_path / "learning_curves.md").read_text().count("\n") >= 7
+    assert (tmp_path / "runs" / "learning_curves").is_dir()
+
+
+def test_ray_without_ray_installed_is_a_clear_error(tmp_path: Path) -> None:
+    if importlib.util.find_spec("ray") is not None:
+        pytest.skip("Ray is installed")
+    done = run("sensitivity.py", "--out", str(tmp_path), "--address", "127.0.0.1:6379")
+    assert done.returncode != 0
+    assert 'pip install "sonarq[sweep]"' in done.stderr, done.stderr
+
+
+def test_dqn_baseline_without_sb3_says_so_and_succeeds(tmp_path: Path) -> None:
+    if importlib.util.find_spec("stable_baselines3") is not None:
+        pytest.skip("Stable-Baselines3 is installed; the DQN run is too slow for the suite")
+    done = run("dqn_baseline.py", "--out", str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    assert 'pip install "sonarq[dqn]"' in done.stderr, done.stderr
+
+
+def test_steps_to_criterion_needs_the_whole_span() -> None:
+    w = [
+        {"end_step": float(i + 1) * 10, "distance_m": 50.0, "failures": f} for i, f in enumerate([9, 1, 0, 0])
+    ]
+    # m/failure over 2 windows: 100/10, 100/1, 100/max(0, 1): first >= 100 at step 30
+    assert common.steps_to_criterion(w, 100.0, 2) == 30.0
+    assert common.steps_to_criterion(w, 101.0, 2) is None
+    assert common.steps_to_criterion(w, 50.0, 1) == 20.0
+
+
+def test_mean_ci_is_the_t_interval() -> None:
+    m, h = common.mean_ci([1.0, 2.0, 3.0])
+    # sd = 1, t(2) = 4.303, n = 3
+    assert m == 2.0 and abs(h - 4.303 / 3**0.5) < 1e-9
+    assert common.mean_ci([5.0]) == (5.0, 0.0)
