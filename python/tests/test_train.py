@@ -36,3 +36,26 @@ def test_train_rejects_bad_keywords() -> None:
         sonarq.train(world="corridor", steps=0)
     with pytest.raises(FileNotFoundError):
         sonarq.train(world="/no/such.toml", steps=10)
+
+
+def test_train_passes_the_learner_and_its_keywords_through(tmp_path) -> None:
+    out = tmp_path / "grid"
+    summary = sonarq.train(world="corridor", steps=1000, seed=2, out=out, learner="grid", bins=2)
+    assert summary["learner"] == "grid" and summary["states"] == 2**8 and summary["clusters"] is None
+    checkpoint = json.loads((out / "agent.json").read_text())
+    assert (checkpoint["format"], checkpoint["learner"], checkpoint["grid"]["bins"]) == (
+        "sonarq-learner",
+        "grid",
+        2,
+    )
+    lin = sonarq.train(
+        world="corridor", steps=500, learner="linear", tilings=2, tiles=3, traces="accumulating"
+    )
+    assert lin["learner"] == "linear" and lin["states"] == 8 * 2 * 4 + 7 * 2 * 16
+    assert sonarq.train(world="corridor", steps=500)["learner"] == "kohonen"
+    with pytest.raises(ValueError, match="dqn"):
+        sonarq.train(world="corridor", steps=10, learner="dqn")
+    with pytest.raises(ValueError, match="traces"):
+        sonarq.train(world="corridor", steps=10, learner="linear", traces="dutch")
+    with pytest.raises(ValueError, match=r"grid\.bins"):
+        sonarq.train(world="corridor", steps=10, learner="grid", bins=0)
