@@ -78,18 +78,32 @@ def summarise(label: str, runs: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+SMOOTH = 5
+
+
+def smooth(values: list[float]) -> list[float]:
+    """The running mean over the last ``SMOOTH`` windows (fewer at the start)."""
+    out = []
+    for i in range(len(values)):
+        chunk = values[max(0, i - SMOOTH + 1) : i + 1]
+        out.append(sum(chunk) / len(chunk))
+    return out
+
+
 def plot(results: list[dict[str, Any]], path: Path) -> None:
     """Three panels against steps, one line and 95 % band per learner."""
     plt = pyplot()
     fig, axes = plt.subplots(3, 1, figsize=(9, 11), sharex=True)
     for ax, (key, name) in zip(axes, CURVES):
         for r in results:
-            mean, ci = r["curves"][key]["mean"], r["curves"][key]["ci95"]
-            lo = [m - c for m, c in zip(mean, ci)]
+            mean, ci = smooth(r["curves"][key]["mean"]), smooth(r["curves"][key]["ci95"])
+            # Rates and coverage are never negative: the band stops at 0.
+            lo = [max(0.0, m - c) for m, c in zip(mean, ci)]
             hi = [m + c for m, c in zip(mean, ci)]
             ax.plot(r["steps"], mean, label=r["label"], linewidth=1.4)
             ax.fill_between(r["steps"], lo, hi, alpha=0.2)
-        ax.set_ylabel(name)
+        ax.set_ylabel(f"{name}\n({SMOOTH}-window running mean)")
+        ax.set_ylim(bottom=0.0)
         ax.grid(alpha=0.3)
     axes[0].set_yscale("symlog", linthresh=1.0)
     axes[1].set_yscale("symlog", linthresh=10.0)

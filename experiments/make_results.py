@@ -77,6 +77,42 @@ def compare_learners(curves: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def verdict(curves: dict[str, Any]) -> str:
+    """The short answer, computed: who is fastest by each criterion, who covers most."""
+    learners = curves["learners"]
+    kohonen = learners[0]
+    n = len(kohonen["seeds"])
+
+    def fastest(key: str) -> dict[str, Any] | None:
+        reached = [r for r in learners if r[key] is not None]
+        return min(reached, key=lambda r: r[key]) if reached else None
+
+    plain, wander = fastest("median_steps_to_criterion"), fastest("median_steps_to_wandering_criterion")
+    widest = max(learners, key=lambda r: r["tail_coverage"][0])
+
+    def who(r: dict[str, Any] | None) -> str:
+        return "no learner" if r is None else f"**{r['label']}**"
+
+    def holds(r: dict[str, Any] | None) -> str:
+        return "holds" if r is kohonen else "does **not** hold"
+
+    return (
+        f"**Verdict.** Fastest to the criterion: {who(plain)}"
+        + ("" if plain is None else f" ({plain['circling_seeds']}/{n} of its seeds end up circling)")
+        + f"; fastest while wandering: {who(wander)}; widest final coverage: {who(widest)} "
+        f"({fmt(widest['tail_coverage'][0])} vs the Kohonen agent's {fmt(kohonen['tail_coverage'][0])}). "
+        f"So the paper's claim that Kohonen coding converges fastest {holds(plain)} by the plain criterion "
+        f"and {holds(wander)} while wandering; the Kohonen agent "
+        + (
+            "also ends up covering the most."
+            if widest is kohonen
+            else f"does not end up wandering the most: {kohonen['circling_seeds']}/{n} of its seeds "
+            "circle in the last 10 % of the run."
+        )
+        + "\n"
+    )
+
+
 def _steps(median_steps: float | None) -> str:
     return "not reached by most seeds" if median_steps is None else f"median {median_steps:,.0f} steps"
 
@@ -132,6 +168,7 @@ blue to amber by time, failures as red crosses), like the paper's Figures 2–5:
 {(out / "learning_curves.md").read_text()}
 The claim that discrete Kohonen coding converges faster, tested on `{curves["world"]}`:
 
+{verdict(curves)}
 {compare_learners(curves)}
 {READING}
 ## 3. Sensitivity to N, λ, η and α
@@ -192,9 +229,12 @@ def estimate_minutes(curves: dict[str, Any]) -> str:
 READING = """How to read this (true whatever the numbers above):
 
 - The −1-only reward does not punish circling on the spot. A learner that learns to turn in a
-  tight circle stops failing and covers almost nothing; low failure rates with coverage far
-  below the Kohonen agent's mean circling, not corridor following. Coverage is part of the
-  result, not a footnote.
+  tight circle stops failing and covers almost nothing: a low failure rate with low coverage
+  means circling, not corridor following. Coverage is part of the result, not a footnote, and
+  the "while wandering" criterion only counts windows in which the robot really moved along.
+- Of the paper's future directions, stochastic exploration is measured here (ε-greedy, softmax
+  on the Kohonen agent, untuned: ε = 0.05, T = 0.05); an adaptive number of clusters is not
+  implemented. The sensitivity sweep over N shows what a fixed N does instead.
 - Failures during learning are counted under the learning policy: ε-greedy and softmax pay for
   their random actions in these curves, as they would on a real robot.
 - "Converges faster" is measured here as failures over the run and steps to the criterion on one
