@@ -1,0 +1,72 @@
+//! Train loop throughput: the facade's fused loop (`sonarq::run::run`: agent step, env step,
+//! coarse coding, metrics, and after a failure the agent's failure update and the recovery)
+//! with the default `RunConfig` (p2dx robot, 5-ray 15° sonar cones, N = 30) on
+//! `worlds/corridor.toml`, recording off, in steady state after a 100 000-step warm-up.
+//!
+//! Run: `cargo bench --bench train_loop`. Target (issue 8): ≥ 150 000 steps/s on one core.
+//! As in `env_step`, on Linux the time measured is the benchmark thread's on-CPU time
+//! (`/proc/thread-self/schedstat`: the loop is single-threaded), so other load on a shared
+//! machine does not inflate it; elsewhere it is wall-clock time.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use sonarq::RunConfig;
+use sonarq::learn::Agent;
+use sonarq::run::{Mode, run};
+use sonarq::sim::World;
+
+const WARM_UP_STEPS: u64 = 100_000;
+/// Steps per timed call of `run`: its set-up (Env, metrics grids) is amortised over them.
+const STEPS_PER_CALL: u64 = 10_000;
+
+fn corridor() -> Arc<World> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/corridor.toml");
+    Arc::new(World::load(path).expect("the default world loads"))
+}
+
+/// This thread's on-CPU time, where the OS reports it.
+fn cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse::<u64>().ok().map(Duration::from_nanos)
+}
+
+/// `steps` policy steps of the training loop from `agent`; returns the agent afterwards.
+fn train(world: &Arc<World>, config: &mut RunConfig, agent: Agent, steps: u64) -> Agent {
+    config.steps = steps;
+    // A new seed per call, so that successive calls do not replay one simulator stream.
+    config.seed += 1;
+    let stop = AtomicBool::new(false);
+    run(world, config, agent, Mode::Train, None, &stop, &mut |_| {}).expect("the default run is valid").agent
+}
+
+fn train_loop(c: &mut Criterion) {
+    let world = corridor();
+    let mut config = RunConfig::default();
+    config.record.every = 0;
+    let fresh = Agent::new(config.agent.clone(), config.seed).expect("the default agent is valid");
+    let mut agent = Some(train(&world, &mut config, fresh, WARM_UP_STEPS));
+    let mut group = c.benchmark_group("train_loop");
+    group.throughput(Throughput::Elements(STEPS_PER_CALL));
+    group.sample_size(30);
+    group.bench_function("corridor_default", |b| {
+        b.iter_custom(|iters| {
+            let (cpu0, wall0) = (cpu_time(), Instant::now());
+            for _ in 0..iters {
+                let a = agent.take().expect("the agent is put back after every call");
+                agent = Some(train(&world, &mut config, a, STEPS_PER_CALL));
+            }
+            match (cpu0, cpu_time()) {
+                (Some(a), Some(b)) => b.saturating_sub(a),
+                _ => wall0.elapsed(),
+            }
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, train_loop);
+criterion_main!(benches);
