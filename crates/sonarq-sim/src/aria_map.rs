@@ -17,12 +17,13 @@
 //! `Resolution:` and `Cairn:` are used, every other key (`NumPoints`, `NumLines`, `MinPos`,
 //! `MapInfo`, ...) is ignored — counts are not trusted, the data is. `LINES` sections (also
 //! `<Scan>_LINES` of the Ex formats) hold `x1 y1 x2 y2` wall segments; `DATA` sections (and
-//! `<Scan>_DATA`) hold `x y` points, each an obstacle square of `Resolution` mm centred on the
-//! point's cell of the `Resolution` lattice (default [`DEFAULT_RESOLUTION_MM`]); adjacent squares
-//! are merged into rectangles (`cell_merge`). `Cairn: RobotHome x y th ...` is the start pose
+//! `<Scan>_DATA`) hold `x y` points, each an obstacle square of `Resolution` mm (default
+//! [`DEFAULT_RESOLUTION_MM`]) centred on the point; adjacent squares of points on a common
+//! `Resolution` lattice are merged into rectangles (`cell_merge`). `Cairn: RobotHome x y th ...` is the start pose
 //! (the first one); `Goal` and `GoalWithHeading` cairns are kept as named points; other cairns
 //! (forbidden lines and areas, docks) are not obstacles and are ignored. Units are mm and degrees.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::cell_merge::{self, CellRect};
@@ -87,8 +88,8 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
     let mut lines = text.lines().enumerate();
     let header = loop {
         match lines.next() {
-            Some((_, l)) if l.trim().is_empty() => {}
-            Some((i, l)) => break Some((i + 1, l.trim())),
+            Some((_, l)) if l.trim_start_matches('\u{feff}').trim().is_empty() => {}
+            Some((i, l)) => break Some((i + 1, l.trim_start_matches('\u{feff}').trim())),
             None => break None,
         }
     };
@@ -209,11 +210,19 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         }
     }
     let res = resolution_mm.unwrap_or(DEFAULT_RESOLUTION_MM);
-    if !data.is_empty() {
-        let mut cells: Vec<(i64, i64)> =
-            data.iter().map(|p| ((p[0] / res).round() as i64, (p[1] / res).round() as i64)).collect();
+    // Squares are centred on their points exactly. Points on a common lattice of `res` (the
+    // same offset modulo `res`; Mapper3 writes multiples of it) are merged together.
+    let mut lattices: BTreeMap<(u64, u64), Vec<(i64, i64)>> = BTreeMap::new();
+    for p in &data {
+        // `+ 0.0` turns the -0.0 of negative multiples into 0.0 (one lattice, one key).
+        let (ox, oy) = (p[0].rem_euclid(res) + 0.0, p[1].rem_euclid(res) + 0.0);
+        let cell = (((p[0] - ox) / res).round() as i64, ((p[1] - oy) / res).round() as i64);
+        lattices.entry((ox.to_bits(), oy.to_bits())).or_default().push(cell);
+    }
+    for ((ox, oy), mut cells) in lattices {
+        let offset = [f64::from_bits(ox), f64::from_bits(oy)];
         for rect in cell_merge::merge_cells(&mut cells) {
-            obstacles.push((data_box(rect, res), first_data_line));
+            obstacles.push((data_box(rect, res, offset), first_data_line));
         }
     }
     let name =
@@ -221,11 +230,12 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
     Ok(WorldSpec { name, source: label.to_owned(), start, obstacles, points })
 }
 
-/// The box (metres) of merged DATA cells: cell `i` spans `[(i - 1/2) r, (i + 1/2) r]` mm.
-fn data_box(r: CellRect, res_mm: f64) -> Obstacle {
+/// The box (metres) of merged DATA cells of the lattice at `offset` mm: cell `i` is the square
+/// of side `r` centred on `offset + i r` mm.
+fn data_box(r: CellRect, res_mm: f64, offset: [f64; 2]) -> Obstacle {
     let to_m = res_mm / 1000.0;
-    let cx = (r.x0 + r.x1 - 1) as f64 / 2.0 * to_m;
-    let cy = (r.y0 + r.y1 - 1) as f64 / 2.0 * to_m;
+    let cx = (r.x0 + r.x1 - 1) as f64 / 2.0 * to_m + offset[0] / 1000.0;
+    let cy = (r.y0 + r.y1 - 1) as f64 / 2.0 * to_m + offset[1] / 1000.0;
     Obstacle::Box {
         center: [cx, cy],
         size: [(r.x1 - r.x0) as f64 * to_m, (r.y1 - r.y0) as f64 * to_m],
@@ -260,6 +270,24 @@ mod tests {
         assert!((center[0] - 2.05).abs() < 1e-12 && (center[1] - 1.55).abs() < 1e-12, "{center:?}");
         assert!((size[0] - 0.2).abs() < 1e-12 && (size[1] - 0.2).abs() < 1e-12, "{size:?}");
         assert_eq!(spec.obstacles[1].1, 12, "the first DATA line");
+    }
+
+    #[test]
+    fn off_lattice_points_keep_their_own_squares() {
+        let text = "\u{feff}2D-Map\nResolution: 100\nDATA\n0 0\n100 0\n1030 2010\n";
+        let spec = parse(text, "m.map").expect("valid");
+        let boxes: Vec<_> = spec
+            .obstacles
+            .iter()
+            .map(|(o, _)| match o {
+                Obstacle::Box { center, size, .. } => (*center, *size),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(boxes.len(), 2, "{boxes:?}");
+        let near = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12;
+        assert!(boxes.iter().any(|(c, s)| near(*c, [0.05, 0.0]) && near(*s, [0.2, 0.1])), "{boxes:?}");
+        assert!(boxes.iter().any(|(c, s)| near(*c, [1.03, 2.01]) && near(*s, [0.1, 0.1])), "{boxes:?}");
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! Millimetres become metres; `;` starts a comment; `width` and `height` give the world's extent
 //! (checked, informational: the walls are the lines). `push x y phi` … `pop` frames compose
 //! (ARIA's `convertSfWorldToArMap` ignores them; here they are applied to lines and to
-//! `position`). Zero-length lines are skipped. Keywords are case-insensitive; anything else is
+//! `position`); a missing heading or frame angle is 0. Zero-length lines are skipped. Keywords are case-insensitive; anything else is
 //! an error naming the file, line and column. Frames nest at most [`MAX_FRAME_DEPTH`] deep.
 
 use std::path::Path;
@@ -110,7 +110,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
     let mut frames = vec![Frame { x: 0.0, y: 0.0, theta: 0.0 }];
     let mut obstacles = Vec::new();
     let mut start = None;
-    for (index, raw) in text.lines().enumerate() {
+    for (index, raw) in text.trim_start_matches('\u{feff}').lines().enumerate() {
         let line_no = index + 1;
         let content = raw.split(';').next().unwrap_or("");
         let toks = tokens(content);
@@ -118,18 +118,22 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             continue;
         };
         let err = |col: usize, msg: String| parse_error(label, line_no, col, msg);
-        let args = |n: usize, usage: &str| -> Result<Vec<f64>> {
-            if toks.len() != n + 1 {
+        // `min..=n` numbers; missing trailing ones are 0 (a heading or a frame's angle).
+        let args_range = |min: usize, n: usize, usage: &str| -> Result<Vec<f64>> {
+            if !(min + 1..=n + 1).contains(&toks.len()) {
+                let want = if min == n { n.to_string() } else { format!("{min} to {n}") };
                 return Err(err(
                     col0,
-                    format!("`{usage}` takes {n} number(s), found {} on the line", toks.len() - 1),
+                    format!("`{usage}` takes {want} number(s), found {} on the line", toks.len() - 1),
                 ));
             }
             toks[1..]
                 .iter()
                 .map(|&(col, t)| number(t, &format!("`{first}` argument"), MAX_MM).map_err(|m| err(col, m)))
+                .chain(std::iter::repeat_with(|| Ok(0.0)).take(n + 1 - toks.len()))
                 .collect()
         };
+        let args = |n: usize, usage: &str| args_range(n, n, usage);
         let frame = *frames.last().unwrap_or(&Frame { x: 0.0, y: 0.0, theta: 0.0 });
         match first.to_ascii_lowercase().as_str() {
             "width" | "height" => {
@@ -139,7 +143,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
                 }
             }
             "position" => {
-                let v = args(3, "position x y th")?;
+                let v = args_range(2, 3, "position x y th")?;
                 if start.is_none() {
                     let [x, y] = frame.apply(v[0], v[1]);
                     let theta = frame.theta + v[2].to_radians();
@@ -147,7 +151,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
                 }
             }
             "push" => {
-                let v = args(3, "push x y phi")?;
+                let v = args_range(2, 3, "push x y phi")?;
                 if frames.len() > MAX_FRAME_DEPTH {
                     return Err(err(col0, format!("frames nest more than {MAX_FRAME_DEPTH} deep")));
                 }
@@ -235,6 +239,14 @@ mod tests {
         assert_eq!(line, 3);
         assert!((pose.x - 2.0).abs() < 1e-12 && (pose.y - 2.0).abs() < 1e-12, "{pose:?}");
         assert!((pose.theta - 135f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_missing_heading_or_frame_angle_is_zero() {
+        let spec = parse("push 1000 0\nposition 500 0\npop\n0 0 1000 0\n", "h.wld").expect("valid");
+        let (pose, _) = spec.start.expect("a start");
+        assert_eq!((pose.x, pose.y, pose.theta), (1.5, 0.0, 0.0));
+        assert!(parse("position 1\n", "h.wld").is_err(), "x and y are required");
     }
 
     #[test]
