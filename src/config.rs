@@ -8,7 +8,8 @@
 //! steps = 100000           # policy steps
 //! window = 1000            # steps per metrics.csv row
 //! trajectory_steps = 3000  # the last steps drawn in trajectory.png
-//! learner = "kohonen"      # or "grid" ([grid] bins) or "linear" ([linear] tilings, tiles, ...)
+//! learner = "kohonen"      # or "grid" ([grid] bins), "linear" ([linear] tilings, tiles, ...)
+//!                          # or "grow" ([grow] max_clusters, threshold)
 //!
 //! [agent]                  # sonarq_learn::AgentConfig: n_clusters, eta, alpha, gamma, lam,
 //! n_clusters = 30          # policy, epsilon, temperature, watkins_cut, bootstrap_on_failure
@@ -36,7 +37,7 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, LearnerKind, LinearConfig};
+use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnerKind, LinearConfig};
 use sonarq_record::RecordConfig;
 use sonarq_sim::EnvConfig;
 
@@ -63,6 +64,8 @@ pub struct RunConfig {
     pub grid: GridConfig,
     /// The tile coder of `learner = "linear"`.
     pub linear: LinearConfig,
+    /// The growth rule of `learner = "grow"`.
+    pub grow: GrowConfig,
     /// Coarse coding of the sonar ranges.
     pub coding: CoarseCoder,
     /// World, robot, sonar, failure and recovery parameters.
@@ -88,6 +91,7 @@ impl Default for RunConfig {
             agent: AgentConfig::default(),
             grid: GridConfig::default(),
             linear: LinearConfig::default(),
+            grow: GrowConfig::default(),
             coding: CoarseCoder::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
@@ -130,6 +134,7 @@ impl RunConfig {
             LearnerKind::Kohonen => {}
             LearnerKind::Grid => self.grid.validate(self.agent.n_inputs)?,
             LearnerKind::Linear => self.linear.validate(self.agent.n_inputs)?,
+            LearnerKind::Grow => self.grow.validate()?,
         }
         CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)?;
         self.env.validate()?;

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use sonarq_learn::{Agent, AnyLearner, GridQ, Learner, LearnerKind, LinearQ};
+use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
@@ -63,6 +63,14 @@ impl RunLearner for GridQ {
 
     fn fresh(config: &RunConfig) -> Result<Self> {
         Ok(GridQ::new(config.agent.clone(), config.grid, config.seed)?)
+    }
+}
+
+impl RunLearner for GrowQ {
+    const KIND: LearnerKind = LearnerKind::Grow;
+
+    fn fresh(config: &RunConfig) -> Result<Self> {
+        Ok(GrowQ::new(config.agent.clone(), config.grow, config.seed)?)
     }
 }
 
@@ -153,6 +161,9 @@ impl AnyJob {
             (Some(AnyLearner::Grid(g)), _) => {
                 typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
             }
+            (Some(AnyLearner::Grow(g)), _) => {
+                typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
+            }
             (Some(AnyLearner::Linear(l)), _) => {
                 typed(Job { world, config, mode, agent: Some(l), out }, stop, progress)
             }
@@ -161,6 +172,9 @@ impl AnyJob {
             }
             (None, LearnerKind::Grid) => {
                 typed(Job::<GridQ> { world, config, mode, agent: None, out }, stop, progress)
+            }
+            (None, LearnerKind::Grow) => {
+                typed(Job::<GrowQ> { world, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Linear) => {
                 typed(Job::<LinearQ> { world, config, mode, agent: None, out }, stop, progress)
@@ -187,6 +201,7 @@ pub fn adopt_learner(config: &mut RunConfig, learner: &AnyLearner) {
         AnyLearner::Kohonen(_) => {}
         AnyLearner::Grid(g) => config.grid = *g.grid(),
         AnyLearner::Linear(l) => config.linear = *l.linear(),
+        AnyLearner::Grow(g) => config.grow = *g.grow(),
     }
 }
 

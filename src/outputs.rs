@@ -195,6 +195,7 @@ pub fn write_outputs<L: Learner>(
     let size = match summary.clusters {
         Some(n) => format!("{n} clusters"),
         None if summary.learner == "linear" => format!("linear, {} features", summary.states),
+        None if summary.learner == "grow" => format!("{} clusters grown", summary.states),
         None => format!("{}, {} cells", summary.learner, summary.states),
     };
     let title =

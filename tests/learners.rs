@@ -70,7 +70,7 @@ fn a_typed_job_refuses_a_config_for_another_learner() {
 
 #[test]
 fn saving_mid_run_and_continuing_is_the_uninterrupted_run() {
-    for kind in [LearnerKind::Grid, LearnerKind::Linear] {
+    for kind in [LearnerKind::Grid, LearnerKind::Linear, LearnerKind::Grow] {
         let first = any_job(Mode::Train, config(kind, 3, 2000), None).outcome.agent;
         let text = first.checkpoint_json();
         let loaded = AnyLearner::from_checkpoint_json(&text, Path::new("mid.json")).unwrap();
@@ -85,7 +85,7 @@ fn saving_mid_run_and_continuing_is_the_uninterrupted_run() {
 #[test]
 fn train_learner_then_eval_agent_reads_the_kind_from_the_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
-    for name in ["grid", "linear"] {
+    for name in ["grid", "linear", "grow"] {
         let out = dir.path().join(name);
         let o = common::train(&[
             "--learner",
@@ -125,8 +125,8 @@ fn train_learner_then_eval_agent_reads_the_kind_from_the_checkpoint() {
 }
 
 #[test]
-fn grid_and_linear_learners_fail_less_than_untrained_after_50k_steps() {
-    for kind in [LearnerKind::Grid, LearnerKind::Linear] {
+fn grid_linear_and_growing_learners_fail_less_than_untrained_after_50k_steps() {
+    for kind in [LearnerKind::Grid, LearnerKind::Linear, LearnerKind::Grow] {
         let trained = any_job(Mode::Train, config(kind, 1, 50_000), None).outcome.agent;
         let before = any_job(Mode::Eval, config(kind, 1, 5000), None).summary.total.failures_per_100m;
         let after = any_job(Mode::Eval, config(kind, 1, 5000), Some(trained)).summary.total.failures_per_100m;

@@ -243,6 +243,7 @@ def train(
     override it. ``learner="grid"`` (tabular Q(lambda) over ``bins`` per sonar) or
     ``learner="linear"`` (linear Q(lambda) over tile coding: ``tilings``, ``tiles``, ``pairs``,
     ``traces="replacing"|"accumulating"``) picks a baseline instead of the paper's Kohonen agent
-    (``"kohonen"``). With ``out``, every output file is written there; ``agent.json`` then holds
+    (``"kohonen"``); ``learner="grow"`` grows Kohonen clusters on demand (``max_clusters``,
+    ``threshold``). With ``out``, every output file is written there; ``agent.json`` then holds
     that learner's checkpoint.
     """

@@ -29,7 +29,8 @@ struct Cli {
         long,
         value_name = "NAME",
         help = "Learner: kohonen (the paper's), grid (tabular Q(lambda) over [grid] bins per sonar) or \
-                linear (linear Q(lambda) over [linear] tile coding) [default: kohonen]"
+                linear (linear Q(lambda) over [linear] tile coding) or grow (Kohonen clusters grown on \
+                demand, [grow] max_clusters, threshold) [default: kohonen]"
     )]
     learner: Option<String>,
 }

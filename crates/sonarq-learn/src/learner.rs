@@ -17,6 +17,7 @@ use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
 use crate::fsutil::write_atomic;
 use crate::grid_q::GridQ;
+use crate::grow_q::GrowQ;
 use crate::linear_q::LinearQ;
 
 /// The `format` field of a baseline learner's checkpoint (the Kohonen agent keeps its own).
@@ -35,22 +36,25 @@ pub enum LearnerKind {
     Grid,
     /// Linear Q(λ) over tile-coding features (a continuous representation).
     Linear,
+    /// The Kohonen agent with an adaptive number of clusters (grown on demand).
+    Grow,
 }
 
 impl LearnerKind {
     /// Every kind, in a fixed order.
-    pub const ALL: [Self; 3] = [Self::Kohonen, Self::Grid, Self::Linear];
+    pub const ALL: [Self; 4] = [Self::Kohonen, Self::Grid, Self::Linear, Self::Grow];
 
-    /// Parses a learner name: `kohonen`, `grid` or `linear`.
+    /// Parses a learner name: `kohonen`, `grid`, `linear` or `grow`.
     pub fn from_name(name: &str) -> Result<Self> {
         match name {
             "kohonen" => Ok(Self::Kohonen),
             "grid" => Ok(Self::Grid),
             "linear" => Ok(Self::Linear),
+            "grow" => Ok(Self::Grow),
             _ => Err(LearnError::InvalidConfig {
                 field: "learner",
                 value: format!("{name:?}"),
-                reason: "expected one of kohonen, grid, linear",
+                reason: "expected one of kohonen, grid, linear, grow",
             }),
         }
     }
@@ -61,6 +65,7 @@ impl LearnerKind {
             Self::Kohonen => "kohonen",
             Self::Grid => "grid",
             Self::Linear => "linear",
+            Self::Grow => "grow",
         }
     }
 }
@@ -154,6 +159,14 @@ pub enum AnyLearner {
     Grid(GridQ),
     /// Linear Q(λ) over tile coding.
     Linear(LinearQ),
+    /// The growing Kohonen agent.
+    Grow(GrowQ),
+}
+
+impl From<GrowQ> for AnyLearner {
+    fn from(g: GrowQ) -> Self {
+        Self::Grow(g)
+    }
 }
 
 impl From<Agent> for AnyLearner {
@@ -180,6 +193,7 @@ macro_rules! each {
             AnyLearner::Kohonen($l) => $body,
             AnyLearner::Grid($l) => $body,
             AnyLearner::Linear($l) => $body,
+            AnyLearner::Grow($l) => $body,
         }
     };
 }
@@ -207,7 +221,8 @@ impl AnyLearner {
         match kind {
             "grid" => GridQ::from_checkpoint_json(text, path).map(Self::Grid),
             "linear" => LinearQ::from_checkpoint_json(text, path).map(Self::Linear),
-            other => Err(bad(format!("unknown `learner` {other:?} (expected grid or linear)"))),
+            "grow" => GrowQ::from_checkpoint_json(text, path).map(Self::Grow),
+            other => Err(bad(format!("unknown `learner` {other:?} (expected grid, linear or grow)"))),
         }
     }
 }

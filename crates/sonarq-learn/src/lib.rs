@@ -8,8 +8,9 @@
 //! checkpoints. This crate knows nothing of the simulator.
 //!
 //! Baselines for comparison sit behind the same [`Learner`] trait: [`GridQ`] (tabular Q(λ) over a
-//! uniform grid of the coded inputs) and [`LinearQ`] (linear Q(λ) over tile coding);
-//! [`AnyLearner`] loads any checkpoint.
+//! uniform grid of the coded inputs) and [`LinearQ`] (linear Q(λ) over tile coding), and one of
+//! the paper's future directions, [`GrowQ`] (a Kohonen layer that grows its clusters, module
+//! [`grow_q`]); [`AnyLearner`] loads any checkpoint.
 //!
 //! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`screen`] (the
 //! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax),
@@ -23,6 +24,7 @@ pub mod config;
 pub mod error;
 pub mod fsutil;
 pub mod grid_q;
+pub mod grow_q;
 pub mod kohonen;
 pub mod learner;
 pub mod linear_q;
@@ -36,6 +38,7 @@ pub use coding::{CoarseCoder, RANGE_MAX_M, RANGE_MIN_M};
 pub use config::{AgentConfig, PolicyKind};
 pub use error::{LearnError, Result};
 pub use grid_q::{GridConfig, GridQ};
+pub use grow_q::{GrowConfig, GrowQ};
 pub use kohonen::KohonenLayer;
 pub use learner::{AnyLearner, Learner, LearnerKind};
 pub use linear_q::{LinearConfig, LinearQ, TraceKind};

@@ -29,6 +29,8 @@ fn apply_run_key(config: &mut RunConfig, key: &str, value: &Bound<'_, PyAny>) ->
         "policy" => a.policy = PolicyKind::from_name(&value.extract::<String>().map_err(wrong)?)?,
         "learner" => config.learner = LearnerKind::from_name(&value.extract::<String>().map_err(wrong)?)?,
         "bins" => config.grid.bins = value.extract().map_err(wrong)?,
+        "max_clusters" => config.grow.max_clusters = value.extract().map_err(wrong)?,
+        "threshold" => config.grow.threshold = value.extract().map_err(wrong)?,
         "tilings" => config.linear.tilings = value.extract().map_err(wrong)?,
         "tiles" => config.linear.tiles = value.extract().map_err(wrong)?,
         "pairs" => config.linear.pairs = value.extract().map_err(wrong)?,
@@ -65,7 +67,8 @@ fn apply_run_key(config: &mut RunConfig, key: &str, value: &Bound<'_, PyAny>) ->
 /// Trains an agent with the Rust loop (GIL released) and returns `summary.json` as a dict.
 ///
 /// `config` is a TOML config file used as the base; keywords override it (`learner="grid"` or
-/// `"linear"` picks a baseline learner, with `bins`, or `tilings`, `tiles`, `pairs`, `traces`). With `out`, every
+/// `"linear"` picks a baseline learner, with `bins`, or `tilings`, `tiles`, `pairs`, `traces`;
+/// `"grow"` the growing Kohonen agent, with `max_clusters` and `threshold`). With `out`, every
 /// output (agent.json, metrics.csv, summary.json, PNGs, run.mcap) is written there.
 #[pyfunction]
 #[pyo3(signature = (*, world, steps, seed = 0, out = None, config = None, **options))]
