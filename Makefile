@@ -66,6 +66,28 @@ bench-py: ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
 	$(MAKE) wheel WHEEL_PROFILE=release
 	$(PY) benches/python_step.py
 
+# `make bench-compare`: sonarq against IR-SIM and a NumPy learning step, in its own venv (never
+# part of `make test`: it takes minutes).
+COMPARE_VENV ?= .venv-compare
+COMPARE_VENV_ABS := $(abspath $(COMPARE_VENV))
+COMPARE_PY := $(COMPARE_VENV_ABS)/bin/python
+COMPARE_DEPS := "ir-sim==2.12.0" numpy gymnasium "maturin>=1.16,<2"
+COMPARE_WHEEL_DIR := target/wheels-compare
+
+$(COMPARE_VENV_ABS)/.deps:
+	$(PYTHON) -m venv $(COMPARE_VENV_ABS)
+	$(COMPARE_PY) -m pip install --quiet --upgrade pip
+	$(COMPARE_PY) -m pip install --quiet $(COMPARE_DEPS)
+	touch $@
+
+.PHONY: bench-compare
+bench-compare: $(COMPARE_VENV_ABS)/.deps ## sonarq vs IR-SIM and NumPy (own venv): writes benches/RESULTS.md
+	rm -rf $(COMPARE_WHEEL_DIR)
+	$(COMPARE_VENV_ABS)/bin/maturin build --release --locked --quiet --interpreter $(COMPARE_PY) --out $(COMPARE_WHEEL_DIR)
+	$(COMPARE_PY) -m pip install --quiet --force-reinstall --no-deps $(COMPARE_WHEEL_DIR)/*.whl
+	cargo build --release --locked --example agent_throughput
+	$(COMPARE_PY) benches/compare.py
+
 .PHONY: fmt
 fmt: ## Format the Rust and Python code
 	cargo fmt --all

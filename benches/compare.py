@@ -1,0 +1,387 @@
+"""sonarq against IR-SIM and a NumPy learning step, side by side in one run.
+
+The same 20-wall corridor (a staircase of 9 straight legs, 1.5 m wide, closed at both ends) is
+built from one description below as an IR-SIM YAML world (20 linestring obstacles, a diff-drive
+disc robot of radius 0.25 m with an 8-beam 180° lidar, no rendering) and a sonarq TOML world
+(20 walls, the `disc` robot with 8 single-ray sonars). Measured, each ``REPEATS`` times:
+
+- IR-SIM ``env.step`` with a fixed velocity command (a small circle that stays clear of the
+  walls), the lidar scan read every step;
+- ``sonarq.Env.step`` from Python on that corridor: random actions, ``recover()`` after each
+  failure; and on ``worlds/corridor.toml`` with the defaults (p2dx, 5-ray 15° cones);
+- ``sonarq.train`` (the fused Rust loop: agent and simulator, recording off) on that corridor
+  with the same robot and sonars, and on ``worlds/corridor.toml`` with the defaults (p2dx,
+  5-ray 15° cones);
+- the learning step (coarse coding, then ``step``, a failure every 211th step) in NumPy
+  (``benches/numpy_agent.py``, checked against ``sonarq.Agent`` first), with ``sonarq.Agent``
+  from Python, and natively in Rust (``examples/agent_throughput.rs``);
+- CartPole-v1 ``.unwrapped`` and ``sonarq.VecEnv`` at n = 1, 64, 1024 (issue 6's targets).
+
+Single-threaded rates are timed by the calling thread's CPU time (``time.thread_time``;
+``sonarq.train`` runs on the calling thread with the GIL released), so that other load on a
+shared machine inflates them less; ``VecEnv`` runs on rayon's threads and is timed by the wall
+clock. The medians, the ratios and the machine go to ``benches/RESULTS.md``.
+
+Run: ``make bench-compare`` (creates ``.venv-compare`` with ir-sim, numpy and gymnasium, builds
+the release wheel and ``examples/agent_throughput``).
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+os.environ.setdefault("MPLBACKEND", "Agg")  # IR-SIM imports matplotlib; never open a window
+
+import gymnasium
+import irsim
+import numpy as np
+import sonarq
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from numpy_agent import NumpyAgent, coarse_code
+
+ROOT = Path(__file__).resolve().parent.parent
+REPEATS = 5
+CARGO_EXAMPLE = ["cargo", "run", "--release", "--quiet", "--example", "agent_throughput", "--"]
+FAIL_EVERY = 211
+
+# The corridor: its centreline (metres, right-angle bends) and half-width.
+CENTRELINE = [(1, 1), (6, 1), (6, 5), (11, 5), (11, 9), (16, 9), (16, 13), (21, 13), (21, 17), (26, 17)]
+HALF_WIDTH_M = 0.75
+START = (3.0, 0.8, 0.0)  # x, y, theta (rad)
+WORLD_SIZE = (27.0, 18.0)  # width, height
+ROBOT_RADIUS_M = 0.25
+MAX_RANGE_M = 5.0
+LABELS = {
+    "irsim": "IR-SIM `env.step` (diff drive, 8-beam lidar, no rendering)",
+    "env": "`sonarq.Env.step` from Python (disc, 8 single-ray sonars)",
+    "env_default": "`sonarq.Env.step` from Python on `corridor.toml`, defaults (p2dx, 5-ray cones)",
+    "train_disc": "`sonarq.train`, the fused Rust loop (disc, 8 single-ray sonars)",
+    "train_default": "`sonarq.train` on `corridor.toml`, defaults (p2dx, 5-ray cones)",
+    "numpy": "learning step in NumPy (`benches/numpy_agent.py`)",
+    "agent_py": "`sonarq.Agent.step` from Python (+ `sonarq.coarse_code`)",
+    "agent_rust": "`Agent::step` in Rust (+ coarse coding; `examples/agent_throughput`)",
+    "cartpole": "CartPole-v1 `.unwrapped` `step`",
+    "vec1": "`sonarq.VecEnv` n = 1 (`corridor.toml`, defaults; env-steps/s, wall clock)",
+    "vec64": "`sonarq.VecEnv` n = 64 (env-steps/s, wall clock)",
+    "vec1024": "`sonarq.VecEnv` n = 1024 (env-steps/s, wall clock)",
+}
+# IR-SIM's fixed command: v = 0.2 m/s, w = 1 rad/s, a circle of radius 0.2 m clear of the walls.
+IRSIM_COMMAND = [0.2, 1.0]
+
+
+def corridor_segments() -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    """The corridor's outline as 20 wall segments: both sides' offset polylines and the end caps."""
+    c = np.array(CENTRELINE, dtype=float)
+    d = np.diff(c, axis=0)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    n = np.stack([-d[:, 1], d[:, 0]], axis=1)  # left normals of the legs
+    # At a right-angle bend the offset corner is the centre point plus the sum of both normals.
+    offsets = np.concatenate([n[:1], n[:-1] + n[1:], n[-1:]])
+    left = c + HALF_WIDTH_M * offsets
+    right = c - HALF_WIDTH_M * offsets
+    outline = [tuple(p) for p in np.concatenate([left, right[::-1]]).round(6).tolist()]
+    return [(outline[i], outline[(i + 1) % len(outline)]) for i in range(len(outline))]
+
+
+def write_worlds(folder: Path) -> tuple[Path, Path]:
+    """The corridor as a sonarq TOML world and an IR-SIM YAML world; their paths."""
+    segments = corridor_segments()
+    assert len(segments) == 20, len(segments)
+    toml = [
+        'name = "compare corridor (20 walls)"',
+        "[start]",
+        f"x = {START[0]}",
+        f"y = {START[1]}",
+        f"theta_deg = {np.degrees(START[2])}",
+    ]
+    for a, b in segments:
+        toml += ["[[wall]]", f"points = [[{a[0]}, {a[1]}], [{b[0]}, {b[1]}]]", "closed = false"]
+    toml_path = folder / "corridor20.toml"
+    toml_path.write_text("\n".join(toml) + "\n")
+    yaml = f"""world:
+  width: {WORLD_SIZE[0]}
+  height: {WORLD_SIZE[1]}
+  step_time: 0.1
+  sample_time: 0.1
+  collision_mode: 'stop'
+  control_mode: 'auto'
+robot:
+  - kinematics: {{name: 'diff'}}
+    shape: {{name: 'circle', radius: {ROBOT_RADIUS_M}}}
+    state: [{START[0]}, {START[1]}, {START[2]}]
+    goal: [25, 17, 0]
+    vel_min: [-2, -2]
+    vel_max: [2, 2]
+    sensors:
+      - type: 'lidar2d'
+        range_min: 0
+        range_max: {MAX_RANGE_M}
+        angle_range: {np.pi}
+        number: 8
+        noise: False
+obstacle:
+"""
+    for a, b in segments:
+        yaml += f"  - shape: {{name: 'linestring', vertices: [[{a[0]}, {a[1]}], [{b[0]}, {b[1]}]]}}\n"
+        yaml += "    state: [0, 0, 0]\n"
+    yaml_path = folder / "corridor20.yaml"
+    yaml_path.write_text(yaml)
+    return toml_path, yaml_path
+
+
+def rate(run: Callable[[], int], clock: Callable[[], float] = time.thread_time) -> list[float]:
+    """Steps per second of ``REPEATS`` runs of ``run`` (which returns its step count)."""
+    rates = []
+    for _ in range(REPEATS):
+        start = clock()
+        steps = run()
+        rates.append(steps / (clock() - start))
+    return rates
+
+
+def irsim_step(yaml_path: Path, n: int = 2_000) -> Callable[[], int]:
+    env = irsim.make(str(yaml_path), display=False, disable_all_plot=True, log_level="WARNING")
+    for _ in range(200):
+        env.step(IRSIM_COMMAND)
+
+    def run() -> int:
+        for _ in range(n):
+            env.step(IRSIM_COMMAND)
+            _ = env.get_lidar_scan()["ranges"]
+        return n
+
+    return run
+
+
+def sonarq_env_step(world: str, n: int = 100_000, **options: object) -> Callable[[], int]:
+    env = sonarq.Env(world, seed=0, **options)
+    env.reset()
+    actions = np.random.default_rng(0).integers(0, 3, n).tolist()
+
+    def run() -> int:
+        for a in actions:
+            _, _, failure, _ = env.step(a)
+            if failure:
+                env.recover()
+        return n
+
+    return run
+
+
+def sonarq_train(world: str, n: int, **options: object) -> Callable[[], int]:
+    seed = iter(range(1_000))
+
+    def run() -> int:
+        sonarq.train(world=world, steps=n, seed=next(seed), record="off", **options)
+        return n
+
+    return run
+
+
+def range_pool(size: int = 4096) -> np.ndarray:
+    """Uniform random sonar ranges in [0, 5] m, as the Rust example draws them."""
+    return np.random.default_rng(1).uniform(0.0, 5.0, (size, 8))
+
+
+def check_numpy_agent(steps: int = 600) -> float:
+    """Runs the NumPy step beside ``sonarq.Agent``; the largest difference of Q, weights, traces."""
+    rust = sonarq.Agent(n_clusters=30, seed=3)
+    ours = NumpyAgent(rust.weights, rust.q)
+    pool = range_pool()
+    worst = 0.0
+    for t in range(steps):
+        ranges = pool[t % len(pool)]
+        x = coarse_code(ranges)
+        assert np.abs(x - sonarq.coarse_code(ranges)).max() < 1e-12, "coarse coding differs"
+        if t % FAIL_EVERY == FAIL_EVERY - 1:
+            rust.fail(x, -1.0)
+            ours.fail(x, -1.0)
+        else:
+            a_rust, a_ours = rust.step(x, 0.0), ours.step(x, 0.0)
+            assert a_rust == a_ours, f"step {t}: sonarq chose {a_rust}, NumPy {a_ours}"
+        for name, got, want in [
+            ("q", ours.q, rust.q),
+            ("weights", ours.weights, rust.weights),
+            ("traces", ours.traces, rust.traces),
+        ]:
+            diff = float(np.abs(got - want).max())
+            assert diff < 1e-6, f"step {t}: {name} differs by {diff}"
+            worst = max(worst, diff)
+    return worst
+
+
+def agent_loop(agent: sonarq.Agent | NumpyAgent, code: Callable, n: int) -> Callable[[], int]:
+    pool = list(range_pool())
+    for t in range(20_000):  # warm-up: traces flushed, weights settled
+        x = code(pool[t % len(pool)])
+        if t % FAIL_EVERY == FAIL_EVERY - 1:
+            agent.fail(x, -1.0)
+        else:
+            agent.step(x, 0.0)
+    start = iter(range(20_000, 10**9, n))
+
+    def run() -> int:
+        t0 = next(start)
+        for t in range(t0, t0 + n):
+            x = code(pool[t % len(pool)])
+            if t % FAIL_EVERY == FAIL_EVERY - 1:
+                agent.fail(x, -1.0)
+            else:
+                agent.step(x, 0.0)
+        return n
+
+    return run
+
+
+def rust_agent() -> list[float]:
+    """``examples/agent_throughput`` (release), thread CPU-time rates."""
+    out = subprocess.run(
+        [*CARGO_EXAMPLE, "--clusters", "30", "--steps", "2000000", "--repeats", str(REPEATS)],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])["cpu_steps_per_s"]
+
+
+def cartpole(n: int = 30_000) -> Callable[[], int]:
+    env = gymnasium.make("CartPole-v1").unwrapped
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).integers(0, 2, n).tolist()
+
+    def run() -> int:
+        for a in actions:
+            _, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                env.reset()
+        return n
+
+    return run
+
+
+def vec_step(envs: int, steps: int) -> Callable[[], int]:
+    vec = sonarq.VecEnv(str(ROOT / "worlds/corridor.toml"), envs, seed=0)
+    vec.reset()
+    actions = np.random.default_rng(0).integers(0, 3, (steps, envs))
+    for a in actions[: max(20, 2_000 // envs)]:
+        vec.step(a)
+
+    def run() -> int:
+        for a in actions:
+            vec.step(a)
+        return envs * steps
+
+    return run
+
+
+def machine() -> dict[str, str]:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
+    return {
+        "date (UTC)": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
+        "CPU": cpu,
+        "cores": str(os.cpu_count()),
+        "load average at start (1, 5, 15 min)": ", ".join(f"{v:.2f}" for v in os.getloadavg()),
+        "Python": platform.python_version(),
+        "NumPy": np.__version__,
+        "IR-SIM": irsim.__version__,
+        "Gymnasium": gymnasium.__version__,
+        "sonarq": sonarq.__version__,
+        "rustc": rustc,
+    }
+
+
+def main() -> None:
+    info = machine()
+    print(json.dumps(info, indent=1), flush=True)
+    worst = check_numpy_agent()
+    print(f"NumPy step matches sonarq.Agent (max abs diff {worst:.1e})", flush=True)
+    corridor = str(ROOT / "worlds/corridor.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        toml_path, yaml_path = write_worlds(Path(tmp))
+        disc = {"robot": "disc", "sonar_rays": 1}
+        wall = time.perf_counter
+        plan: list[tuple[str, Callable[[], list[float]]]] = [
+            ("irsim", lambda: rate(irsim_step(yaml_path))),
+            ("env", lambda: rate(sonarq_env_step(str(toml_path), **disc))),
+            ("env_default", lambda: rate(sonarq_env_step(corridor))),
+            ("train_disc", lambda: rate(sonarq_train(str(toml_path), 300_000, **disc))),
+            ("train_default", lambda: rate(sonarq_train(corridor, 200_000))),
+            ("numpy", lambda: rate(agent_loop(NumpyAgent.random(), coarse_code, 20_000))),
+            ("agent_py", lambda: rate(agent_loop(sonarq.Agent(n_clusters=30), sonarq.coarse_code, 100_000))),
+            ("agent_rust", rust_agent),
+            ("cartpole", lambda: rate(cartpole())),
+            ("vec1", lambda: rate(vec_step(1, 20_000), wall)),
+            ("vec64", lambda: rate(vec_step(64, 1_000), wall)),
+            ("vec1024", lambda: rate(vec_step(1024, 100), wall)),
+        ]
+        rows: dict[str, tuple[str, list[float]]] = {}
+        for key, measure in plan:
+            label = LABELS[key]
+            rates = measure()
+            rows[key] = (label, rates)
+            print(f"{label}: median {statistics.median(rates):,.0f} steps/s", flush=True)
+    info["load average at end (1, 5, 15 min)"] = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    write_results(info, rows, worst)
+
+
+def write_results(info: dict[str, str], rows: dict[str, tuple[str, list[float]]], worst: float) -> None:
+    med = {k: statistics.median(r) for k, (_, r) in rows.items()}
+    lines = [
+        "# sonarq against IR-SIM and NumPy",
+        "",
+        "Written by `make bench-compare` (`benches/compare.py`); one run, every figure the median of "
+        f"{REPEATS} repetitions. Single-threaded rows are timed by the thread's CPU time, `VecEnv` by "
+        "the wall clock. The corridor: 20 walls, 1.5 m wide, a 9-leg staircase (see the script). "
+        f"The NumPy step was checked against `sonarq.Agent` first (max abs diff {worst:.1e}).",
+        "",
+        "| machine | |",
+        "|---|---|",
+        *[f"| {k} | {v} |" for k, v in info.items()],
+        "",
+        "| what | steps/s (median) | min to max | vs IR-SIM | vs NumPy |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for key, (label, rates) in rows.items():
+        vs_irsim = f"{med[key] / med['irsim']:,.0f}x" if key.startswith(("env", "train")) else ""
+        vs_numpy = f"{med[key] / med['numpy']:,.0f}x" if key.startswith("agent") else ""
+        spread = f"{min(rates):,.0f} to {max(rates):,.0f}"
+        lines.append(f"| {label} | {med[key]:,.0f} | {spread} | {vs_irsim} | {vs_numpy} |")
+    targets = [
+        ("`Env.step` from Python ≥ 100x IR-SIM", med["env"] / med["irsim"], 100, "x"),
+        ("`Env.step` from Python, defaults ≥ 1x CartPole-v1", med["env_default"] / med["cartpole"], 1, "x"),
+        ("fused Rust loop (`sonarq.train`) ≥ 500x IR-SIM", med["train_disc"] / med["irsim"], 500, "x"),
+        ("agent update (Rust) ≥ 100x NumPy", med["agent_rust"] / med["numpy"], 100, "x"),
+        ("train loop, default cones, one core ≥ 150k steps/s", med["train_default"], 150_000, " steps/s"),
+        ("`VecEnv` n = 64 ≥ 640k env-steps/s on 2 cores", med["vec64"], 640_000, " steps/s"),
+    ]
+    lines += ["", "| target | measured | met |", "|---|---:|---|"]
+    for name, value, goal, unit in targets:
+        verdict = "yes" if value >= goal else f"no ({value / goal:.0%} of it)"
+        lines.append(f"| {name} | {value:,.1f}{unit} | {verdict} |")
+    text = "\n".join(lines) + "\n"
+    (ROOT / "benches/RESULTS.md").write_text(text)
+    print(text)
+
+
+if __name__ == "__main__":
+    main()
