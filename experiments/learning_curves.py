@@ -3,8 +3,9 @@ failure and coverage against policy steps, mean and 95 % interval over seeds; an
 steps-to-criterion table.
 
 The learners: the paper's Kohonen agent (N = 30, greedy), the two baselines (tabular Q(lambda)
-over a 3-bin grid, linear Q(lambda) over tile coding), and the paper's first named future
-direction, stochastic exploration, on the Kohonen agent (epsilon-greedy, softmax).
+over a 3-bin grid, linear Q(lambda) over tile coding), and two of the paper's named future
+directions: stochastic exploration on the Kohonen agent (epsilon-greedy, softmax) and an adaptive
+number of clusters (grown on demand, up to 60, when an input is farther than 0.3 from all).
 
     python experiments/learning_curves.py --budget full --out docs/results
 """
@@ -42,6 +43,7 @@ LEARNERS: list[tuple[str, dict[str, Any]]] = [
     ("linear tiles greedy", {"learner": "linear"}),
     ("kohonen N=30 eps-greedy 0.05", {"policy": "epsilon_greedy", "epsilon": 0.05}),
     ("kohonen N=30 softmax T=0.05", {"policy": "softmax", "temperature": 0.05}),
+    ("grow N<=60 d>0.3 greedy", {"learner": "grow", "max_clusters": 60, "threshold": 0.3}),
 ]
 CURVES = [
     ("failures_per_100m", "failures per 100 m"),
@@ -75,6 +77,7 @@ def summarise(label: str, runs: list[dict[str, Any]]) -> dict[str, Any]:
         "tail_coverage": mean_ci([t["coverage"] for t in tails]),
         **criterion_figures(runs),
         "wall_time_s": mean_ci([r["summary"]["wall_time_s"] for r in runs]),
+        "final_states": mean_ci([float(r["summary"]["states"]) for r in runs]),
     }
 
 
@@ -120,6 +123,7 @@ def table(results: list[dict[str, Any]]) -> str:
     """The Markdown table of the learners."""
     header = [
         "learner",
+        "states at the end",
         "failures (whole run)",
         "failures/100 m (last 10 %)",
         "coverage (last 10 %)",
@@ -130,6 +134,7 @@ def table(results: list[dict[str, Any]]) -> str:
         rows.append(
             [
                 r["label"],
+                fmt(r["final_states"][0], 0),
                 f"{fmt(r['total_failures'][0], 1)} ± {fmt(r['total_failures'][1], 1)}",
                 f"{fmt(r['tail_failures_per_100m'][0])} ± {fmt(r['tail_failures_per_100m'][1])}",
                 f"{fmt(r['tail_coverage'][0])} ± {fmt(r['tail_coverage'][1])}",

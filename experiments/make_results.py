@@ -94,15 +94,17 @@ def verdict(curves: dict[str, Any]) -> str:
         return "no learner" if r is None else f"**{r['label']}**"
 
     def holds(r: dict[str, Any] | None) -> str:
-        return "holds" if r is kohonen else "does **not** hold"
+        # Kohonen coding: the paper's fixed N, its stochastic policies, or grown clusters.
+        kohonen_coding = r is not None and r["label"].startswith(("kohonen", "grow"))
+        return "holds" if kohonen_coding else "does **not** hold"
 
     return (
         f"**Verdict.** Fastest to the criterion: {who(plain)}"
         + ("" if plain is None else f" ({plain['circling_seeds']}/{n} of its seeds end up circling)")
         + f"; fastest while wandering: {who(wander)}; widest final coverage: {who(widest)} "
         f"({fmt(widest['tail_coverage'][0])} vs the Kohonen agent's {fmt(kohonen['tail_coverage'][0])}). "
-        f"So the paper's claim that Kohonen coding converges fastest {holds(plain)} by the plain criterion "
-        f"and {holds(wander)} while wandering; the Kohonen agent "
+        f"So the paper's claim that Kohonen coding (fixed or grown) converges fastest {holds(plain)} by "
+        f"the plain criterion and {holds(wander)} while wandering; the paper's agent (N = 30) "
         + (
             "also ends up covering the most."
             if widest is kohonen
@@ -161,7 +163,7 @@ The robot's path over the last 3 000 steps of seed 0's run (walls black, the pat
 blue to amber by time, failures as red crosses), like the paper's Figures 2–5:
 
 {paper_figures(paper).replace("results/", rel + "/")}
-## 2. Learning curves: the Kohonen agent against the baselines, and stochastic exploration
+## 2. Learning curves: the Kohonen agent against the baselines, stochastic exploration and grown clusters
 
 ![learning curves]({rel}/learning_curves.png)
 
@@ -232,9 +234,11 @@ READING = """How to read this (true whatever the numbers above):
   tight circle stops failing and covers almost nothing: a low failure rate with low coverage
   means circling, not corridor following. Coverage is part of the result, not a footnote, and
   the "while wandering" criterion only counts windows in which the robot really moved along.
-- Of the paper's future directions, stochastic exploration is measured here (ε-greedy, softmax
-  on the Kohonen agent, untuned: ε = 0.05, T = 0.05); an adaptive number of clusters is not
-  implemented. The sensitivity sweep over N shows what a fixed N does instead.
+- Of the paper's future directions, two are measured, untuned: stochastic exploration on the
+  Kohonen agent (ε-greedy with ε = 0.05, softmax with T = 0.05) and an adaptive number of
+  clusters (`learner = "grow"`: start with one cluster, grow one at the input whenever it is
+  farther than 0.3 from every cluster, at most 60; "states at the end" is how many it grew).
+  "States" of the grid are its 3⁸ cells, of the linear learner its features per action.
 - Failures during learning are counted under the learning policy: ε-greedy and softmax pay for
   their random actions in these curves, as they would on a real robot.
 - "Converges faster" is measured here as failures over the run and steps to the criterion on one
@@ -251,9 +255,10 @@ def main() -> None:
         if action.dest == "out":
             action.required = False
     p.add_argument("--results", type=Path, default=REPO / "docs" / "RESULTS.md", help="the page to write")
+    p.add_argument("--page-only", action="store_true", help="only rewrite the page from OUT's outputs")
     args = p.parse_args()
     runs = args.runs or REPO / "runs" / "experiments"
-    for script in SCRIPTS:
+    for script in [] if args.page_only else SCRIPTS:
         cmd = [sys.executable, str(HERE / script), "--budget", args.budget, "--out", str(args.out)]
         cmd += ["--runs", str(runs), *runner_args(args)]
         print("+", " ".join(cmd), file=sys.stderr)
