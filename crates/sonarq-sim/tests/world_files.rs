@@ -251,9 +251,11 @@ fn load_dispatches_on_the_extension_and_names_missing_files() {
     assert_eq!(world.name(), "room");
     assert_eq!(world.source(), path.display().to_string());
 
-    let err = World::load(dir.path().join("room.wld")).expect_err("not supported yet");
+    let err = World::load(dir.path().join("room.bmp")).expect_err("not a world format");
     assert!(matches!(err, SimError::UnsupportedFormat { .. }), "{err:?}");
-    assert!(err.to_string().contains(".toml"), "{err}");
+    assert!(err.to_string().contains(".toml") && err.to_string().contains(".wld"), "{err}");
+    let err = World::load(dir.path().join("room.wld")).expect_err("no such file");
+    assert!(matches!(err, SimError::Io { .. }), "{err:?}");
     let err = World::load(dir.path().join("missing.toml")).expect_err("no such file");
     assert!(matches!(err, SimError::Io { .. }), "{err:?}");
     assert!(err.to_string().contains("missing.toml"), "{err}");
