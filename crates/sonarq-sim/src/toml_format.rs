@@ -25,7 +25,7 @@
 //! ```
 //!
 //! Unknown keys are errors; every error names the file, the line and the problem.
-//! [`write`] turns any [`World`] (whatever format it came from) back into this format.
+//! [`write()`] turns any [`World`] (whatever format it came from) back into this format.
 
 use std::path::Path;
 
