@@ -191,12 +191,78 @@ struct Lane4 {
     ey: [f64; 4],
 }
 
+/// Per edge lane, the nearest hit so far as a fraction `num / den` (`den > 0`), so that the
+/// scan compares hits by cross-multiplying and divides once per lane at the end.
+#[derive(Debug, Clone, Copy)]
+struct Nearest4 {
+    num: [f64; 4],
+    den: [f64; 4],
+}
+
+/// The scan of every edge lane against a fan of rays from `o` (the hot loop of every reading):
+/// writes each ray's nearest edge hit (or the initial `best`) into `out`.
+struct ScanLanes<'a> {
+    lanes: &'a [Lane4],
+    o: P2,
+    dirs: &'a [P2],
+    best: &'a mut [Nearest4],
+    out: &'a mut [f64],
+}
+
+impl pulp::WithSimd for ScanLanes<'_> {
+    type Output = ();
+
+    #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self { lanes, o, dirs, best, out } = self;
+        for lane in lanes {
+            let wx: [f64; 4] = std::array::from_fn(|l| lane.ax[l] - o[0]);
+            let wy: [f64; 4] = std::array::from_fn(|l| lane.ay[l] - o[1]);
+            let wxe: [f64; 4] = std::array::from_fn(|l| wx[l] * lane.ey[l] - wy[l] * lane.ex[l]);
+            for (d, b) in dirs.iter().zip(best.iter_mut()) {
+                // o + t d = a + s e: t = (w × e)/(d × e), s = (w × d)/(d × e). Both fractions
+                // get a positive denominator (sign flips by bit operations); parallel (or
+                // unused, all-zero) lanes have a zero one and never pass. No branches, so that
+                // the four lanes run as one vector.
+                let den: [f64; 4] = std::array::from_fn(|l| d[0] * lane.ey[l] - d[1] * lane.ex[l]);
+                let sign: [u64; 4] = std::array::from_fn(|l| den[l].to_bits() & SIGN_BIT);
+                let flip = |v: f64, l: usize| f64::from_bits(v.to_bits() ^ sign[l]);
+                let t_num: [f64; 4] = std::array::from_fn(|l| flip(wxe[l], l));
+                let s_num: [f64; 4] = std::array::from_fn(|l| flip(wx[l] * d[1] - wy[l] * d[0], l));
+                let den: [f64; 4] = std::array::from_fn(|l| den[l].abs());
+                let (num0, den0) = (b.num, b.den);
+                #[expect(clippy::needless_bitwise_bool, reason = "no branches: the lanes vectorise")]
+                let hit: [bool; 4] = std::array::from_fn(|l| {
+                    (den[l] > 0.0)
+                        & (t_num[l] >= 0.0)
+                        & (s_num[l] >= 0.0)
+                        & (s_num[l] <= den[l])
+                        & (t_num[l] * den0[l] < num0[l] * den[l])
+                });
+                b.num = std::array::from_fn(|l| if hit[l] { t_num[l] } else { num0[l] });
+                b.den = std::array::from_fn(|l| if hit[l] { den[l] } else { den0[l] });
+            }
+        }
+        for (b, slot) in best.iter().zip(out) {
+            // The same expression as a direct solve, `t = (w × e)·(1/(d × e))`, for each winner.
+            let t: [f64; 4] = std::array::from_fn(|l| b.num[l] * (1.0 / b.den[l]));
+            *slot = t[0].min(t[1]).min(t[2].min(t[3]));
+        }
+    }
+}
+
+/// The sign bit of an f64.
+const SIGN_BIT: u64 = 1 << 63;
+
 /// Obstacle boundaries prepared for casting many rays at once: edges packed four to a lane
 /// and discs, so that every ray of a sonar cone is tested against every edge in one tight,
 /// vectorisable loop (the beam-parallel scan).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct RaySet {
     lanes: Vec<Lane4>,
+    /// The SIMD instruction set detected at run time.
+    arch: pulp::Arch,
     edges: usize,
     discs: Vec<[f64; 3]>,
     /// For a gathered subset: (world id, centre, reach) it is complete for.
@@ -262,33 +328,14 @@ impl RaySet {
         }
     }
 
-    /// [`Self::cast_fan`] for at most [`FAN_CHUNK`] rays.
+    /// [`Self::cast_fan`] for at most [`FAN_CHUNK`] rays, on the widest SIMD the CPU offers.
     fn cast_chunk(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
-        let mut best = [[max; 4]; FAN_CHUNK];
+        let mut best = [Nearest4 { num: [max; 4], den: [1.0; 4] }; FAN_CHUNK];
         let best = &mut best[..dirs.len()];
-        for lane in &self.lanes {
-            let mut wx = [0.0; 4];
-            let mut wy = [0.0; 4];
-            let mut wxe = [0.0; 4];
-            for l in 0..4 {
-                wx[l] = lane.ax[l] - o[0];
-                wy[l] = lane.ay[l] - o[1];
-                wxe[l] = wx[l] * lane.ey[l] - wy[l] * lane.ex[l];
-            }
-            for (d, b) in dirs.iter().zip(best.iter_mut()) {
-                for l in 0..4 {
-                    // o + t d = a + s e, solved by cross products; parallel (or unused) lanes
-                    // divide by zero and fail the comparisons.
-                    let inv = 1.0 / (d[0] * lane.ey[l] - d[1] * lane.ex[l]);
-                    let t = wxe[l] * inv;
-                    let s = (wx[l] * d[1] - wy[l] * d[0]) * inv;
-                    let cand = if t >= 0.0 && (0.0..=1.0).contains(&s) { t } else { f64::INFINITY };
-                    b[l] = if cand < b[l] { cand } else { b[l] };
-                }
-            }
-        }
-        for ((d, b), slot) in dirs.iter().zip(best.iter()).zip(out.iter_mut()) {
-            let mut nearest = b[0].min(b[1]).min(b[2].min(b[3]));
+        let out = &mut out[..dirs.len()];
+        self.arch.dispatch(ScanLanes { lanes: &self.lanes, o, dirs, best, out: &mut *out });
+        for (d, slot) in dirs.iter().zip(out.iter_mut()) {
+            let mut nearest = *slot;
             for &[cx, cy, r2] in &self.discs {
                 let (fx, fy) = (o[0] - cx, o[1] - cy);
                 let bb = fx * d[0] + fy * d[1];
