@@ -7,8 +7,8 @@ use crate::coding::normalize_into;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
 use crate::kohonen::KohonenLayer;
-use crate::policy::select_action;
 use crate::qtable::QTable;
+use crate::td::{learn_failure, learn_step};
 
 /// What one learning step decided.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,19 +117,7 @@ impl Agent {
         Self::check_reward(reward)?;
         let c = &self.config;
         let k = self.layer.winner(&self.x_hat);
-        let row = self.table.row(k);
-        let action = select_action(row, c, &mut self.rng);
-        let max_q = self.table.max(k);
-        let explored = row[action] < max_q;
-        let td_error = self.previous.map(|(kp, ap)| reward + c.gamma * max_q - self.table.get(kp, ap));
-        let alpha_delta = td_error.map_or(0.0, |delta| c.alpha * delta);
-        if c.watkins_cut && explored {
-            self.table.apply_td(alpha_delta);
-            self.table.clear_traces();
-        } else {
-            self.table.apply_td_and_decay(alpha_delta, c.lam);
-        }
-        self.table.mark(k, action);
+        let (action, td_error) = learn_step(&mut self.table, k, self.previous, reward, c, &mut self.rng);
         self.layer.update(k, &self.x_hat, c.eta);
         self.previous = Some((k, action));
         Ok(Decision { action, cluster: k, td_error })
@@ -145,12 +133,7 @@ impl Agent {
         Self::check_reward(reward)?;
         let c = &self.config;
         let k = self.layer.winner(&self.x_hat);
-        let td_error = self.previous.map(|(kp, ap)| {
-            let bootstrap = if c.bootstrap_on_failure { c.gamma * self.table.max(k) } else { 0.0 };
-            let delta = reward + bootstrap - self.table.get(kp, ap);
-            self.table.apply_td(c.alpha * delta);
-            delta
-        });
+        let td_error = learn_failure(&mut self.table, k, self.previous, reward, c);
         self.layer.update(k, &self.x_hat, c.eta);
         self.reset_traces();
         Ok(FailureUpdate { cluster: k, td_error })

@@ -21,8 +21,8 @@ use crate::learner::{
     LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input, check_learner_header, check_reward,
     to_pretty_json,
 };
-use crate::policy::select_action;
 use crate::qtable::QTable;
+use crate::td::{learn_failure, learn_step};
 
 /// The growth rule's parameters (`[grow]` in a run config).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -267,20 +267,7 @@ impl Learner for GrowQ {
         check_reward(reward)?;
         let k = self.winner_or_grow();
         let c = &self.config;
-        let row = self.table.row(k);
-        let action = select_action(row, c, &mut self.rng);
-        let explored = row[action] < self.table.max(k);
-        let td_error = self.previous.map(|(kp, ap)| {
-            let delta = reward + c.gamma * self.table.max(k) - self.table.get(kp, ap);
-            self.table.apply_td(c.alpha * delta);
-            delta
-        });
-        if c.watkins_cut && explored {
-            self.table.clear_traces();
-        } else {
-            self.table.decay_traces(c.lam);
-        }
-        self.table.mark(k, action);
+        let (action, td_error) = learn_step(&mut self.table, k, self.previous, reward, c, &mut self.rng);
         self.update_weights(k);
         self.previous = Some((k, action));
         Ok(Decision { action, cluster: k, td_error })
@@ -291,12 +278,7 @@ impl Learner for GrowQ {
         check_reward(reward)?;
         let k = self.winner_or_grow();
         let c = &self.config;
-        let td_error = self.previous.map(|(kp, ap)| {
-            let bootstrap = if c.bootstrap_on_failure { c.gamma * self.table.max(k) } else { 0.0 };
-            let delta = reward + bootstrap - self.table.get(kp, ap);
-            self.table.apply_td(c.alpha * delta);
-            delta
-        });
+        let td_error = learn_failure(&mut self.table, k, self.previous, reward, c);
         self.update_weights(k);
         self.reset_traces();
         Ok(FailureUpdate { cluster: k, td_error })

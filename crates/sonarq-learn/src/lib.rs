@@ -13,7 +13,8 @@
 //! [`grow_q`]); [`AnyLearner`] loads any checkpoint.
 //!
 //! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`screen`] (the
-//! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax),
+//! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax), [`td`] (the Q(λ) update every
+//! tabular learner shares),
 //! [`agent`], [`checkpoint`], [`fsutil`] (atomic writes), [`learner`] (the trait,
 //! [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
 
@@ -31,6 +32,7 @@ pub mod linear_q;
 pub mod policy;
 pub mod qtable;
 pub mod screen;
+pub mod td;
 
 pub use agent::{Agent, Decision, FailureUpdate};
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
