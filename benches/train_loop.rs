@@ -8,10 +8,11 @@
 //! (`/proc/thread-self/schedstat`: the loop is single-threaded), so other load on a shared
 //! machine does not inflate it; elsewhere it is wall-clock time.
 
+mod common;
+
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sonarq::RunConfig;
@@ -26,12 +27,6 @@ const STEPS_PER_CALL: u64 = 10_000;
 fn corridor() -> Arc<World> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/corridor.toml");
     Arc::new(World::load(path).expect("the default world loads"))
-}
-
-/// This thread's on-CPU time, where the OS reports it.
-fn cpu_time() -> Option<Duration> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse::<u64>().ok().map(Duration::from_nanos)
 }
 
 /// `steps` policy steps of the training loop from `agent`; returns the agent afterwards.
@@ -54,15 +49,10 @@ fn train_loop(c: &mut Criterion) {
     group.sample_size(30);
     group.bench_function("corridor_default", |b| {
         b.iter_custom(|iters| {
-            let (cpu0, wall0) = (cpu_time(), Instant::now());
-            for _ in 0..iters {
+            common::time_on_cpu(iters, || {
                 let a = agent.take().expect("the agent is put back after every call");
                 agent = Some(train(&world, &mut config, a, STEPS_PER_CALL));
-            }
-            match (cpu0, cpu_time()) {
-                (Some(a), Some(b)) => b.saturating_sub(a),
-                _ => wall0.elapsed(),
-            }
+            })
         });
     });
     group.finish();

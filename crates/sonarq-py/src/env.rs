@@ -2,7 +2,9 @@
 
 use std::sync::Arc;
 
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::ndarray::ArrayView2;
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods, ToPyArray};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sonarq::sim::{Env, Pose, SimError, VecEnv, World};
@@ -12,11 +14,13 @@ use crate::error::{BindError, BindResult};
 use crate::options::{env_config, world_arg};
 
 /// A step's info dict: `bumped`, `danger`, `distance` (metres).
+///
+/// The keys are interned once (`intern!`) rather than built as three new strings per step.
 fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("bumped", outcome.bumped)?;
-    d.set_item("danger", outcome.danger)?;
-    d.set_item("distance", outcome.distance_m)?;
+    d.set_item(intern!(py, "bumped"), outcome.bumped)?;
+    d.set_item(intern!(py, "danger"), outcome.danger)?;
+    d.set_item(intern!(py, "distance"), outcome.distance_m)?;
     Ok(d)
 }
 
@@ -194,13 +198,50 @@ pub struct PyVecEnv {
     inner: VecEnv,
 }
 
+/// A fresh `(rows, cols)` array copied from row-major `flat` (one allocation).
 fn batch<'py>(
     py: Python<'py>,
     flat: &[f64],
     rows: usize,
     cols: usize,
 ) -> BindResult<Bound<'py, PyArray2<f64>>> {
-    PyArray1::from_slice(py, flat).reshape([rows, cols]).map_err(|e| BindError::Value(e.to_string()))
+    let view = ArrayView2::from_shape((rows, cols), flat).map_err(|e| BindError::Value(e.to_string()))?;
+    Ok(view.to_pyarray(py))
+}
+
+/// The batch's actions as indices: `int64` arrays are read in place, anything else through the
+/// float conversion; either way the same checks and the same errors.
+fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) -> BindResult<Vec<usize>> {
+    let invalid =
+        |a: f64| BindError::Value(format!("every action must be an integer in 0..{count}, got {a}"));
+    let wrong_shape =
+        |shape: &[usize]| BindError::Value(format!("`actions` must have shape ({n},), got {shape:?}"));
+    if let Ok(ints) = actions.extract::<PyReadonlyArray1<'_, i64>>() {
+        if ints.len() != n {
+            return Err(wrong_shape(ints.shape()));
+        }
+        return ints
+            .as_array()
+            .iter()
+            .map(|&a| usize::try_from(a).ok().filter(|&a| a < count).ok_or_else(|| invalid(a as f64)))
+            .collect();
+    }
+    let array = float_array(actions, "actions")?;
+    let view = array.as_array();
+    if view.ndim() != 1 || view.len() != n {
+        return Err(wrong_shape(view.shape()));
+    }
+    view.iter()
+        .map(
+            |&a| {
+                if a.fract() != 0.0 || a < 0.0 || a >= count as f64 {
+                    Err(invalid(a))
+                } else {
+                    Ok(a as usize)
+                }
+            },
+        )
+        .collect()
 }
 
 #[pymethods]
@@ -241,36 +282,16 @@ impl PyVecEnv {
         Bound<'py, PyArray1<bool>>,
     )> {
         let n = self.inner.len();
-        let array = float_array(actions, "actions")?;
-        let view = array.as_array();
-        if view.ndim() != 1 || view.len() != n {
-            return Err(BindError::Value(format!(
-                "`actions` must have shape ({n},), got {:?}",
-                view.shape()
-            )));
-        }
-        let count = self.inner.num_actions();
-        let mut acts = Vec::with_capacity(n);
-        for &a in view {
-            if a.fract() != 0.0 || a < 0.0 || a >= count as f64 {
-                return Err(BindError::Value(format!(
-                    "every action must be an integer in 0..{count}, got {a}"
-                )));
-            }
-            acts.push(a as usize);
-        }
+        let acts = batch_actions(actions, n, self.inner.num_actions())?;
         let inner = &mut self.inner;
         py.detach(|| inner.step(&acts).map(|_| ()))?;
         let outcomes = self.inner.outcomes();
-        let rewards: Vec<f64> = outcomes.iter().map(|o| o.reward).collect();
-        let failures: Vec<bool> = outcomes.iter().map(|o| o.failure).collect();
-        let bumped: Vec<bool> = outcomes.iter().map(|o| o.bumped).collect();
         let ranges = batch(py, self.inner.readings(), n, self.inner.num_sonars())?;
         Ok((
             ranges,
-            PyArray1::from_vec(py, rewards),
-            PyArray1::from_vec(py, failures),
-            PyArray1::from_vec(py, bumped),
+            PyArray1::from_iter(py, outcomes.iter().map(|o| o.reward)),
+            PyArray1::from_iter(py, outcomes.iter().map(|o| o.failure)),
+            PyArray1::from_iter(py, outcomes.iter().map(|o| o.bumped)),
         ))
     }
 

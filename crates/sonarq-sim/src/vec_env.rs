@@ -21,6 +21,25 @@ pub fn env_rng(seed: u64, index: usize) -> ChaCha8Rng {
     rng
 }
 
+/// Below this many environments `VecEnv::step` runs on the calling thread: handing one or two
+/// env steps (a few µs each) to rayon's pool and waiting for them costs about as much as the
+/// steps themselves. The results are the same either way.
+const PARALLEL_MIN_ENVS: usize = 4;
+
+/// One environment's share of [`VecEnv::step`]: recover if it failed, step, copy its readings.
+fn step_one(
+    env: &mut Env,
+    outcome: &mut StepOutcome,
+    recovery: &mut Option<RecoveryOutcome>,
+    row: &mut [f64],
+    action: usize,
+) -> Result<()> {
+    *recovery = if env.is_failed() { Some(env.recover()?) } else { None };
+    *outcome = env.step(action)?;
+    row.copy_from_slice(env.readings());
+    Ok(())
+}
+
 /// A batch of independent environments on one shared world.
 ///
 /// Each environment has its own RNG stream ([`env_rng`]); a failed environment recovers
@@ -110,18 +129,27 @@ impl VecEnv {
             return Err(SimError::InvalidAction { action, count: self.num_actions });
         }
         let n = self.num_sonars;
-        self.envs
-            .par_iter_mut()
-            .zip(self.outcomes.par_iter_mut())
-            .zip(self.recoveries.par_iter_mut())
-            .zip(self.readings.par_chunks_exact_mut(n))
-            .zip(actions.par_iter())
-            .try_for_each(|((((env, outcome), recovery), row), &action)| {
-                *recovery = if env.is_failed() { Some(env.recover()?) } else { None };
-                *outcome = env.step(action)?;
-                row.copy_from_slice(env.readings());
-                Ok::<(), SimError>(())
-            })?;
+        if self.envs.len() < PARALLEL_MIN_ENVS {
+            self.envs
+                .iter_mut()
+                .zip(self.outcomes.iter_mut())
+                .zip(self.recoveries.iter_mut())
+                .zip(self.readings.chunks_exact_mut(n))
+                .zip(actions)
+                .try_for_each(|((((env, outcome), recovery), row), &action)| {
+                    step_one(env, outcome, recovery, row, action)
+                })?;
+        } else {
+            self.envs
+                .par_iter_mut()
+                .zip(self.outcomes.par_iter_mut())
+                .zip(self.recoveries.par_iter_mut())
+                .zip(self.readings.par_chunks_exact_mut(n))
+                .zip(actions.par_iter())
+                .try_for_each(|((((env, outcome), recovery), row), &action)| {
+                    step_one(env, outcome, recovery, row, action)
+                })?;
+        }
         Ok(&self.outcomes)
     }
 
