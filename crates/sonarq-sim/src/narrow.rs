@@ -203,6 +203,8 @@ struct Nearest4 {
 /// writes each ray's nearest edge hit (or the initial `best`) into `out`.
 struct ScanLanes<'a> {
     lanes: &'a [Lane4],
+    remaining_near: &'a [f64],
+    offset: f64,
     o: P2,
     dirs: &'a [P2],
     best: &'a mut [Nearest4],
@@ -215,8 +217,14 @@ impl pulp::WithSimd for ScanLanes<'_> {
     #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) {
-        let Self { lanes, o, dirs, best, out } = self;
-        for lane in lanes {
+        let Self { lanes, remaining_near, offset, o, dirs, best, out } = self;
+        for (lane, &near) in lanes.iter().zip(remaining_near) {
+            // Every remaining edge is at least `near - offset` from `o`: once each ray has a
+            // hit no farther than that, none of them can change (exact, not a heuristic).
+            let bound = near - offset;
+            if best.iter().all(|b| (0..4).any(|l| b.num[l] <= bound * b.den[l])) {
+                break;
+            }
             let wx: [f64; 4] = std::array::from_fn(|l| lane.ax[l] - o[0]);
             let wy: [f64; 4] = std::array::from_fn(|l| lane.ay[l] - o[1]);
             let wxe: [f64; 4] = std::array::from_fn(|l| wx[l] * lane.ey[l] - wy[l] * lane.ex[l]);
@@ -260,16 +268,58 @@ const SIGN_BIT: u64 = 1 << 63;
 /// vectorisable loop (the beam-parallel scan).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct RaySet {
+    /// Edge lanes, nearest to `center` first.
     lanes: Vec<Lane4>,
+    /// `remaining_near[i]`: the least distance from `center` to any edge in lanes `i..`.
+    remaining_near: Vec<f64>,
+    /// The point the lanes are ordered from.
+    center: P2,
     /// The SIMD instruction set detected at run time.
     arch: pulp::Arch,
-    edges: usize,
     discs: Vec<[f64; 3]>,
+    /// Scratch: edges `(a, e)` with their distance from `center`, before packing.
+    pending: Vec<(f64, [f64; 4])>,
     /// For a gathered subset: (world id, centre, reach) it is complete for.
     key: Option<(u64, P2, f64)>,
 }
 
 impl RaySet {
+    /// Replaces the contents with the boundaries of `parts`, ordered nearest to `center`
+    /// first so that a cast can stop once every remaining edge is farther than its hits.
+    pub(crate) fn rebuild<'a>(&mut self, center: P2, parts: impl IntoIterator<Item = &'a Part>) {
+        self.key = None;
+        self.center = center;
+        self.discs.clear();
+        self.pending.clear();
+        for part in parts {
+            match part {
+                Part::Segment(a, b) => self.push_edge(*a, *b),
+                Part::Convex(pts) => {
+                    for i in 0..pts.len() {
+                        self.push_edge(pts[i], pts[(i + 1) % pts.len()]);
+                    }
+                }
+                Part::Disc(c, r) => self.discs.push([c[0], c[1], r * r]),
+            }
+        }
+        self.pending.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.lanes.clear();
+        self.remaining_near.clear();
+        for chunk in self.pending.chunks(4) {
+            let mut lane = Lane4::default();
+            for (l, (_, [ax, ay, ex, ey])) in chunk.iter().enumerate() {
+                (lane.ax[l], lane.ay[l], lane.ex[l], lane.ey[l]) = (*ax, *ay, *ex, *ey);
+            }
+            self.lanes.push(lane);
+            self.remaining_near.push(chunk[0].0);
+        }
+    }
+
+    fn push_edge(&mut self, a: P2, b: P2) {
+        let near = point_segment_distance(self.center, a, b);
+        self.pending.push((near, [a[0], a[1], b[0] - a[0], b[1] - a[1]]));
+    }
+
     /// Marks the set as holding every boundary of world `id` within `reach` of `center`.
     pub(crate) fn set_key(&mut self, id: u64, center: P2, reach: f64) {
         self.key = Some((id, center, reach));
@@ -280,41 +330,6 @@ impl RaySet {
         self.key.is_some_and(|(kid, c, r)| {
             kid == id && (center[0] - c[0]).abs() + reach <= r && (center[1] - c[1]).abs() + reach <= r
         })
-    }
-
-    /// Empties the set, keeping its capacity.
-    pub(crate) fn clear(&mut self) {
-        self.key = None;
-        self.lanes.clear();
-        self.edges = 0;
-        self.discs.clear();
-    }
-
-    fn push_edge(&mut self, a: P2, b: P2) {
-        let l = self.edges % 4;
-        if l == 0 {
-            self.lanes.push(Lane4::default());
-        }
-        if let Some(lane) = self.lanes.last_mut() {
-            lane.ax[l] = a[0];
-            lane.ay[l] = a[1];
-            lane.ex[l] = b[0] - a[0];
-            lane.ey[l] = b[1] - a[1];
-        }
-        self.edges += 1;
-    }
-
-    /// Adds the boundary of `part`.
-    pub(crate) fn push_part(&mut self, part: &Part) {
-        match part {
-            Part::Segment(a, b) => self.push_edge(*a, *b),
-            Part::Convex(pts) => {
-                for i in 0..pts.len() {
-                    self.push_edge(pts[i], pts[(i + 1) % pts.len()]);
-                }
-            }
-            Part::Disc(c, r) => self.discs.push([c[0], c[1], r * r]),
-        }
     }
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
@@ -333,7 +348,10 @@ impl RaySet {
         let mut best = [Nearest4 { num: [max; 4], den: [1.0; 4] }; FAN_CHUNK];
         let best = &mut best[..dirs.len()];
         let out = &mut out[..dirs.len()];
-        self.arch.dispatch(ScanLanes { lanes: &self.lanes, o, dirs, best, out: &mut *out });
+        // No edge in lane i or later can be hit nearer than this from `o`.
+        let offset = (o[0] - self.center[0]).hypot(o[1] - self.center[1]);
+        let (lanes, remaining_near) = (&self.lanes, &self.remaining_near);
+        self.arch.dispatch(ScanLanes { lanes, remaining_near, offset, o, dirs, best, out: &mut *out });
         for (d, slot) in dirs.iter().zip(out.iter_mut()) {
             let mut nearest = *slot;
             for &[cx, cy, r2] in &self.discs {
@@ -360,7 +378,7 @@ impl RaySet {
     /// Number of edges and discs.
     #[cfg(test)]
     pub(crate) fn len(&self) -> usize {
-        self.edges + self.discs.len()
+        self.pending.len() + self.discs.len()
     }
 }
 
@@ -413,9 +431,12 @@ mod tests {
     #[test]
     fn ray_set_hits_edges_and_discs_at_exact_distances() {
         let mut set = RaySet::default();
-        set.push_part(&Part::Segment([2.0, -1.0], [2.0, 1.0]));
-        set.push_part(&Part::Disc([0.0, 3.0], 0.5));
-        set.push_part(&Part::Convex(vec![[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]));
+        let parts = [
+            Part::Segment([2.0, -1.0], [2.0, 1.0]),
+            Part::Disc([0.0, 3.0], 0.5),
+            Part::Convex(vec![[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]),
+        ];
+        set.rebuild([0.5, 0.0], &parts);
         assert_eq!(set.len(), 6);
         let o = [0.0, 0.0];
         assert!((set.nearest(o, [1.0, 0.0], 10.0) - 2.0).abs() < 1e-15);
@@ -427,7 +448,41 @@ mod tests {
         assert!((set.nearest(o, [2.0 / n, 0.5 / n], 10.0) - n).abs() < 1e-12, "oblique hit");
         let s = std::f64::consts::FRAC_1_SQRT_2;
         assert_eq!(set.nearest(o, [s, s], 10.0), 10.0, "passes above the segment's end");
-        set.clear();
+        set.rebuild([0.0, 0.0], &[]);
         assert_eq!(set.len(), 0);
+        assert_eq!(set.nearest(o, [1.0, 0.0], 10.0), 10.0, "an empty set has nothing to hit");
+    }
+
+    #[test]
+    fn the_early_exit_never_skips_a_nearer_edge() {
+        // Many walls at every distance, cast from points away from the ordering centre: the
+        // nearest-first scan with its stop must equal a scan of every edge.
+        let parts: Vec<Part> = (0..200)
+            .map(|i| {
+                let a = f64::from(i) * 0.7;
+                let r = 0.5 + f64::from(i % 37) * 0.3;
+                Part::Segment(
+                    [r * a.cos(), r * a.sin()],
+                    [r * a.cos() + 0.4 * a.sin(), r * a.sin() - 0.4 * a.cos()],
+                )
+            })
+            .collect();
+        let mut ordered = RaySet::default();
+        ordered.rebuild([0.0, 0.0], &parts);
+        for (k, o) in [[0.0, 0.0], [1.3, -0.7], [-2.0, 2.5], [6.0, 1.0]].into_iter().enumerate() {
+            for j in 0..90 {
+                let a = f64::from(j) * 0.07 + 0.01 * k as f64;
+                let d = [a.cos(), a.sin()];
+                let plain = parts
+                    .iter()
+                    .map(|p| {
+                        let mut alone = RaySet::default();
+                        alone.rebuild(o, std::slice::from_ref(p));
+                        alone.nearest(o, d, 20.0)
+                    })
+                    .fold(20.0, f64::min);
+                assert_eq!(ordered.nearest(o, d, 20.0), plain, "from {o:?} along {d:?}");
+            }
+        }
     }
 }

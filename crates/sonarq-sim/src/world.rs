@@ -337,9 +337,10 @@ impl World {
             broad_phase,
             rays: {
                 let mut rays = RaySet::default();
-                for part in &exact {
-                    rays.push_part(part);
-                }
+                rays.rebuild(
+                    [bounds.min_x + bounds.width() / 2.0, bounds.min_y + bounds.height() / 2.0],
+                    &exact,
+                );
                 rays
             },
             part_boxes: exact.iter().map(narrow::Part::bounding_box).collect(),
@@ -510,18 +511,17 @@ impl World {
         }
         // Gather with some slack so the next readings, taken a few steps away, reuse the set.
         let reach = reach + RAY_SET_SLACK_M;
-        scratch.clear();
-        scratch.set_key(self.id, center, reach);
         let grow = reach + 1e-3;
         let aabb = Aabb::new(
             Vector::new((center[0] - grow) as f32, (center[1] - grow) as f32),
             Vector::new((center[0] + grow) as f32, (center[1] + grow) as f32),
         );
-        for (_, collider) in self.query_pipeline().intersect_aabb_conservative(aabb) {
-            if let Some(part) = usize::try_from(collider.user_data).ok().and_then(|i| self.parts.get(i)) {
-                scratch.push_part(part);
-            }
-        }
+        let pipeline = self.query_pipeline();
+        let parts = pipeline.intersect_aabb_conservative(aabb).filter_map(|(_, collider)| {
+            usize::try_from(collider.user_data).ok().and_then(|i| self.parts.get(i))
+        });
+        scratch.rebuild(center, parts);
+        scratch.set_key(self.id, center, reach);
         scratch
     }
 
