@@ -296,6 +296,8 @@ def machine() -> dict[str, str]:
     except OSError:
         pass
     rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
+    git = ["git", "describe", "--always", "--dirty"]
+    commit = subprocess.run(git, cwd=ROOT, capture_output=True, text=True).stdout.strip() or "unknown"
     return {
         "date (UTC)": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
         "CPU": cpu,
@@ -305,7 +307,7 @@ def machine() -> dict[str, str]:
         "NumPy": np.__version__,
         "IR-SIM": irsim.__version__,
         "Gymnasium": gymnasium.__version__,
-        "sonarq": sonarq.__version__,
+        "sonarq": f"{sonarq.__version__} (commit {commit})",
         "rustc": rustc,
     }
 
