@@ -61,7 +61,10 @@ fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
     let ap = sub(p, a);
     let len2 = ab[0] * ab[0] + ab[1] * ab[1];
     let t = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (ap[0] - t * ab[0]).hypot(ap[1] - t * ab[1])
+    let (dx, dy) = (ap[0] - t * ab[0], ap[1] - t * ab[1]);
+    // Not `hypot`: world coordinates are bounded (±1e5 m), so the squares cannot overflow,
+    // and libm's `hypot` was 8 % of an env step.
+    (dx * dx + dy * dy).sqrt()
 }
 
 fn on_box(a: P2, b: P2, p: P2) -> bool {
@@ -349,7 +352,8 @@ impl RaySet {
         let best = &mut best[..dirs.len()];
         let out = &mut out[..dirs.len()];
         // No edge in lane i or later can be hit nearer than this from `o`.
-        let offset = (o[0] - self.center[0]).hypot(o[1] - self.center[1]);
+        let (dx, dy) = (o[0] - self.center[0], o[1] - self.center[1]);
+        let offset = (dx * dx + dy * dy).sqrt();
         let (lanes, remaining_near) = (&self.lanes, &self.remaining_near);
         self.arch.dispatch(ScanLanes { lanes, remaining_near, offset, o, dirs, best, out: &mut *out });
         for (d, slot) in dirs.iter().zip(out.iter_mut()) {

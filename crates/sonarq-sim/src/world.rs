@@ -482,7 +482,8 @@ impl World {
             // The gap between the bounding boxes bounds the distance from below.
             let gx = (pb[0] - hi[0]).max(lo[0] - pb[2]).max(0.0);
             let gy = (pb[1] - hi[1]).max(lo[1] - pb[3]).max(0.0);
-            if gx.hypot(gy) - radius >= best {
+            // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
+            if (gx * gx + gy * gy).sqrt() - radius >= best {
                 continue;
             }
             best = best.min(narrow::distance_to_part(core, radius, part));
