@@ -99,3 +99,59 @@ def test_vector_env() -> None:
     short.reset(seed=1)
     truncations = [short.step(np.array([0, 0]))[3] for _ in range(3)]
     assert truncations[-1].all() and not truncations[0].any()
+
+
+def _assert_obs_ok(space: gymnasium.spaces.Box, obs: object, where: str) -> None:
+    """Stable-Baselines3's `_check_obs`: an ndarray of the space's dtype and shape, inside it,
+    finite (`VecCheckNan`)."""
+    assert isinstance(obs, np.ndarray), f"{where}: {type(obs)}"
+    assert obs.dtype == space.dtype and obs.shape == space.shape, f"{where}: {obs.dtype} {obs.shape}"
+    assert np.all(np.isfinite(obs)) and space.contains(obs), f"{where}: {obs}"
+
+
+@pytest.mark.parametrize("observation", ["ranges", "coded"])
+def test_follows_stable_baselines3s_check_env_rules(observation: str) -> None:
+    """SB3's `check_env` (stable_baselines3/common/env_checker.py), rule by rule, so that the env
+    is SB3-ready without installing SB3 (torch) in CI; the real checker runs below if present."""
+    env = gymnasium.make("sonarq/World-v0", world="corridor", observation=observation).unwrapped
+    # _check_spaces: Gymnasium spaces; supported kinds only (Box observation, Discrete action
+    # starting at 0); _check_box_obs: finite bounds, not an image, float32.
+    obs_space, act_space = env.observation_space, env.action_space
+    assert isinstance(obs_space, gymnasium.spaces.Box) and isinstance(act_space, gymnasium.spaces.Discrete)
+    assert act_space.start == 0 and act_space.n == 3
+    assert np.all(np.isfinite(obs_space.low)) and np.all(np.isfinite(obs_space.high))
+    assert obs_space.dtype == np.float32 and len(obs_space.shape) == 1
+    # _check_returned_values: reset -> (obs, dict), step -> (obs, float, bool, bool, dict).
+    reset = env.reset(seed=3)
+    assert isinstance(reset, tuple) and len(reset) == 2 and isinstance(reset[1], dict)
+    _assert_obs_ok(obs_space, reset[0], "reset")
+    rng = np.random.default_rng(0)
+    terminations = 0
+    for t in range(3000):
+        result = env.step(int(rng.integers(0, 3)))
+        assert isinstance(result, tuple) and len(result) == 5
+        obs, reward, terminated, truncated, info = result
+        _assert_obs_ok(obs_space, obs, f"step {t}")
+        assert isinstance(reward, (float, int)) and np.isfinite(reward)
+        assert isinstance(terminated, bool) and isinstance(truncated, bool) and isinstance(info, dict)
+        if terminated or truncated:
+            terminations += 1
+            _assert_obs_ok(obs_space, env.reset()[0], f"reset after step {t}")
+    assert terminations > 0, "random actions in a corridor must fail sometimes"
+    # Seeding: the same seed gives the same first observation (SB3 relies on reset(seed=...)).
+    first = env.reset(seed=11)[0]
+    env.step(1)
+    assert np.array_equal(first, env.reset(seed=11)[0])
+    # _check_render: rgb_array frames are uint8 H x W x 3.
+    frame = gymnasium.make("sonarq/Corridor-v0", render_mode="rgb_array").unwrapped
+    frame.reset(seed=0)
+    image = frame.render()
+    assert isinstance(image, np.ndarray) and image.dtype == np.uint8
+    assert image.ndim == 3 and image.shape[2] == 3
+
+
+def test_stable_baselines3s_own_checker_when_installed() -> None:
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_checker.check_env(gymnasium.make("sonarq/Corridor-v0").unwrapped, warn=True)
