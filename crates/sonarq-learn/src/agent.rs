@@ -7,6 +7,7 @@ use crate::coding::normalize_into;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
 use crate::kohonen::KohonenLayer;
+use crate::learner::{check_input_length, check_reward};
 use crate::qtable::QTable;
 use crate::td::{learn_failure, learn_step};
 
@@ -88,22 +89,8 @@ impl Agent {
 
     /// Copies `x` into the scratch buffer, normalised; errors on a wrong length or non-finite value.
     fn load_input(&mut self, x: &[f64]) -> Result<()> {
-        if x.len() != self.config.n_inputs {
-            return Err(LearnError::InputLength { expected: self.config.n_inputs, got: x.len() });
-        }
+        check_input_length(x, self.config.n_inputs)?;
         normalize_into(x, &mut self.x_hat)
-    }
-
-    fn check_reward(reward: f64) -> Result<()> {
-        if reward.is_finite() {
-            Ok(())
-        } else {
-            Err(LearnError::OutOfRange {
-                what: "reward",
-                value: reward.to_string(),
-                reason: "must be finite",
-            })
-        }
     }
 
     /// One learning step with coded input `x` and the reward `r` of the previous action.
@@ -114,7 +101,7 @@ impl Agent {
     /// (5) Kohonen update of `w_k`; (6) previous ← (k, a).
     pub fn step(&mut self, x: &[f64], reward: f64) -> Result<Decision> {
         self.load_input(x)?;
-        Self::check_reward(reward)?;
+        check_reward(reward)?;
         let c = &self.config;
         let k = self.layer.winner(&self.x_hat);
         let (action, td_error) = learn_step(&mut self.table, k, self.previous, reward, c, &mut self.rng);
@@ -130,7 +117,7 @@ impl Agent {
     /// update of `w_k`; (4) `e ← 0`, previous ← none.
     pub fn fail(&mut self, x: &[f64], reward: f64) -> Result<FailureUpdate> {
         self.load_input(x)?;
-        Self::check_reward(reward)?;
+        check_reward(reward)?;
         let c = &self.config;
         let k = self.layer.winner(&self.x_hat);
         let td_error = learn_failure(&mut self.table, k, self.previous, reward, c);

@@ -62,9 +62,7 @@ impl Agent {
 
     /// Reads a checkpoint written by [`Agent::save`].
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| LearnError::Io { path: path.to_owned(), source })?;
-        Self::from_checkpoint_json(&text, path)
+        Self::from_checkpoint_json(&read_checkpoint(path)?, path)
     }
 
     /// Parses checkpoint text; `path` only labels errors. Checks format, version, config,
@@ -110,4 +108,9 @@ impl Agent {
         };
         Ok(Agent::from_parts(file.config, layer, table, previous, file.rng))
     }
+}
+
+/// The text of a checkpoint file; a read failure names the file.
+pub(crate) fn read_checkpoint(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| LearnError::Io { path: path.to_owned(), source })
 }

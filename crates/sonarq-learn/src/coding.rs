@@ -82,6 +82,16 @@ impl CoarseCoder {
     }
 }
 
+/// Scales `x` to unit Euclidean length in place; a zero vector stays zero.
+pub fn normalize_in_place(x: &mut [f64]) {
+    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        for v in x.iter_mut() {
+            *v /= norm;
+        }
+    }
+}
+
 /// Writes `x / ‖x‖₂` into `out` (same length); a zero vector stays zero. A NaN or infinite
 /// element is an error (found from the norm, so finite inputs cost no separate check).
 pub fn normalize_into(x: &[f64], out: &mut [f64]) -> Result<()> {

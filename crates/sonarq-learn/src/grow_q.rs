@@ -15,11 +15,12 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 use crate::agent::{Decision, FailureUpdate};
+use crate::coding::{normalize_in_place, normalize_into};
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
 use crate::learner::{
-    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input, check_learner_header, check_reward,
-    to_pretty_json,
+    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input_length, check_learner_header,
+    check_reward, to_pretty_json,
 };
 use crate::qtable::QTable;
 use crate::td::{learn_failure, learn_step};
@@ -59,16 +60,6 @@ impl GrowConfig {
             });
         }
         Ok(())
-    }
-}
-
-/// Scales `x` to unit length in place; a zero vector stays zero (DESIGN.md's normalisation).
-fn normalize_in_place(x: &mut [f64]) {
-    let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if norm > 0.0 {
-        for v in x.iter_mut() {
-            *v /= norm;
-        }
     }
 }
 
@@ -163,10 +154,8 @@ impl GrowQ {
     }
 
     fn load_input(&mut self, x: &[f64]) -> Result<()> {
-        check_input(x, self.config.n_inputs)?;
-        self.x_hat.copy_from_slice(x);
-        normalize_in_place(&mut self.x_hat);
-        Ok(())
+        check_input_length(x, self.config.n_inputs)?;
+        normalize_into(x, &mut self.x_hat)
     }
 
     /// Eq. 7 over the grown clusters: (index, distance), ties to the lowest index.

@@ -201,9 +201,7 @@ macro_rules! each {
 impl AnyLearner {
     /// Reads any checkpoint: a Kohonen `agent.json` or a baseline learner's.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| LearnError::Io { path: path.to_owned(), source })?;
-        Self::from_checkpoint_json(&text, path)
+        Self::from_checkpoint_json(&crate::checkpoint::read_checkpoint(path)?, path)
     }
 
     /// Parses checkpoint text of any kind, dispatching on `format` (and `learner`); `path` only
@@ -297,11 +295,18 @@ pub(crate) fn check_reward(reward: f64) -> Result<()> {
     }
 }
 
+/// Checks the input length.
+pub(crate) fn check_input_length(x: &[f64], n_inputs: usize) -> Result<()> {
+    if x.len() == n_inputs {
+        Ok(())
+    } else {
+        Err(LearnError::InputLength { expected: n_inputs, got: x.len() })
+    }
+}
+
 /// Checks the input length and finiteness.
 pub(crate) fn check_input(x: &[f64], n_inputs: usize) -> Result<()> {
-    if x.len() != n_inputs {
-        return Err(LearnError::InputLength { expected: n_inputs, got: x.len() });
-    }
+    check_input_length(x, n_inputs)?;
     crate::coding::check_finite(x)
 }
 
