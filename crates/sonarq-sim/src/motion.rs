@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, SimError};
 use crate::narrow::{self, MAX_CORE_POINTS};
 use crate::pose::Pose;
-use crate::robot::Robot;
+use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 use crate::world::World;
 
 /// A translation that hits something stops this far (metres) from the contact.
@@ -253,20 +253,16 @@ const SWEEP_CLEARANCE_CAP_M: f64 = 0.2;
 /// The clearance of the region the footprint sweeps translating from `a` to `b` (same heading),
 /// capped at [`SWEEP_CLEARANCE_CAP_M`]; also a lower bound on the clearance at `b`.
 fn swept_clearance(world: &World, robot: &Robot, a: Pose, b: Pose) -> f64 {
-    let mut ca = [[0.0; 2]; MAX_CORE_POINTS];
-    let mut cb = [[0.0; 2]; MAX_CORE_POINTS];
+    let mut ca = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
+    let mut cb = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
     let (na, radius) = robot.core_at(a, &mut ca);
     let (nb, _) = robot.core_at(b, &mut cb);
     if na == 1 {
         // A disc: its sweep is the capsule around the centre's path.
         return world.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);
     }
-    let mut pts = [[0.0; 2]; MAX_CORE_POINTS];
-    let n = (na + nb).min(MAX_CORE_POINTS);
-    pts[..na].copy_from_slice(&ca[..na]);
-    pts[na..n].copy_from_slice(&cb[..n - na]);
     let mut hull = [[0.0; 2]; MAX_CORE_POINTS];
-    let h = narrow::convex_hull(&mut pts[..n], &mut hull);
+    let h = narrow::translation_hull(&ca[..na], &cb[..nb], &mut hull);
     world.clearance_within(&hull[..h], radius, SWEEP_CLEARANCE_CAP_M)
 }
 

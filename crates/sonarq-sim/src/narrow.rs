@@ -151,10 +151,39 @@ pub(crate) fn distance_to_part(a: &[P2], ra: f64, part: &Part) -> f64 {
     d.max(0.0)
 }
 
-/// The convex hull of `pts` (counter-clockwise, collinear points dropped), written into `out`;
-/// returns its length. Sorts `pts` in place.
+/// Whether `a` comes before `b` in (x, y) order, each coordinate by `f64::total_cmp` (a total
+/// order: points that tie are bit-identical, so every sort of a point list agrees).
+fn lex_less(a: P2, b: P2) -> bool {
+    // Distinct x decide by a plain comparison (`total_cmp` agrees whenever `<` or `>` holds);
+    // only equal x (or NaN, or ±0) need the full order.
+    if a[0] < b[0] {
+        true
+    } else if a[0] > b[0] {
+        false
+    } else {
+        a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])).is_lt()
+    }
+}
+
+/// Sorts `pts` into (x, y) order by insertion: linear time for input that is nearly sorted
+/// already, which is how [`translation_hull`] hands it over.
+fn sort_nearly_sorted(pts: &mut [P2]) {
+    for i in 1..pts.len() {
+        let p = pts[i];
+        let mut j = i;
+        while j > 0 && lex_less(p, pts[j - 1]) {
+            pts[j] = pts[j - 1];
+            j -= 1;
+        }
+        pts[j] = p;
+    }
+}
+
+/// The convex hull of `pts` (counter-clockwise from the least point in (x, y) order,
+/// collinear points dropped), written into `out`; returns its length. Sorts `pts` in place
+/// (Andrew's monotone chain), fastest when they come nearly sorted.
 pub(crate) fn convex_hull(pts: &mut [P2], out: &mut [P2; MAX_CORE_POINTS]) -> usize {
-    pts.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    sort_nearly_sorted(pts);
     let mut k = 0;
     for &p in pts.iter() {
         while k >= 2 && cross3(out[k - 2], out[k - 1], p) <= 0.0 {
@@ -177,6 +206,56 @@ pub(crate) fn convex_hull(pts: &mut [P2], out: &mut [P2; MAX_CORE_POINTS]) -> us
     }
     // The last point repeats the first.
     k.saturating_sub(1).max(usize::from(!pts.is_empty()))
+}
+
+/// Most vertices of one copy in [`translation_hull`].
+const MAX_COPY_POINTS: usize = MAX_CORE_POINTS / 2;
+
+/// The vertex indices of the counter-clockwise convex polygon `poly` (at most
+/// [`MAX_COPY_POINTS`] vertices) in (x, y) order, up to rounding: from the least vertex, the
+/// counter-clockwise (lower) and clockwise (upper) chains both run in increasing x, and are
+/// merged. Rounding can leave near-ties out of order; callers sort the result afterwards.
+fn convex_order(poly: &[P2]) -> [usize; MAX_COPY_POINTS] {
+    let n = poly.len().min(MAX_COPY_POINTS);
+    let mut order = [0; MAX_COPY_POINTS];
+    let Some(least) = (0..n).reduce(|m, i| if lex_less(poly[i], poly[m]) { i } else { m }) else {
+        return order;
+    };
+    order[0] = least;
+    let next = |i: usize| if i + 1 == n { 0 } else { i + 1 };
+    let prev = |i: usize| if i == 0 { n - 1 } else { i - 1 };
+    let (mut lower, mut upper) = (next(least), prev(least));
+    for slot in &mut order[1..n] {
+        if lex_less(poly[upper], poly[lower]) {
+            *slot = upper;
+            upper = prev(upper);
+        } else {
+            *slot = lower;
+            lower = next(lower);
+        }
+    }
+    order
+}
+
+/// The convex hull of the region a convex polygon sweeps in a translation: the hull of its
+/// counter-clockwise copies `a` (start) and `b` (end, the same vertices moved), written into
+/// `out`; returns its length. Exactly [`convex_hull`] of the two copies' points: the copies
+/// are merged in the order of [`convex_order`], so that the sort finds them nearly sorted.
+pub(crate) fn translation_hull(a: &[P2], b: &[P2], out: &mut [P2; MAX_CORE_POINTS]) -> usize {
+    let n = a.len().min(b.len()).min(MAX_COPY_POINTS);
+    let order = convex_order(&a[..n]);
+    let mut pts = [[0.0; 2]; MAX_CORE_POINTS];
+    let (mut ia, mut ib) = (0, 0);
+    for slot in &mut pts[..2 * n] {
+        if ib == n || (ia < n && !lex_less(b[order[ib]], a[order[ia]])) {
+            *slot = a[order[ia]];
+            ia += 1;
+        } else {
+            *slot = b[order[ib]];
+            ib += 1;
+        }
+    }
+    convex_hull(&mut pts[..2 * n], out)
 }
 
 /// Most rays [`RaySet::cast_fan`] casts at once.
@@ -430,6 +509,40 @@ mod tests {
         let area2: f64 =
             (0..n).map(|i| out[i][0] * out[(i + 1) % n][1] - out[(i + 1) % n][0] * out[i][1]).sum();
         assert!((area2 / 2.0 - 4.0).abs() < 1e-12, "area {}", area2 / 2.0);
+    }
+
+    /// [`convex_hull`] of `pts` after a plain library sort: the reference for the merged sort.
+    fn hull_after_library_sort(pts: &mut [P2]) -> Vec<P2> {
+        pts.sort_unstable_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+        let mut out = [[0.0; 2]; MAX_CORE_POINTS];
+        let n = convex_hull(pts, &mut out);
+        out[..n].to_vec()
+    }
+
+    #[test]
+    fn translation_hull_is_the_sorted_hull_of_both_copies_bit_for_bit() {
+        // The p2dx footprint at headings on and off the multiples of 15° (axis-parallel edges
+        // give exact ties), near the origin (signed zeros) and far from it, moved by 0 (every
+        // point a duplicate), 1 mm and 0.1 m.
+        let robot = crate::robot::Robot::new(&crate::robot::RobotConfig::p2dx()).expect("p2dx");
+        for i in -240..=240 {
+            let theta = f64::from(i) * 0.75f64.to_radians();
+            for (x, y) in [(0.0, 0.0), (3.7, -2.1), (1.0e4, -1.0e4)] {
+                for len in [0.0, 1e-3, 0.1, -0.1] {
+                    let a = crate::pose::Pose::new(x, y, theta);
+                    let b = crate::pose::Pose::new(x + len * theta.cos(), y + len * theta.sin(), theta);
+                    let (mut ca, mut cb) = ([[0.0; 2]; 32], [[0.0; 2]; 32]);
+                    let (n, _) = robot.core_at(a, &mut ca);
+                    robot.core_at(b, &mut cb);
+                    let mut out = [[0.0; 2]; MAX_CORE_POINTS];
+                    let h = translation_hull(&ca[..n], &cb[..n], &mut out);
+                    let mut both: Vec<P2> = ca[..n].iter().chain(&cb[..n]).copied().collect();
+                    let want = hull_after_library_sort(&mut both);
+                    let bits = |pts: &[P2]| pts.iter().map(|p| p.map(f64::to_bits)).collect::<Vec<_>>();
+                    assert_eq!(bits(&out[..h]), bits(&want), "theta {theta}, at ({x}, {y}), moved {len}");
+                }
+            }
+        }
     }
 
     #[test]

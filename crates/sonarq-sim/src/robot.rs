@@ -364,13 +364,9 @@ impl Robot {
     }
 
     /// The footprint at `pose` as a rounded convex core in world coordinates, written into
-    /// `out`: (number of points, radius) — the polygon's vertices with radius 0, or the disc's
-    /// centre with its radius.
-    pub(crate) fn core_at(
-        &self,
-        pose: Pose,
-        out: &mut [[f64; 2]; crate::narrow::MAX_CORE_POINTS],
-    ) -> (usize, f64) {
+    /// `out` (room for [`MAX_FOOTPRINT_POINTS`] points suffices): (number of points, radius) —
+    /// the polygon's vertices with radius 0, or the disc's centre with its radius.
+    pub(crate) fn core_at(&self, pose: Pose, out: &mut [[f64; 2]]) -> (usize, f64) {
         match &self.shape {
             RobotShape::Polygon(_) => {
                 let (s, c) = pose.theta.sin_cos();

@@ -541,7 +541,7 @@ impl World {
     /// Distance between `robot`'s footprint at `pose` and the nearest obstacle, capped at
     /// `max_m`.
     pub(crate) fn footprint_clearance_within(&self, robot: &Robot, pose: Pose, max_m: f64) -> f64 {
-        let mut core = [[0.0; 2]; narrow::MAX_CORE_POINTS];
+        let mut core = [[0.0; 2]; crate::robot::MAX_FOOTPRINT_POINTS];
         let (n, radius) = robot.core_at(pose, &mut core);
         self.clearance_within(&core[..n], radius, max_m)
     }
