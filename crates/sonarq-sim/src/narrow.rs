@@ -281,19 +281,20 @@ struct Nearest4 {
     den: [f64; 4],
 }
 
-/// The scan of every edge lane against a fan of rays from `o` (the hot loop of every reading):
-/// writes each ray's nearest edge hit (or the initial `best`) into `out`.
-struct ScanLanes<'a> {
+/// The scan of every edge lane against a fan of `N` rays from `o` (the hot loop of every
+/// reading): writes each ray's nearest edge hit (or the initial `best`) into `out`. A fixed `N`
+/// lets the compiler unroll the rays, so that each ray's four lanes run as one vector.
+struct ScanLanes<'a, const N: usize> {
     lanes: &'a [Lane4],
     remaining_near: &'a [f64],
     offset: f64,
     o: P2,
-    dirs: &'a [P2],
-    best: &'a mut [Nearest4],
-    out: &'a mut [f64],
+    dirs: &'a [P2; N],
+    best: &'a mut [Nearest4; N],
+    out: &'a mut [f64; N],
 }
 
-impl pulp::WithSimd for ScanLanes<'_> {
+impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
     type Output = ();
 
     #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
@@ -425,11 +426,28 @@ impl RaySet {
         }
     }
 
-    /// [`Self::cast_fan`] for at most [`FAN_CHUNK`] rays, on the widest SIMD the CPU offers.
+    /// [`Self::cast_fan`] for at most [`FAN_CHUNK`] rays (`out` as long as `dirs`).
     fn cast_chunk(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
-        let mut best = [Nearest4 { num: [max; 4], den: [1.0; 4] }; FAN_CHUNK];
-        let best = &mut best[..dirs.len()];
-        let out = &mut out[..dirs.len()];
+        match dirs.len() {
+            1 => self.cast_fixed::<1>(o, dirs, max, out),
+            2 => self.cast_fixed::<2>(o, dirs, max, out),
+            3 => self.cast_fixed::<3>(o, dirs, max, out),
+            4 => self.cast_fixed::<4>(o, dirs, max, out),
+            5 => self.cast_fixed::<5>(o, dirs, max, out),
+            6 => self.cast_fixed::<6>(o, dirs, max, out),
+            7 => self.cast_fixed::<7>(o, dirs, max, out),
+            _ => self.cast_fixed::<FAN_CHUNK>(o, dirs, max, out),
+        }
+    }
+
+    /// [`Self::cast_fan`] for exactly `N` rays (the first `N` of `dirs` and `out`; nothing when
+    /// either is shorter), on the widest SIMD the CPU offers.
+    fn cast_fixed<const N: usize>(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
+        let (Some(dirs), Some(out)) = (dirs.first_chunk::<N>(), out.first_chunk_mut::<N>()) else {
+            return;
+        };
+        let mut best = [Nearest4 { num: [max; 4], den: [1.0; 4] }; N];
+        let best = &mut best;
         // No edge in lane i or later can be hit nearer than this from `o`.
         let (dx, dy) = (o[0] - self.center[0], o[1] - self.center[1]);
         let offset = (dx * dx + dy * dy).sqrt();
@@ -542,6 +560,27 @@ mod tests {
                     assert_eq!(bits(&out[..h]), bits(&want), "theta {theta}, at ({x}, {y}), moved {len}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn fans_of_every_size_cast_as_their_rays_alone() {
+        let parts = [
+            Part::Segment([2.0, -3.0], [2.0, 3.0]),
+            Part::Segment([-3.0, 2.0], [3.0, 2.5]),
+            Part::Convex(vec![[-3.0, -1.0], [-2.0, -1.0], [-2.0, 1.0], [-3.0, 1.0]]),
+            Part::Disc([0.5, -1.5], 0.3),
+        ];
+        let mut set = RaySet::default();
+        set.rebuild([0.2, 0.1], &parts);
+        let o = [0.1, -0.2];
+        let dirs: Vec<P2> =
+            (0..2 * FAN_CHUNK + 3).map(|k| [(0.37 * k as f64).cos(), (0.37 * k as f64).sin()]).collect();
+        for k in 0..=dirs.len() {
+            let mut fan = vec![f64::NAN; k];
+            set.cast_fan(o, &dirs[..k], 10.0, &mut fan);
+            let alone: Vec<f64> = dirs[..k].iter().map(|&d| set.nearest(o, d, 10.0)).collect();
+            assert_eq!(fan, alone, "a fan of {k} rays");
         }
     }
 
