@@ -10,7 +10,7 @@ use crate::error::{Result, SimError};
 use crate::narrow::{self, MAX_CORE_POINTS};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
-use crate::world::World;
+use crate::world::{self, World};
 
 /// A translation that hits something stops this far (metres) from the contact.
 pub const CONTACT_SKIN_M: f64 = 1e-3;
@@ -260,6 +260,11 @@ fn swept_clearance(world: &World, robot: &Robot, a: Pose, b: Pose) -> f64 {
     if na == 1 {
         // A disc: its sweep is the capsule around the centre's path.
         return world.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);
+    }
+    // Nothing near the box of both copies: nothing near the sweep's hull, which lies inside it.
+    let copies_box = world::points_box(ca[..na].iter().chain(&cb[..nb]));
+    if !world.anything_within(copies_box, radius, SWEEP_CLEARANCE_CAP_M) {
+        return SWEEP_CLEARANCE_CAP_M;
     }
     let mut hull = [[0.0; 2]; MAX_CORE_POINTS];
     let h = narrow::translation_hull(&ca[..na], &cb[..nb], &mut hull);

@@ -458,40 +458,57 @@ impl World {
     /// nearest obstacle, capped at `max_m`: exact below the cap (0 when touching or
     /// overlapping), `max_m` when nothing is that close. Candidates come from rapier's BVH.
     pub(crate) fn clearance_within(&self, core: &[P2], radius: f64, max_m: f64) -> f64 {
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for p in core {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
+        let core_box = points_box(core);
+        let mut best = max_m;
+        self.visit_parts_near(core_box, radius, max_m, |part, part_box| {
+            if cannot_be_nearer(part_box, core_box, radius, best) {
+                return true;
             }
-        }
+            best = best.min(narrow::distance_to_part(core, radius, part));
+            best != 0.0
+        });
+        best
+    }
+
+    /// Whether [`Self::clearance_within`] could find anything under `max_m` for a core of
+    /// `radius` whose points lie in `core_box`: when not, it returns `max_m` for every such
+    /// core, since its query box lies inside this one's and every gap is at least as large.
+    pub(crate) fn anything_within(&self, core_box: [P2; 2], radius: f64, max_m: f64) -> bool {
+        let mut found = false;
+        self.visit_parts_near(core_box, radius, max_m, |_, part_box| {
+            found = !cannot_be_nearer(part_box, core_box, radius, max_m);
+            !found
+        });
+        found
+    }
+
+    /// Passes each part rapier's BVH finds near `core_box` grown by `radius` and `max_m`, with
+    /// its bounding box, to `visit`, until `visit` returns false.
+    fn visit_parts_near(
+        &self,
+        core_box: [P2; 2],
+        radius: f64,
+        max_m: f64,
+        mut visit: impl FnMut(&Part, &[f64; 4]) -> bool,
+    ) {
+        let [lo, hi] = core_box;
         // Grow by the radius and the cap (plus f32 rounding slack) for a conservative query.
         let grow = radius + max_m.min(1.0e6) + 1e-3;
         let aabb = Aabb::new(
             Vector::new((lo[0] - grow) as f32, (lo[1] - grow) as f32),
             Vector::new((hi[0] + grow) as f32, (hi[1] + grow) as f32),
         );
-        let mut best = max_m;
         for (_, collider) in self.query_pipeline().intersect_aabb_conservative(aabb) {
             let Some(index) = usize::try_from(collider.user_data).ok() else {
                 continue;
             };
-            let (Some(part), Some(pb)) = (self.parts.get(index), self.part_boxes.get(index)) else {
+            let (Some(part), Some(part_box)) = (self.parts.get(index), self.part_boxes.get(index)) else {
                 continue;
             };
-            // The gap between the bounding boxes bounds the distance from below.
-            let gx = (pb[0] - hi[0]).max(lo[0] - pb[2]).max(0.0);
-            let gy = (pb[1] - hi[1]).max(lo[1] - pb[3]).max(0.0);
-            // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
-            if (gx * gx + gy * gy).sqrt() - radius >= best {
-                continue;
-            }
-            best = best.min(narrow::distance_to_part(core, radius, part));
-            if best == 0.0 {
+            if !visit(part, part_box) {
                 break;
             }
         }
-        best
     }
 
     /// The boundaries a sonar scan from within `reach` metres of `center` can meet: the whole
@@ -618,6 +635,29 @@ impl World {
         }
         Err(SimError::NoFreePose { world: self.name.clone(), tries: FREE_POSE_TRIES, clearance_m })
     }
+}
+
+/// The bounding box `[lo, hi]` of `points` (empty: `lo` +∞, `hi` −∞).
+pub(crate) fn points_box<'a>(points: impl IntoIterator<Item = &'a P2>) -> [P2; 2] {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    [lo, hi]
+}
+
+/// Whether a part with bounding box `[min_x, min_y, max_x, max_y]` is surely no nearer than
+/// `best` to a core of `radius` whose points lie in `core_box`: the gap between the boxes
+/// bounds their distance from below.
+fn cannot_be_nearer(part_box: &[f64; 4], core_box: [P2; 2], radius: f64, best: f64) -> bool {
+    let [lo, hi] = core_box;
+    let gx = (part_box[0] - hi[0]).max(lo[0] - part_box[2]).max(0.0);
+    let gy = (part_box[1] - hi[1]).max(lo[1] - part_box[3]).max(0.0);
+    // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
+    (gx * gx + gy * gy).sqrt() - radius >= best
 }
 
 /// The name of an obstacle's kind, as in the TOML format.
