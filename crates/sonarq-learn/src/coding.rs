@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::PAPER_INPUTS;
 use crate::error::{LearnError, Result};
 
 /// The paper's `RANGE_MIN`, metres.
@@ -94,19 +95,28 @@ pub fn normalize_in_place(x: &mut [f64]) {
 
 /// Writes `x / ‖x‖₂` into `out` (same length); a zero vector stays zero. A NaN or infinite
 /// element is an error (found from the norm, so finite inputs cost no separate check).
+#[inline]
 pub fn normalize_into(x: &[f64], out: &mut [f64]) -> Result<()> {
-    let norm2: f64 = x.iter().map(|v| v * v).sum();
-    if !norm2.is_finite() {
-        // A non-finite element, or finite ones whose squares overflow (those code to zero).
-        check_finite(x)?;
+    /// The whole normalisation; inlined twice below so the paper's L = 8 gets unrolled code.
+    #[inline]
+    fn scale(x: &[f64], out: &mut [f64]) -> Result<()> {
+        let norm2: f64 = x.iter().map(|v| v * v).sum();
+        if !norm2.is_finite() {
+            // A non-finite element, or finite ones whose squares overflow (those code to zero).
+            check_finite(x)?;
+        }
+        let norm = norm2.sqrt();
+        if norm > 0.0 {
+            out.iter_mut().zip(x).for_each(|(o, &v)| *o = v / norm);
+        } else {
+            out.copy_from_slice(x);
+        }
+        Ok(())
     }
-    let norm = norm2.sqrt();
-    if norm > 0.0 {
-        out.iter_mut().zip(x).for_each(|(o, &v)| *o = v / norm);
-    } else {
-        out.copy_from_slice(x);
+    match (<&[f64; PAPER_INPUTS]>::try_from(x), <&mut [f64; PAPER_INPUTS]>::try_from(&mut *out)) {
+        (Ok(x), Ok(out)) => scale(x, out),
+        _ => scale(x, out),
     }
-    Ok(())
 }
 
 /// Checks that every element of `x` is finite (the error names the first that is not).

@@ -4,6 +4,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{LearnError, Result};
 
+/// The paper's input length L, one per front sonar; the hot loops have unrolled code for it.
+pub const PAPER_INPUTS: usize = 8;
+
 /// How the agent picks an action from its winner's Q row while learning.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
@@ -76,7 +79,7 @@ impl Default for AgentConfig {
     fn default() -> Self {
         Self {
             n_clusters: 30,
-            n_inputs: 8,
+            n_inputs: PAPER_INPUTS,
             n_actions: 3,
             eta: 0.01,
             alpha: 0.05,

@@ -3,6 +3,7 @@
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
+use crate::config::PAPER_INPUTS;
 use crate::error::{LearnError, Result};
 use crate::screen::Screen;
 
@@ -27,9 +28,6 @@ impl PartialEq for KohonenLayer {
     }
 }
 
-/// The paper's input length, for which the row loops below are unrolled.
-const PAPER_INPUTS: usize = 8;
-
 /// `Σ (x_i − w_i)²`, summed in index order: eq. 7's squared distance.
 fn squared_distance(x: &[f64], w: &[f64]) -> f64 {
     #[inline]
@@ -42,23 +40,34 @@ fn squared_distance(x: &[f64], w: &[f64]) -> f64 {
     }
 }
 
+/// Eq. 8 on one weight: `w + η(x − w)`.
+#[inline]
+fn moved(w: f64, x: f64, eta: f64) -> f64 {
+    w + eta * (x - w)
+}
+
 /// Eq. 8 on one row, then renormalisation; returns whether the row moved (it keeps its value
 /// when the moved vector has zero length).
 fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
-    #[inline]
-    fn apply(row: &mut [f64], x: &[f64], eta: f64) -> bool {
-        let moved = |w: f64, x: f64| w + eta * (x - w);
-        let norm = row.iter().zip(x).map(|(&w, &x)| moved(w, x).powi(2)).sum::<f64>().sqrt();
+    if let (Ok(row), Ok(x)) =
+        (<&mut [f64; PAPER_INPUTS]>::try_from(&mut *row), <&[f64; PAPER_INPUTS]>::try_from(x))
+    {
+        // The paper's L: each moved weight computed once, in registers.
+        let moved: [f64; PAPER_INPUTS] = std::array::from_fn(|i| moved(row[i], x[i], eta));
+        let norm = moved.iter().map(|m| m.powi(2)).sum::<f64>().sqrt();
         if norm > 0.0 {
             let inv = norm.recip();
-            row.iter_mut().zip(x).for_each(|(w, &x)| *w = moved(*w, x) * inv);
+            *row = moved.map(|m| m * inv);
         }
-        norm > 0.0
+        return norm > 0.0;
     }
-    match (<&mut [f64; PAPER_INPUTS]>::try_from(&mut *row), <&[f64; PAPER_INPUTS]>::try_from(x)) {
-        (Ok(row), Ok(x)) => apply(row, x, eta),
-        _ => apply(row, x, eta),
+    // Any L: the moved weights are computed twice rather than stored.
+    let norm = row.iter().zip(x).map(|(&w, &x)| moved(w, x, eta).powi(2)).sum::<f64>().sqrt();
+    if norm > 0.0 {
+        let inv = norm.recip();
+        row.iter_mut().zip(x).for_each(|(w, &x)| *w = moved(*w, x, eta) * inv);
     }
+    norm > 0.0
 }
 
 impl KohonenLayer {
@@ -135,30 +144,28 @@ impl KohonenLayer {
     ///
     /// `x_hat` must have length L (the agent checks it). The screen picks the candidates; their
     /// squared distances are then compared exactly (the square root is monotone and skipped).
+    #[inline]
     pub fn winner(&mut self, x_hat: &[f64]) -> usize {
-        let x_norm2: f64 = x_hat.iter().map(|x| x * x).sum();
-        let mut best = (0, f64::INFINITY);
-        let weights = &self.weights;
         let n_inputs = self.n_inputs;
-        let consider = |j: usize| {
-            let d = squared_distance(x_hat, &weights[j * n_inputs..(j + 1) * n_inputs]);
-            if d < best.1 {
-                best = (j, d);
+        let weights = &self.weights;
+        let distance = |j: usize| squared_distance(x_hat, &weights[j * n_inputs..(j + 1) * n_inputs]);
+        self.screen.nearest(x_hat, distance).unwrap_or_else(|| {
+            let mut best = (0, f64::INFINITY);
+            for j in 0..weights.len().checked_div(n_inputs).unwrap_or(0) {
+                let d = distance(j);
+                if d < best.1 {
+                    best = (j, d);
+                }
             }
-        };
-        if self.screen.accepts(x_norm2) {
-            let margin = self.screen.margin(x_norm2);
-            self.screen.survivors(x_hat, margin, consider);
-        } else {
-            (0..self.n_clusters()).for_each(consider);
-        }
-        best.0
+            best.0
+        })
     }
 
     /// Eq. 8 then renormalisation: `w_k ← w_k + η(x̂ − w_k)`, `w_k ← w_k / ‖w_k‖`.
     ///
     /// If the moved vector has zero length (only possible with η = 1 and x̂ = 0), `w_k` keeps its
     /// previous value rather than dividing by zero.
+    #[inline]
     pub fn update(&mut self, k: usize, x_hat: &[f64], eta: f64) {
         let row = &mut self.weights[k * self.n_inputs..(k + 1) * self.n_inputs];
         if move_and_renormalise(row, x_hat, eta) {

@@ -397,7 +397,7 @@ impl Learner for LinearQ {
         check_reward(reward)?;
         self.load(x);
         let c = &self.config;
-        let action = select_action(&self.q, c, &mut self.rng);
+        let action = select_action(&self.q, argmax(&self.q), c, &mut self.rng);
         let max = self.max_q();
         let explored = self.q[action] < max;
         let td_error = self.previous_q().map(|q_prev| reward + c.gamma * max - q_prev);

@@ -3,21 +3,22 @@
 use rand::{Rng, RngExt};
 
 use crate::config::{AgentConfig, PolicyKind};
-use crate::qtable::argmax;
 
-/// Picks an action from one cluster's Q row according to the configured policy.
+/// Picks an action from one cluster's Q row according to the configured policy, given its
+/// greedy action `greedy = argmax(q_row)`.
 ///
 /// Greedy draws no random numbers; ε-greedy draws one uniform per call (and one more when it
 /// explores); softmax draws one uniform per call. The draw count is thus fixed by the policy and
 /// the outcome, never by timing, so a seed fixes the run.
-pub fn select_action(q_row: &[f64], config: &AgentConfig, rng: &mut impl Rng) -> usize {
+#[inline]
+pub fn select_action(q_row: &[f64], greedy: usize, config: &AgentConfig, rng: &mut impl Rng) -> usize {
     match config.policy {
-        PolicyKind::Greedy => argmax(q_row),
+        PolicyKind::Greedy => greedy,
         PolicyKind::EpsilonGreedy => {
             if rng.random::<f64>() < config.epsilon {
                 rng.random_range(0..q_row.len())
             } else {
-                argmax(q_row)
+                greedy
             }
         }
         PolicyKind::Softmax => softmax_sample(q_row, config.temperature, rng.random::<f64>()),
@@ -51,7 +52,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut counts = vec![0usize; q.len()];
         for _ in 0..n {
-            counts[select_action(q, config, &mut rng)] += 1;
+            counts[select_action(q, crate::qtable::argmax(q), config, &mut rng)] += 1;
         }
         counts.iter().map(|&c| c as f64 / n as f64).collect()
     }

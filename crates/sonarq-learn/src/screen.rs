@@ -5,8 +5,15 @@
 //! For an input x and a weight row w, `‖x − w‖² = ‖x‖² + (‖w‖² − 2 x·w)`: the nearest cluster
 //! has the lowest score `s = ‖w‖² − 2 x·w`. The screen keeps an f32 copy of the weights, column
 //! by column (padded to whole [`LANES`] blocks, padding scores +∞), and their squared norms; it
-//! scores every cluster in f32 and keeps those within [`Screen::margin`] of the lowest score. The
+//! scores every cluster in f32 and keeps those within a margin of the lowest score. The
 //! margin bounds twice the f32 rounding error of a score, so the exact winner always survives.
+//! On x86-64 with AVX2 and FMA the paper's L = 8 takes the explicit-vector pass in [`avx2`];
+//! everywhere else a portable pass, compiled for the widest SIMD found at run time.
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+
+use crate::config::PAPER_INPUTS;
 
 /// Clusters scored side by side: one block of f32 lanes (two SSE or one AVX register).
 pub const LANES: usize = 8;
@@ -21,6 +28,32 @@ const MARGIN_FLOOR: f64 = 1e-30;
 /// One block of [`LANES`] f32 values, one per cluster.
 type Lanes = [f32; LANES];
 
+/// What the screen's margin depends on besides the input.
+#[derive(Debug, Clone, Copy)]
+struct MarginBound {
+    /// `4·(L + 8)·2⁻²⁴`.
+    scale: f64,
+    /// The largest `‖w_j‖²` ever held.
+    max_norm2: f64,
+}
+
+impl MarginBound {
+    /// The score slack that provably keeps the exact winner for an input with `‖x‖² = x_norm2`,
+    /// or `None` if the input or the weights are too large to screen (f32 would overflow).
+    ///
+    /// Each f32 score is within `(L + 8)·2⁻²⁴·(‖x‖² + ‖w‖²)` of its exact value (rounding of
+    /// the inputs, the L products and sums, the norm and the final subtraction, with
+    /// `2‖x‖‖w‖ ≤ ‖x‖² + ‖w‖²`); two scores can err in opposite directions, and the exact f64
+    /// distances carry their own (far smaller) error, hence the factor 4, which also covers
+    /// `x_norm2` being summed in any order.
+    #[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+    #[inline(always)]
+    fn margin(self, x_norm2: f64) -> Option<f64> {
+        let screenable = self.max_norm2 <= MAX_SCREENED_NORM2 && x_norm2 <= MAX_SCREENED_NORM2;
+        screenable.then_some(self.scale * (x_norm2 + self.max_norm2) + MARGIN_FLOOR)
+    }
+}
+
 /// f32 copy of an N × L weight matrix in column-major blocks of [`LANES`] clusters.
 #[derive(Debug, Clone)]
 pub struct Screen {
@@ -33,6 +66,8 @@ pub struct Screen {
     norms: Vec<Lanes>,
     /// The largest `‖w_j‖²` ever held (an upper bound, for the margin).
     max_norm2: f64,
+    /// `4·(L + 8)·2⁻²⁴`: see [`MarginBound::margin`].
+    margin_scale: f64,
     /// Scratch: the scores of the latest search, in blocks.
     scores: Vec<Lanes>,
     /// Scratch: the lowest score of each block in the latest search.
@@ -41,25 +76,15 @@ pub struct Screen {
     x32: Vec<f32>,
     /// The SIMD instruction set detected at run time.
     arch: pulp::Arch,
+    /// AVX2 and FMA, when the CPU has them (the explicit-vector path for L = 8).
+    #[cfg(target_arch = "x86_64")]
+    avx2: Option<pulp::x86::V3>,
 }
 
 /// The f32 value of `v` (the screen is single precision on purpose).
 #[expect(clippy::cast_possible_truncation, reason = "the screen is single precision on purpose")]
 fn single(v: f64) -> f32 {
     v as f32
-}
-
-/// `Σ_i x_i · columns[i]`, lane by lane.
-#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
-#[inline(always)]
-fn dot_block(columns: &[Lanes], x: &[f32]) -> Lanes {
-    let mut dot = [0.0_f32; LANES];
-    for (column, &x) in columns.iter().zip(x) {
-        for lane in 0..LANES {
-            dot[lane] += x * column[lane];
-        }
-    }
-    dot
 }
 
 /// The lower of two scores (no NaN handling: scores are never NaN).
@@ -79,36 +104,127 @@ fn lowest_of(s: &Lanes) -> f32 {
     lower(lower(four[0], four[2]), lower(four[1], four[3]))
 }
 
-/// One scoring pass over every block: fills `scores` and `block_lows`, returns the lowest score.
-struct ScoreBlocks<'a> {
-    columns: &'a [Lanes],
-    norms: &'a [Lanes],
-    x32: &'a [f32],
-    scores: &'a mut [Lanes],
-    block_lows: &'a mut [f32],
+/// The smallest f32 that is at least `v` (so that an f32 comparison with it keeps everything an
+/// f64 comparison with `v` keeps).
+fn single_at_least(v: f64) -> f32 {
+    let rounded = single(v);
+    if f64::from(rounded) >= v {
+        rounded
+    } else if rounded == 0.0 {
+        f32::from_bits(1)
+    } else if rounded > 0.0 {
+        f32::from_bits(rounded.to_bits() + 1)
+    } else {
+        f32::from_bits(rounded.to_bits() - 1)
+    }
 }
 
-impl pulp::WithSimd for ScoreBlocks<'_> {
-    type Output = f32;
+/// `Σ_i x_i · columns[i]`, lane by lane, for any L.
+#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+#[inline(always)]
+fn dot_any(columns: &[Lanes], x: &[f32]) -> Lanes {
+    let mut dot = [0.0_f32; LANES];
+    for (column, &x) in columns.iter().zip(x) {
+        for lane in 0..LANES {
+            dot[lane] += x * column[lane];
+        }
+    }
+    dot
+}
+
+/// `Σ_i x_i · columns[i]`, lane by lane, for L = 8 with x already broadcast to every lane.
+#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+#[inline(always)]
+fn dot_paper(columns: &[Lanes; PAPER_INPUTS], x: &[Lanes; PAPER_INPUTS]) -> Lanes {
+    let mut dot = [0.0_f32; LANES];
+    for (column, x) in columns.iter().zip(x) {
+        for lane in 0..LANES {
+            dot[lane] += x[lane] * column[lane];
+        }
+    }
+    dot
+}
+
+/// The lowest score of all blocks, with each block's scores in `scores` and its lowest score
+/// in `block_lows`; `dot` gives a block's L columns dotted with x.
+#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+#[inline(always)]
+fn score_blocks(
+    columns: &[Lanes],
+    width: usize,
+    norms: &[Lanes],
+    scores: &mut [Lanes],
+    block_lows: &mut [f32],
+    dot: impl Fn(&[Lanes]) -> Lanes,
+) -> f32 {
+    let mut lowest = f32::INFINITY;
+    let blocks = columns.chunks_exact(width).zip(norms).zip(scores).zip(block_lows);
+    for (((columns, norms), scores), block_low) in blocks {
+        let dot = dot(columns);
+        *scores = std::array::from_fn(|lane| norms[lane] - 2.0 * dot[lane]);
+        *block_low = lowest_of(scores);
+        lowest = lower(*block_low, lowest);
+    }
+    lowest
+}
+
+/// The whole screened search in one SIMD-dispatched pass: score every block, then compare
+/// the survivors exactly.
+struct Nearest<'a, D> {
+    screen: &'a mut Screen,
+    x: &'a [f64],
+    margin: f64,
+    distance: D,
+}
+
+impl<D: Fn(usize) -> f64> pulp::WithSimd for Nearest<'_, D> {
+    type Output = usize;
 
     #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f32 {
-        let Self { columns, norms, x32, scores, block_lows } = self;
-        let mut lowest = f32::INFINITY;
-        let blocks = columns.chunks_exact(x32.len()).zip(norms).zip(scores).zip(block_lows);
-        for (((columns, norms), scores), block_low) in blocks {
-            // The paper's eight sonars get a fully unrolled loop.
-            let dot = match (<&[Lanes; 8]>::try_from(columns), <&[f32; 8]>::try_from(x32)) {
-                (Ok(columns), Ok(x)) => dot_block(columns, x),
-                _ => dot_block(columns, x32),
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> usize {
+        let Self { screen, x, margin, distance } = self;
+        let Screen { n_clusters, columns, norms, scores, block_lows, x32, .. } = screen;
+        let lowest = if let Ok(x) = <&[f64; PAPER_INPUTS]>::try_from(x) {
+            // Every block multiplies by the same x: broadcast it once, not once per block.
+            let broadcast: [Lanes; PAPER_INPUTS] = std::array::from_fn(|i| [single(x[i]); LANES]);
+            let dot = |block: &[Lanes]| match <&[Lanes; PAPER_INPUTS]>::try_from(block) {
+                Ok(block) => dot_paper(block, &broadcast),
+                Err(_) => unreachable!("blocks of the paper's L are {PAPER_INPUTS} columns"),
             };
-            *scores = std::array::from_fn(|lane| norms[lane] - 2.0 * dot[lane]);
-            *block_low = lowest_of(scores);
-            lowest = lower(*block_low, lowest);
+            score_blocks(columns, PAPER_INPUTS, norms, scores, block_lows, dot)
+        } else {
+            x32.iter_mut().zip(x).for_each(|(x32, &x)| *x32 = single(x));
+            score_blocks(columns, x32.len(), norms, scores, block_lows, |block| dot_any(block, x32))
+        };
+        // Rounded up, so the f32 comparisons keep every score within the f64 margin.
+        let limit = single_at_least(f64::from(lowest) + margin);
+        let mut best = (0, f64::INFINITY);
+        for (block, (scores, &block_low)) in scores.iter().zip(&*block_lows).enumerate() {
+            if block_low > limit {
+                continue;
+            }
+            for (lane, &score) in scores.iter().enumerate() {
+                // Padding lanes score +∞: they pass only if every real cluster does too.
+                let j = block * LANES + lane;
+                if score <= limit && j < *n_clusters {
+                    let d = distance(j);
+                    if d < best.1 {
+                        best = (j, d);
+                    }
+                }
+            }
         }
-        lowest
+        best.0
     }
+}
+
+/// `4·(L + 8)·2⁻²⁴`: see [`MarginBound::margin`].
+fn margin_scale(n_inputs: usize) -> f64 {
+    let u = f64::from(f32::EPSILON) / 2.0;
+    #[expect(clippy::cast_precision_loss, reason = "L is a small count")]
+    let terms = (n_inputs + 8) as f64;
+    4.0 * terms * u
 }
 
 impl Screen {
@@ -125,21 +241,18 @@ impl Screen {
             columns: vec![[0.0; LANES]; blocks * n_inputs],
             norms,
             max_norm2: 0.0,
+            margin_scale: margin_scale(n_inputs),
             scores: vec![[0.0; LANES]; blocks],
             block_lows: vec![0.0; blocks],
             x32: vec![0.0; n_inputs],
             arch: pulp::Arch::new(),
+            #[cfg(target_arch = "x86_64")]
+            avx2: pulp::x86::V3::try_new(),
         };
         for (j, row) in weights.chunks_exact(n_inputs.max(1)).enumerate().take(n_clusters) {
             screen.set_row(j, row, row.iter().map(|w| w * w).sum());
         }
         screen
-    }
-
-    /// Whether the weights and an input with `‖x‖² = x_norm2` are small enough to be screened in
-    /// f32 (no overflow); otherwise the caller scans every cluster exactly.
-    pub fn accepts(&self, x_norm2: f64) -> bool {
-        self.max_norm2 <= MAX_SCREENED_NORM2 && x_norm2 <= MAX_SCREENED_NORM2
     }
 
     /// Copies row `j` (whose squared norm is `norm2`) into the screen.
@@ -153,42 +266,84 @@ impl Screen {
         self.max_norm2 = self.max_norm2.max(norm2);
     }
 
-    /// The score slack that provably keeps the exact winner for an input with `‖x‖² = x_norm2`.
-    ///
-    /// Each f32 score is within `(L + 8)·2⁻²⁴·(‖x‖² + ‖w‖²)` of its exact value (rounding of
-    /// the inputs, the L products and sums, the norm and the final subtraction, with
-    /// `2‖x‖‖w‖ ≤ ‖x‖² + ‖w‖²`); two scores can err in opposite directions, and the exact f64
-    /// distances carry their own (far smaller) error, hence the factor 4.
-    pub fn margin(&self, x_norm2: f64) -> f64 {
-        let u = f64::from(f32::EPSILON) / 2.0;
-        #[expect(clippy::cast_precision_loss, reason = "L is a small count")]
-        let terms = (self.n_inputs + 8) as f64;
-        4.0 * terms * u * (x_norm2 + self.max_norm2) + MARGIN_FLOOR
-    }
-
-    /// Scores every cluster for `x` and returns the clusters whose score is within `margin` of
-    /// the lowest, in increasing order, through `survivor`.
-    pub fn survivors(&mut self, x: &[f64], margin: f64, mut survivor: impl FnMut(usize)) {
-        self.x32.iter_mut().zip(x).for_each(|(x32, &x)| *x32 = single(x));
+    /// The cluster with the lowest `distance` (ties to the lowest index), where `distance(j)`
+    /// is cluster `j`'s exact squared distance to `x`: the screen rules out the clusters that
+    /// cannot win, and `distance` is called only for the others, in increasing order. `None`
+    /// when the weights or `x` are too large to screen in f32: the caller then compares every
+    /// cluster exactly.
+    #[inline]
+    pub fn nearest(&mut self, x: &[f64], distance: impl Fn(usize) -> f64) -> Option<usize> {
+        let bound = MarginBound { scale: self.margin_scale, max_norm2: self.max_norm2 };
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(simd), Ok(x)) = (self.avx2, <&[f64; PAPER_INPUTS]>::try_from(x)) {
+            return simd.vectorize(avx2::Search {
+                simd,
+                n_clusters: self.n_clusters,
+                columns: &self.columns,
+                norms: &self.norms,
+                scores: &mut self.scores,
+                x,
+                bound,
+                distance,
+            });
+        }
+        let margin = bound.margin(x.iter().map(|x| x * x).sum())?;
         // Compiled for the widest SIMD the CPU offers (SSE2 everywhere, AVX2 where present);
         // the f32 arithmetic is the same IEEE arithmetic either way.
-        let lowest = self.arch.dispatch(ScoreBlocks {
-            columns: &self.columns,
-            norms: &self.norms,
-            x32: &self.x32,
-            scores: &mut self.scores,
-            block_lows: &mut self.block_lows,
-        });
-        let limit = f64::from(lowest) + margin;
-        for (block, (scores, &block_low)) in self.scores.iter().zip(&self.block_lows).enumerate() {
-            if f64::from(block_low) <= limit {
-                for (lane, &score) in scores.iter().enumerate() {
-                    // Padding lanes score +∞: they pass only if every real cluster does too.
-                    let j = block * LANES + lane;
-                    if f64::from(score) <= limit && j < self.n_clusters {
-                        survivor(j);
-                    }
+        let arch = self.arch;
+        Some(arch.dispatch(Nearest { screen: self, x, margin, distance }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limit_rounds_up_to_the_nearest_f32() {
+        let tenth = 0.1_f32; // 0.100000001490116…, just above 0.1
+        let toward_zero = |f: f32| f32::from_bits(f.to_bits() - 1);
+        assert_eq!(single_at_least(0.1), tenth);
+        assert_eq!(single_at_least(f64::from(tenth)), tenth, "exact values stay");
+        let just_above = f64::from(tenth) + 1e-12;
+        assert_eq!(single_at_least(just_above), f32::from_bits(tenth.to_bits() + 1));
+        assert_eq!(single_at_least(-0.1), -toward_zero(tenth));
+        assert_eq!(single_at_least(1e-50), f32::from_bits(1), "rounds up past zero");
+        assert_eq!(single_at_least(-1e-50), -0.0);
+        assert_eq!(single_at_least(1e300), f32::INFINITY);
+        assert_eq!(single_at_least(-1e300), f32::MIN);
+        for v in [0.3, -0.7, 1.0 / 3.0, 2.5e-39, 123_456.789] {
+            assert!(f64::from(single_at_least(v)) >= v, "{v}");
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_pass_and_the_portable_pass_pick_the_same_winner() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for n in [1, 7, 8, 9, 30, 200] {
+            let weights: Vec<f64> = (0..n * PAPER_INPUTS).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let mut fast = Screen::new(&weights, n, PAPER_INPUTS);
+            if fast.avx2.is_none() {
+                return; // this CPU has no AVX2: only the portable pass exists
+            }
+            let mut portable = fast.clone();
+            portable.avx2 = None;
+            for _ in 0..500 {
+                let mut x: Vec<f64> = (0..PAPER_INPUTS).map(|_| rng.random_range(-1.0..1.0)).collect();
+                // Every few inputs, a copy of a weight row: a tie the screen must resolve exactly.
+                if rng.random_range(0..4) == 0 {
+                    let j = rng.random_range(0..n);
+                    x.copy_from_slice(&weights[j * PAPER_INPUTS..(j + 1) * PAPER_INPUTS]);
                 }
+                let distance = |j: usize| -> f64 {
+                    let w = &weights[j * PAPER_INPUTS..(j + 1) * PAPER_INPUTS];
+                    x.iter().zip(w).map(|(a, b)| (a - b).powi(2)).sum()
+                };
+                let plain = (0..n).fold(0, |best, j| if distance(j) < distance(best) { j } else { best });
+                assert_eq!(fast.nearest(&x, distance), Some(plain), "n = {n}");
+                assert_eq!(portable.nearest(&x, distance), Some(plain), "n = {n}");
             }
         }
     }

@@ -6,13 +6,14 @@ use rand::Rng;
 
 use crate::config::AgentConfig;
 use crate::policy::select_action;
-use crate::qtable::QTable;
+use crate::qtable::{QTable, argmax};
 
 /// `step` items 2–4 for state `k`: the action (greedy or the configured policy); if a previous
 /// (k′, a′) exists, `δ = r + γ·max Q[k] − Q[k′, a′]` and `Q += α·δ·e` with the traces as they
 /// were; then `e ← λ·e` (or `e ← 0` on a non-greedy action with Watkins's cut) and
 /// `e[k, a] ← 1`. Returns the action and δ (`None` on a trial's first step). The caller then
 /// sets previous ← (k, a).
+#[inline]
 pub fn learn_step(
     table: &mut QTable,
     k: usize,
@@ -22,8 +23,10 @@ pub fn learn_step(
     rng: &mut impl Rng,
 ) -> (usize, Option<f64>) {
     let row = table.row(k);
-    let action = select_action(row, config, rng);
-    let max_q = table.max(k);
+    let greedy = argmax(row);
+    // The greedy action's value is max Q[k] itself (the first of any equal maxima).
+    let max_q = row[greedy];
+    let action = select_action(row, greedy, config, rng);
     let explored = row[action] < max_q;
     let td_error = previous.map(|(kp, ap)| reward + config.gamma * max_q - table.get(kp, ap));
     let alpha_delta = td_error.map_or(0.0, |delta| config.alpha * delta);

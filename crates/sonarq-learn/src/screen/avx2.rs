@@ -1,0 +1,87 @@
+//! The screened winner search for the paper's L = 8 on x86-64 CPUs with AVX2 and FMA (almost
+//! all since 2013), written with explicit vector instructions: one 8-lane register per block of
+//! clusters, fused multiply-adds for the scores, and a compare plus move-mask to find the
+//! survivors. The portable pass in the parent module is the reference; both return the same
+//! winner, because each keeps every cluster within the proven margin of the lowest score (FMA
+//! rounds once where the portable pass rounds twice, so the margin covers it too) and then
+//! compares the survivors exactly; a lone survivor is the winner without a comparison.
+
+use core::arch::x86_64::{__m256, _CMP_LE_OQ};
+
+use pulp::x86::V3;
+
+use super::{LANES, Lanes, MarginBound, lowest_of, single, single_at_least};
+use crate::config::PAPER_INPUTS;
+
+/// One search: the screen's blocks and scratch, the input, and the exact distance.
+pub(super) struct Search<'a, D> {
+    pub simd: V3,
+    pub n_clusters: usize,
+    pub columns: &'a [Lanes],
+    pub norms: &'a [Lanes],
+    pub scores: &'a mut [Lanes],
+    pub x: &'a [f64; PAPER_INPUTS],
+    pub bound: MarginBound,
+    pub distance: D,
+}
+
+impl<D: Fn(usize) -> f64> pulp::NullaryFnOnce for Search<'_, D> {
+    type Output = Option<usize>;
+
+    #[expect(clippy::inline_always, reason = "pulp compiles it with AVX2 enabled only when inlined")]
+    #[inline(always)]
+    fn call(self) -> Option<usize> {
+        let Self { simd, n_clusters, columns, norms, scores, x, bound, distance } = self;
+        let (avx, fma) = (simd.avx, simd.fma);
+        let halves: [[f64; 4]; 2] = [[x[0], x[1], x[2], x[3]], [x[4], x[5], x[6], x[7]]];
+        let (low, high) = (pulp::cast(halves[0]), pulp::cast(halves[1]));
+        let squares: [f64; 4] = pulp::cast(fma._mm256_fmadd_pd(low, low, avx._mm256_mul_pd(high, high)));
+        let margin = bound.margin((squares[0] + squares[1]) + (squares[2] + squares[3]))?;
+        let x: [__m256; PAPER_INPUTS] = std::array::from_fn(|i| avx._mm256_set1_ps(single(x[i])));
+        let two = avx._mm256_set1_ps(2.0);
+        let mut lows = avx._mm256_set1_ps(f32::INFINITY);
+        for ((block, norms), scores) in columns.chunks_exact(PAPER_INPUTS).zip(norms).zip(&mut *scores) {
+            let mut dot = avx._mm256_setzero_ps();
+            for (column, &x) in block.iter().zip(&x) {
+                dot = fma._mm256_fmadd_ps(x, pulp::cast(*column), dot);
+            }
+            // ‖w‖² − 2 x·w
+            let score = fma._mm256_fnmadd_ps(two, dot, pulp::cast(*norms));
+            *scores = pulp::cast(score);
+            lows = avx._mm256_min_ps(lows, score);
+        }
+        let lowest = lowest_of(&pulp::cast(lows));
+        // Rounded up, so the f32 comparisons keep every score within the f64 margin.
+        let limit = avx._mm256_set1_ps(single_at_least(f64::from(lowest) + margin));
+        let masks = scores.iter().map(|&scores| {
+            let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(scores), limit);
+            avx._mm256_movemask_ps(kept).unsigned_abs() // bits 0..8 only: never negative
+        });
+        let mut best = (0, f64::INFINITY);
+        let mut survivors = 0;
+        for (block, mut mask) in masks.enumerate() {
+            while mask != 0 {
+                let j = block * LANES + mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                // Padding lanes score +∞: they pass only if every real cluster does too.
+                if j >= n_clusters {
+                    break;
+                }
+                if survivors == 0 {
+                    // Compared exactly only if another cluster survives too.
+                    best.0 = j;
+                } else {
+                    if survivors == 1 {
+                        best.1 = distance(best.0);
+                    }
+                    let d = distance(j);
+                    if d < best.1 {
+                        best = (j, d);
+                    }
+                }
+                survivors += 1;
+            }
+        }
+        Some(best.0)
+    }
+}
