@@ -157,7 +157,8 @@ pub struct SonarArray {
     mount_reach_m: f64,
     dirs: Vec<[f64; 2]>,
     scratch: RaySet,
-    /// One cone's world-frame ray directions and distances, reused across readings.
+    /// Every ray's world-frame direction in the current reading (sonar by sonar, as `dirs`),
+    /// and one cone's distances: reused across readings.
     fan: Vec<[f64; 2]>,
     dist: Vec<f64>,
     rays_per_sonar: usize,
@@ -195,7 +196,7 @@ impl SonarArray {
             mount_reach_m,
             dirs,
             scratch: RaySet::default(),
-            fan: vec![[0.0; 2]; rays],
+            fan: vec![[0.0; 2]; robot.num_sonars() * rays],
             dist: vec![0.0; rays],
             rays_per_sonar: rays,
             config: config.clone(),
@@ -263,24 +264,26 @@ impl SonarArray {
             }
             Caster::QueryPipeline => None,
         };
-        for (((origin, &exposed), dirs), reading) in
-            self.origins.iter().zip(&self.exposed).zip(self.dirs.chunks_exact(k)).zip(out.iter_mut())
+        // Every ray into the world frame at once (one tight loop), noise added per cone below.
+        for (f, d) in self.fan.iter_mut().zip(&self.dirs) {
+            *f = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
+        }
+        for (((origin, &exposed), fan), reading) in
+            self.origins.iter().zip(&self.exposed).zip(self.fan.chunks_exact_mut(k)).zip(out.iter_mut())
         {
             let o = [pose.x + c * origin[0] - s * origin[1], pose.y + s * origin[0] + c * origin[1]];
             // A transducer mounted outside the footprint may sit inside an obstacle: echo at 0.
             let buried = exposed && set.is_some() && world.point_in_solid(o);
-            let (fan, dist) = (&mut self.fan[..k], &mut self.dist[..k]);
-            for (f, d) in fan.iter_mut().zip(dirs) {
-                *f = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-                if let Some(rng) = rng.as_deref_mut() {
-                    if self.angle_noise_rad > 0.0 {
+            if let Some(rng) = rng.as_deref_mut() {
+                if self.angle_noise_rad > 0.0 {
+                    for f in fan.iter_mut() {
                         let z: f64 = rng.sample(StandardNormal);
                         let (ns, nc) = (z * self.angle_noise_rad).sin_cos();
                         *f = [nc * f[0] - ns * f[1], ns * f[0] + nc * f[1]];
                     }
                 }
             }
-            let fan = &*fan;
+            let (fan, dist) = (&*fan, &mut self.dist[..k]);
             match set {
                 _ if buried => dist.fill(0.0),
                 Some(set) => set.cast_fan(o, fan, max, dist),
@@ -290,11 +293,9 @@ impl SonarArray {
                     }
                 }
             }
-            let nearest = dist.iter().copied().fold(max, f64::min);
-            let sum: f64 = dist.iter().sum();
             let mut r = match self.config.reduction {
-                Reduction::Nearest | Reduction::Single => nearest,
-                Reduction::Mean => sum / k as f64,
+                Reduction::Nearest | Reduction::Single => dist.iter().copied().fold(max, f64::min),
+                Reduction::Mean => dist.iter().sum::<f64>() / k as f64,
             };
             if let Some(rng) = rng.as_deref_mut() {
                 if self.config.dropout_prob > 0.0 && rng.random_bool(self.config.dropout_prob) {
