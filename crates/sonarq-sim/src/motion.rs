@@ -204,7 +204,7 @@ pub fn drive(
     let at = |t: f64| Pose::new(pose.x + t * dir[0], pose.y + t * dir[1], pose.theta);
     // Free motion: when the exact sweep of the whole move keeps more than the skin from every
     // obstacle, no contact is possible and the shape cast is not needed.
-    let full = swept_clearance(world, robot, pose, at(len));
+    let full = swept_clearance(world, robot, (pose, at(len)), (s, c));
     if full > CONTACT_SKIN_M {
         return Motion {
             pose: at(len),
@@ -236,12 +236,12 @@ pub fn drive(
     let mut end = at(t);
     // Verify the swept region exactly (f64): a shape cast that reported too late an impact, or
     // missed one, is caught here; back off along the path until the sweep is clear.
-    let mut clearance = swept_clearance(world, robot, pose, end);
+    let mut clearance = swept_clearance(world, robot, (pose, end), (s, c));
     while clearance < MIN_CLEARANCE_M && t > 0.0 {
         bumped = true;
         t = if t > 1e-6 { t * 0.5 } else { 0.0 };
         end = at(t);
-        clearance = swept_clearance(world, robot, pose, end);
+        clearance = swept_clearance(world, robot, (pose, end), (s, c));
     }
     Motion { pose: end, bumped, distance_m: t, clearance_m: Some(clearance), contact_y_m }
 }
@@ -250,13 +250,14 @@ pub fn drive(
 /// (a p2dx turning 30° needs 0.145 m).
 const SWEEP_CLEARANCE_CAP_M: f64 = 0.2;
 
-/// The clearance of the region the footprint sweeps translating from `a` to `b` (same heading),
-/// capped at [`SWEEP_CLEARANCE_CAP_M`]; also a lower bound on the clearance at `b`.
-fn swept_clearance(world: &World, robot: &Robot, a: Pose, b: Pose) -> f64 {
+/// The clearance of the region the footprint sweeps translating from `a` to `b` (same heading,
+/// of `(sin, cos)` `heading`), capped at [`SWEEP_CLEARANCE_CAP_M`]; also a lower bound on the
+/// clearance at `b`.
+fn swept_clearance(world: &World, robot: &Robot, (a, b): (Pose, Pose), heading: (f64, f64)) -> f64 {
     let mut ca = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
     let mut cb = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
-    let (na, radius) = robot.core_at(a, &mut ca);
-    let (nb, _) = robot.core_at(b, &mut cb);
+    let (na, radius) = robot.core_at_heading(a, heading, &mut ca);
+    let (nb, _) = robot.core_at_heading(b, heading, &mut cb);
     if na == 1 {
         // A disc: its sweep is the capsule around the centre's path.
         return world.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);

@@ -367,17 +367,27 @@ impl Robot {
     /// `out` (room for [`MAX_FOOTPRINT_POINTS`] points suffices): (number of points, radius) —
     /// the polygon's vertices with radius 0, or the disc's centre with its radius.
     pub(crate) fn core_at(&self, pose: Pose, out: &mut [[f64; 2]]) -> (usize, f64) {
+        self.core_at_heading(pose, pose.theta.sin_cos(), out)
+    }
+
+    /// [`Self::core_at`] with the heading's `(sin, cos)` already known.
+    pub(crate) fn core_at_heading(
+        &self,
+        pose: Pose,
+        (s, c): (f64, f64),
+        out: &mut [[f64; 2]],
+    ) -> (usize, f64) {
+        // The same expressions as `Pose::transform_point`.
+        let place = |p: &[f64; 2]| [pose.x + c * p[0] - s * p[1], pose.y + s * p[0] + c * p[1]];
         match &self.shape {
             RobotShape::Polygon(_) => {
-                let (s, c) = pose.theta.sin_cos();
                 for (o, p) in out.iter_mut().zip(&self.outline) {
-                    *o = [pose.x + c * p[0] - s * p[1], pose.y + s * p[0] + c * p[1]];
+                    *o = place(p);
                 }
                 (self.outline.len().min(out.len()), 0.0)
             }
             RobotShape::Disc(_, center, radius) => {
-                let (x, y) = pose.transform_point(center[0], center[1]);
-                out[0] = [x, y];
+                out[0] = place(center);
                 (1, *radius)
             }
         }
