@@ -281,6 +281,24 @@ struct Nearest4 {
     den: [f64; 4],
 }
 
+impl Nearest4 {
+    /// Whether some lane's hit is no farther than `bound` (all four lanes compared at once).
+    #[expect(clippy::inline_always, reason = "inlined into the SIMD scan, compiled per instruction set")]
+    #[inline(always)]
+    fn any_within(&self, bound: f64) -> bool {
+        let within: [bool; 4] = std::array::from_fn(|l| self.num[l] <= bound * self.den[l]);
+        within[0] | within[1] | within[2] | within[3]
+    }
+
+    /// Each lane's hit distance, by the same expression as a direct solve,
+    /// `t = (w × e)·(1/(d × e))`.
+    #[expect(clippy::inline_always, reason = "inlined into the SIMD scan, compiled per instruction set")]
+    #[inline(always)]
+    fn distances(&self) -> [f64; 4] {
+        std::array::from_fn(|l| self.num[l] * (1.0 / self.den[l]))
+    }
+}
+
 /// The scan of every edge lane against a fan of `N` rays from `o` (the hot loop of every
 /// reading): writes each ray's nearest edge hit (or the initial `best`) into `out`. A fixed `N`
 /// lets the compiler unroll the rays, so that each ray's four lanes run as one vector.
@@ -305,7 +323,7 @@ impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
             // Every remaining edge is at least `near - offset` from `o`: once each ray has a
             // hit no farther than that, none of them can change (exact, not a heuristic).
             let bound = near - offset;
-            if best.iter().all(|b| (0..4).any(|l| b.num[l] <= bound * b.den[l])) {
+            if best.iter().all(|b| b.any_within(bound)) {
                 break;
             }
             let wx: [f64; 4] = std::array::from_fn(|l| lane.ax[l] - o[0]);
@@ -335,9 +353,9 @@ impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
                 b.den = std::array::from_fn(|l| if hit[l] { den[l] } else { den0[l] });
             }
         }
-        for (b, slot) in best.iter().zip(out) {
-            // The same expression as a direct solve, `t = (w × e)·(1/(d × e))`, for each winner.
-            let t: [f64; 4] = std::array::from_fn(|l| b.num[l] * (1.0 / b.den[l]));
+        // Every ray's four distances first (the divisions as vectors), then each ray's least.
+        let t: [[f64; 4]; N] = std::array::from_fn(|r| best[r].distances());
+        for (t, slot) in t.iter().zip(out) {
             *slot = t[0].min(t[1]).min(t[2].min(t[3]));
         }
     }
