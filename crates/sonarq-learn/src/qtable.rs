@@ -120,8 +120,9 @@ impl QTable {
         let mut kept = 0;
         for r in 0..self.active.len() {
             let i = self.active[r];
-            q[i] += alpha_delta * e[i];
-            let decayed = e[i] * lam;
+            let trace = e[i];
+            q[i] += alpha_delta * trace;
+            let decayed = trace * lam;
             if decayed < TRACE_FLOOR {
                 e[i] = 0.0;
             } else {

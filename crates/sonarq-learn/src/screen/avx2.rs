@@ -10,7 +10,7 @@ use core::arch::x86_64::{__m256, _CMP_LE_OQ};
 
 use pulp::x86::V3;
 
-use super::{LANES, Lanes, MarginBound, lowest_of, single, single_at_least};
+use super::{LANES, Lanes, MarginBound, single, single_at_least};
 use crate::config::PAPER_INPUTS;
 
 /// One search: the screen's blocks and scratch, the input, and the exact distance.
@@ -37,22 +37,30 @@ impl<D: Fn(usize) -> f64> pulp::NullaryFnOnce for Search<'_, D> {
         let (low, high) = (pulp::cast(halves[0]), pulp::cast(halves[1]));
         let squares: [f64; 4] = pulp::cast(fma._mm256_fmadd_pd(low, low, avx._mm256_mul_pd(high, high)));
         let margin = bound.margin((squares[0] + squares[1]) + (squares[2] + squares[3]))?;
+        // The limit is lowest ⊕ 2·margin in f32: the f32 sum rounds by at most 2⁻²⁴·|sum|, and
+        // the margin is over 32 times that (|score| ≤ 2(‖x‖² + ‖w‖²)), so the limit is at least
+        // lowest + margin and the comparisons keep every score the f64 margin keeps.
+        let slack = avx._mm256_set1_ps(single_at_least(2.0 * margin));
         let x: [__m256; PAPER_INPUTS] = std::array::from_fn(|i| avx._mm256_set1_ps(single(x[i])));
         let two = avx._mm256_set1_ps(2.0);
         let mut lows = avx._mm256_set1_ps(f32::INFINITY);
         for ((block, norms), scores) in columns.chunks_exact(PAPER_INPUTS).zip(norms).zip(&mut *scores) {
-            let mut dot = avx._mm256_setzero_ps();
-            for (column, &x) in block.iter().zip(&x) {
-                dot = fma._mm256_fmadd_ps(x, pulp::cast(*column), dot);
+            // Two chains of four, so the sum's latency is halved.
+            let (mut even, mut odd) = (avx._mm256_setzero_ps(), avx._mm256_setzero_ps());
+            for (pair, x) in block.chunks_exact(2).zip(x.chunks_exact(2)) {
+                even = fma._mm256_fmadd_ps(x[0], pulp::cast(pair[0]), even);
+                odd = fma._mm256_fmadd_ps(x[1], pulp::cast(pair[1]), odd);
             }
             // ‖w‖² − 2 x·w
-            let score = fma._mm256_fnmadd_ps(two, dot, pulp::cast(*norms));
+            let score = fma._mm256_fnmadd_ps(two, avx._mm256_add_ps(even, odd), pulp::cast(*norms));
             *scores = pulp::cast(score);
             lows = avx._mm256_min_ps(lows, score);
         }
-        let lowest = lowest_of(&pulp::cast(lows));
-        // Rounded up, so the f32 comparisons keep every score within the f64 margin.
-        let limit = avx._mm256_set1_ps(single_at_least(f64::from(lowest) + margin));
+        // The lowest score in every lane: halves, then pairs, then neighbours.
+        let lows = avx._mm256_min_ps(lows, avx._mm256_permute2f128_ps::<0x01>(lows, lows));
+        let lows = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b0100_1110>(lows));
+        let lowest = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b1011_0001>(lows));
+        let limit = avx._mm256_add_ps(lowest, slack);
         let masks = scores.iter().map(|&scores| {
             let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(scores), limit);
             avx._mm256_movemask_ps(kept).unsigned_abs() // bits 0..8 only: never negative
