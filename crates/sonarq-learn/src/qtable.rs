@@ -123,13 +123,11 @@ impl QTable {
             let trace = e[i];
             q[i] += alpha_delta * trace;
             let decayed = trace * lam;
-            if decayed < TRACE_FLOOR {
-                e[i] = 0.0;
-            } else {
-                e[i] = decayed;
-                self.active[kept] = i;
-                kept += 1;
-            }
+            // Branch-free: which traces fall under the floor is hard to predict.
+            let keep = decayed >= TRACE_FLOOR;
+            e[i] = if keep { decayed } else { 0.0 };
+            self.active[kept] = i;
+            kept += usize::from(keep);
         }
         self.active.truncate(kept);
     }
@@ -194,10 +192,9 @@ impl QTable {
 /// Index of the largest value, ties to the lowest index.
 pub fn argmax(values: &[f64]) -> usize {
     let mut best = 0;
-    for (i, v) in values.iter().enumerate().skip(1) {
-        if *v > values[best] {
-            best = i;
-        }
+    for (i, &v) in values.iter().enumerate().skip(1) {
+        // A select, not a branch: Q values compare unpredictably.
+        best = if v > values[best] { i } else { best };
     }
     best
 }

@@ -61,15 +61,18 @@ impl<D: Fn(usize) -> f64> pulp::NullaryFnOnce for Search<'_, D> {
         let lows = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b0100_1110>(lows));
         let lowest = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b1011_0001>(lows));
         let limit = avx._mm256_add_ps(lowest, slack);
-        let masks = scores.iter().map(|&scores| {
-            let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(scores), limit);
-            avx._mm256_movemask_ps(kept).unsigned_abs() // bits 0..8 only: never negative
-        });
         let mut best = (0, f64::INFINITY);
         let mut survivors = 0;
-        for (block, mut mask) in masks.enumerate() {
+        // Eight blocks' masks side by side in one word, so that finding the survivors does not
+        // branch on which block holds them (that is different every step).
+        for (group, blocks) in scores.chunks(64 / LANES).enumerate() {
+            let mut mask = blocks.iter().enumerate().fold(0_u64, |mask, (b, &scores)| {
+                let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(scores), limit);
+                // bits 0..8 only: never negative
+                mask | u64::from(avx._mm256_movemask_ps(kept).unsigned_abs()) << (b * LANES)
+            });
             while mask != 0 {
-                let j = block * LANES + mask.trailing_zeros() as usize;
+                let j = group * 64 + mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 // Padding lanes score +∞: they pass only if every real cluster does too.
                 if j >= n_clusters {
