@@ -136,10 +136,12 @@ impl QTable {
     pub fn mark(&mut self, k: usize, a: usize) {
         let i = k * self.n_actions() + a;
         let e = self.traces.as_mut_slice();
-        if e[i] == 0.0 {
-            self.active.push(i);
-        }
+        // Listed once: pushed, and dropped again if it was already listed (no branch on it:
+        // whether the pair is still traced is hard to predict).
+        let listed = e[i] != 0.0;
         e[i] = 1.0;
+        self.active.push(i);
+        self.active.truncate(self.active.len() - usize::from(listed));
     }
 
     /// `e ← 0`.
@@ -191,10 +193,13 @@ impl QTable {
 
 /// Index of the largest value, ties to the lowest index.
 pub fn argmax(values: &[f64]) -> usize {
-    let mut best = 0;
-    for (i, &v) in values.iter().enumerate().skip(1) {
-        // A select, not a branch: Q values compare unpredictably.
-        best = if v > values[best] { i } else { best };
+    let Some((&first, rest)) = values.split_first() else { return 0 };
+    let (mut best, mut best_value) = (0, first);
+    for (i, &v) in rest.iter().enumerate() {
+        // Selects, not branches: Q values compare unpredictably.
+        let better = v > best_value;
+        best = if better { i + 1 } else { best };
+        best_value = if better { v } else { best_value };
     }
     best
 }

@@ -108,15 +108,18 @@ fn lowest_of(s: &Lanes) -> f32 {
 /// f64 comparison with `v` keeps).
 fn single_at_least(v: f64) -> f32 {
     let rounded = single(v);
-    if f64::from(rounded) >= v {
-        rounded
-    } else if rounded == 0.0 {
-        f32::from_bits(1)
+    // The next f32 up (finite `rounded`; for +∞ it is never needed); the sign of the values is
+    // predictable, whether rounding went down is not, hence the select at the end.
+    let up = if rounded == 0.0 {
+        1
     } else if rounded > 0.0 {
-        f32::from_bits(rounded.to_bits() + 1)
+        rounded.to_bits() + 1
     } else {
-        f32::from_bits(rounded.to_bits() - 1)
-    }
+        rounded.to_bits() - 1
+    };
+    let needs_up = u32::from(f64::from(rounded) < v);
+    // An arithmetic select, which the compiler cannot turn back into a branch.
+    f32::from_bits(rounded.to_bits().wrapping_add(up.wrapping_sub(rounded.to_bits()).wrapping_mul(needs_up)))
 }
 
 /// `Σ_i x_i · columns[i]`, lane by lane, for any L.
