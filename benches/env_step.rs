@@ -5,9 +5,8 @@
 //! fresh learner sees them.
 //!
 //! Run: `cargo bench --bench env_step`. Targets (one core): `disc_single_ray` ≤ 1.9 µs,
-//! `p2dx_default` ≤ 6 µs. On Linux the time measured is the benchmark thread's on-CPU time
-//! (`/proc/thread-self/schedstat`), so that other load on a shared machine does not inflate it;
-//! elsewhere it is wall-clock time.
+//! `p2dx_default` ≤ 6 µs. The time measured is the benchmark thread's CPU time (see `common`),
+//! so that other load on a shared machine does not inflate it.
 
 mod common;
 

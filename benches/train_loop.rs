@@ -4,9 +4,8 @@
 //! `worlds/corridor.toml`, recording off, in steady state after a 100 000-step warm-up.
 //!
 //! Run: `cargo bench --bench train_loop`. Target (issue 8): ≥ 150 000 steps/s on one core.
-//! As in `env_step`, on Linux the time measured is the benchmark thread's on-CPU time
-//! (`/proc/thread-self/schedstat`: the loop is single-threaded), so other load on a shared
-//! machine does not inflate it; elsewhere it is wall-clock time.
+//! As in `env_step`, the time measured is the benchmark thread's CPU time (see `common`; the
+//! loop is single-threaded), so other load on a shared machine does not inflate it.
 
 mod common;
 
