@@ -18,6 +18,7 @@ use crate::agent::{Decision, FailureUpdate};
 use crate::coding::{normalize_in_place, normalize_into};
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
+use crate::kohonen::move_and_renormalise;
 use crate::learner::{
     LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input_length, check_learner_header,
     check_reward, to_pretty_json,
@@ -186,16 +187,7 @@ impl GrowQ {
     fn update_weights(&mut self, k: usize) {
         let l = self.config.n_inputs;
         let eta = self.config.eta;
-        let row = &mut self.weights[k * l..(k + 1) * l];
-        let old = row.to_vec();
-        for (w, x) in row.iter_mut().zip(&self.x_hat) {
-            *w += eta * (x - *w);
-        }
-        if row.iter().all(|&v| v == 0.0) {
-            row.copy_from_slice(&old);
-        } else {
-            normalize_in_place(row);
-        }
+        move_and_renormalise(&mut self.weights[k * l..(k + 1) * l], &self.x_hat, eta);
     }
 
     /// Parses a checkpoint written by [`Learner::checkpoint_json`]; `path` only labels errors.

@@ -48,7 +48,7 @@ fn moved(w: f64, x: f64, eta: f64) -> f64 {
 
 /// Eq. 8 on one row, then renormalisation; returns whether the row moved (it keeps its value
 /// when the moved vector has zero length).
-fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
+pub(crate) fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
     if let (Ok(row), Ok(x)) =
         (<&mut [f64; PAPER_INPUTS]>::try_from(&mut *row), <&[f64; PAPER_INPUTS]>::try_from(x))
     {
