@@ -28,25 +28,6 @@ fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Vec<[f64; 4]> {
     vec![[x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1], [x0, y1, x0, y0]]
 }
 
-/// Distance along the unit ray `o + t d` to the nearest of `segs`, capped at `max`.
-fn ray_segments(o: [f64; 2], d: [f64; 2], segs: &[[f64; 4]], max: f64) -> f64 {
-    let mut best = max;
-    for s in segs {
-        let (ex, ey) = (s[2] - s[0], s[3] - s[1]);
-        let den = d[0] * ey - d[1] * ex;
-        if den.abs() < 1e-15 {
-            continue;
-        }
-        let (wx, wy) = (s[0] - o[0], s[1] - o[1]);
-        let t = (wx * ey - wy * ex) / den;
-        let u = (wx * d[1] - wy * d[0]) / den;
-        if t >= 0.0 && (-1e-12..=1.0 + 1e-12).contains(&u) {
-            best = best.min(t);
-        }
-    }
-    best
-}
-
 fn p2dx() -> Robot {
     Robot::new(&RobotConfig::preset("p2dx").expect("preset")).expect("robot")
 }
@@ -62,7 +43,7 @@ fn check_sonar(world: &World, segs: &[[f64; 4]], poses: &[Pose]) {
         for (m, &g) in robot.sonars().iter().zip(&got) {
             let o = pose.transform_point(m.x_m, m.y_m);
             let a = pose.theta + m.heading_deg.to_radians();
-            let want = ray_segments([o.0, o.1], [a.cos(), a.sin()], segs, config.max_range_m);
+            let want = common::ray_to_segments([o.0, o.1], [a.cos(), a.sin()], segs, config.max_range_m);
             assert!(
                 (g - want).abs() < TOL,
                 "{}: sonar at heading {} from {pose:?}: read {g}, geometry says {want}",

@@ -4,6 +4,8 @@
 //! DATA squares of an ARIA map re-read here, the pixels of a ROS image traversed cell by cell.
 //! Skipped, with a note, when the folder does not exist (CI clones the repository alone).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
@@ -39,21 +41,7 @@ struct Segments(Vec<[f64; 4]>);
 
 impl Geometry for Segments {
     fn cast(&self, o: [f64; 2], d: [f64; 2], max: f64) -> f64 {
-        let mut best = max;
-        for s in &self.0 {
-            let (ex, ey) = (s[2] - s[0], s[3] - s[1]);
-            let den = d[0] * ey - d[1] * ex;
-            if den.abs() < 1e-15 {
-                continue;
-            }
-            let (wx, wy) = (s[0] - o[0], s[1] - o[1]);
-            let t = (wx * ey - wy * ex) / den;
-            let u = (wx * d[1] - wy * d[0]) / den;
-            if t >= 0.0 && (-1e-12..=1.0 + 1e-12).contains(&u) {
-                best = best.min(t);
-            }
-        }
-        best
+        common::ray_to_segments(o, d, &self.0, max)
     }
 }
 

@@ -105,3 +105,23 @@ pub fn random_run(env: &mut Env, steps: usize, seed: u64) -> RandomRun {
     }
     run
 }
+
+/// Distance along the unit ray `o + t d` to the nearest of `segs` (`[x1, y1, x2, y2]`), capped
+/// at `max`: a plain reference for the sonar scan.
+pub fn ray_to_segments(o: [f64; 2], d: [f64; 2], segs: &[[f64; 4]], max: f64) -> f64 {
+    let mut best = max;
+    for s in segs {
+        let (ex, ey) = (s[2] - s[0], s[3] - s[1]);
+        let den = d[0] * ey - d[1] * ex;
+        if den.abs() < 1e-15 {
+            continue;
+        }
+        let (wx, wy) = (s[0] - o[0], s[1] - o[1]);
+        let t = (wx * ey - wy * ex) / den;
+        let u = (wx * d[1] - wy * d[0]) / den;
+        if t >= 0.0 && (-1e-12..=1.0 + 1e-12).contains(&u) {
+            best = best.min(t);
+        }
+    }
+    best
+}
