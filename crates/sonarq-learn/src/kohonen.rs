@@ -146,12 +146,12 @@ impl KohonenLayer {
     /// squared distances are then compared exactly (the square root is monotone and skipped).
     #[inline]
     pub fn winner(&mut self, x_hat: &[f64]) -> usize {
-        let n_inputs = self.n_inputs;
+        let (n_inputs, n_clusters) = (self.n_inputs, self.n_clusters());
         let weights = &self.weights;
         let distance = |j: usize| squared_distance(x_hat, &weights[j * n_inputs..(j + 1) * n_inputs]);
         self.screen.nearest(x_hat, distance).unwrap_or_else(|| {
             let mut best = (0, f64::INFINITY);
-            for j in 0..weights.len().checked_div(n_inputs).unwrap_or(0) {
+            for j in 0..n_clusters {
                 let d = distance(j);
                 if d < best.1 {
                     best = (j, d);
@@ -252,20 +252,23 @@ mod tests {
     #[test]
     fn the_screen_keeps_winners_that_f32_alone_would_misorder() {
         // Pairs of unit rows 1e-8 apart, below f32 resolution: f32 scores order many of them
-        // wrongly, so only the margin keeps the exact winner among the survivors.
+        // wrongly, so only the margin keeps the exact winner among the survivors. L = 8 takes
+        // the AVX2 pass where the CPU has it, L = 7 the portable one.
         let mut rng = ChaCha8Rng::seed_from_u64(9);
-        for trial in 0..3000 {
-            let x = KohonenLayer::random(1, 8, &mut rng).rows().remove(0);
-            let mut w0: Vec<f64> = x.iter().map(|v| v + rng.random_range(-0.3..0.3)).collect();
-            let mut w1: Vec<f64> = w0.iter().map(|v| v + rng.random_range(-1e-8..1e-8)).collect();
-            for w in [&mut w0, &mut w1] {
-                let n = w.iter().map(|v| v * v).sum::<f64>().sqrt();
-                for v in w.iter_mut() {
-                    *v /= n;
+        for l in [8, 7] {
+            for trial in 0..3000 {
+                let x = KohonenLayer::random(1, l, &mut rng).rows().remove(0);
+                let mut w0: Vec<f64> = x.iter().map(|v| v + rng.random_range(-0.3..0.3)).collect();
+                let mut w1: Vec<f64> = w0.iter().map(|v| v + rng.random_range(-1e-8..1e-8)).collect();
+                for w in [&mut w0, &mut w1] {
+                    let n = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    for v in w.iter_mut() {
+                        *v /= n;
+                    }
                 }
+                let mut layer = KohonenLayer::from_rows(&[w0, w1], l).unwrap();
+                assert_eq!(layer.winner(&x), plain_winner(&layer, &x), "L = {l}, trial {trial}");
             }
-            let mut l = KohonenLayer::from_rows(&[w0, w1], 8).unwrap();
-            assert_eq!(l.winner(&x), plain_winner(&l, &x), "trial {trial}");
         }
     }
 

@@ -70,8 +70,6 @@ pub struct Screen {
     margin_scale: f64,
     /// Scratch: the scores of the latest search, in blocks.
     scores: Vec<Lanes>,
-    /// Scratch: the lowest score of each block in the latest search.
-    block_lows: Vec<f32>,
     /// Scratch: the input in f32.
     x32: Vec<f32>,
     /// The SIMD instruction set detected at run time.
@@ -148,8 +146,8 @@ fn dot_paper(columns: &[Lanes; PAPER_INPUTS], x: &[Lanes; PAPER_INPUTS]) -> Lane
     dot
 }
 
-/// The lowest score of all blocks, with each block's scores in `scores` and its lowest score
-/// in `block_lows`; `dot` gives a block's L columns dotted with x.
+/// The lowest score of all blocks, with each block's scores in `scores`; `dot` gives a block's
+/// L columns dotted with x.
 #[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
 #[inline(always)]
 fn score_blocks(
@@ -157,18 +155,69 @@ fn score_blocks(
     width: usize,
     norms: &[Lanes],
     scores: &mut [Lanes],
-    block_lows: &mut [f32],
     dot: impl Fn(&[Lanes]) -> Lanes,
 ) -> f32 {
     let mut lowest = f32::INFINITY;
-    let blocks = columns.chunks_exact(width).zip(norms).zip(scores).zip(block_lows);
-    for (((columns, norms), scores), block_low) in blocks {
+    for ((columns, norms), scores) in columns.chunks_exact(width).zip(norms).zip(scores) {
         let dot = dot(columns);
         *scores = std::array::from_fn(|lane| norms[lane] - 2.0 * dot[lane]);
-        *block_low = lowest_of(scores);
-        lowest = lower(*block_low, lowest);
+        lowest = lower(lowest_of(scores), lowest);
     }
     lowest
+}
+
+/// Clusters per survivor word: the lane masks of eight blocks side by side.
+const WORD_CLUSTERS: usize = 64;
+
+/// The lane masks of the blocks in `scores` (by `lanes`: bit `l` set if lane `l` survives),
+/// eight blocks to a word, so that bit `b` of word `w` stands for cluster `64w + b`.
+#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+#[inline(always)]
+fn survivor_words(scores: &[Lanes], lanes: impl Fn(&Lanes) -> u64) -> impl Iterator<Item = u64> {
+    scores.chunks(WORD_CLUSTERS / LANES).map(move |blocks| {
+        blocks.iter().enumerate().fold(0, |word, (b, block)| word | lanes(block) << (b * LANES))
+    })
+}
+
+/// The survivor in `words` (see [`survivor_words`]) with the lowest exact `distance`, ties to
+/// the lowest index; a lone survivor is the winner without a comparison. Padding lanes
+/// (clusters `n_clusters` and up) are ignored.
+///
+/// The survivors are read from whole words, so finding them does not branch on which block
+/// holds them (that is different every step).
+#[expect(clippy::inline_always, reason = "inlined into the SIMD-dispatched pass, or it runs on SSE2")]
+#[inline(always)]
+fn nearest_survivor(
+    words: impl Iterator<Item = u64>,
+    n_clusters: usize,
+    distance: impl Fn(usize) -> f64,
+) -> usize {
+    let mut best = (0, f64::INFINITY);
+    let mut survivors = 0;
+    for (word, mut mask) in words.enumerate() {
+        while mask != 0 {
+            let j = word * WORD_CLUSTERS + mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            // Padding lanes score +∞: they pass only if every real cluster does too.
+            if j >= n_clusters {
+                break;
+            }
+            if survivors == 0 {
+                // Compared exactly only if another cluster survives too.
+                best.0 = j;
+            } else {
+                if survivors == 1 {
+                    best.1 = distance(best.0);
+                }
+                let d = distance(j);
+                if d < best.1 {
+                    best = (j, d);
+                }
+            }
+            survivors += 1;
+        }
+    }
+    best.0
 }
 
 /// The whole screened search in one SIMD-dispatched pass: score every block, then compare
@@ -187,7 +236,7 @@ impl<D: Fn(usize) -> f64> pulp::WithSimd for Nearest<'_, D> {
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> usize {
         let Self { screen, x, margin, distance } = self;
-        let Screen { n_clusters, columns, norms, scores, block_lows, x32, .. } = screen;
+        let Screen { n_clusters, columns, norms, scores, x32, .. } = screen;
         let lowest = if let Ok(x) = <&[f64; PAPER_INPUTS]>::try_from(x) {
             // Every block multiplies by the same x: broadcast it once, not once per block.
             let broadcast: [Lanes; PAPER_INPUTS] = std::array::from_fn(|i| [single(x[i]); LANES]);
@@ -195,30 +244,17 @@ impl<D: Fn(usize) -> f64> pulp::WithSimd for Nearest<'_, D> {
                 Ok(block) => dot_paper(block, &broadcast),
                 Err(_) => unreachable!("blocks of the paper's L are {PAPER_INPUTS} columns"),
             };
-            score_blocks(columns, PAPER_INPUTS, norms, scores, block_lows, dot)
+            score_blocks(columns, PAPER_INPUTS, norms, scores, dot)
         } else {
             x32.iter_mut().zip(x).for_each(|(x32, &x)| *x32 = single(x));
-            score_blocks(columns, x32.len(), norms, scores, block_lows, |block| dot_any(block, x32))
+            score_blocks(columns, x32.len(), norms, scores, |block| dot_any(block, x32))
         };
         // Rounded up, so the f32 comparisons keep every score within the f64 margin.
         let limit = single_at_least(f64::from(lowest) + margin);
-        let mut best = (0, f64::INFINITY);
-        for (block, (scores, &block_low)) in scores.iter().zip(&*block_lows).enumerate() {
-            if block_low > limit {
-                continue;
-            }
-            for (lane, &score) in scores.iter().enumerate() {
-                // Padding lanes score +∞: they pass only if every real cluster does too.
-                let j = block * LANES + lane;
-                if score <= limit && j < *n_clusters {
-                    let d = distance(j);
-                    if d < best.1 {
-                        best = (j, d);
-                    }
-                }
-            }
-        }
-        best.0
+        let lanes = |block: &Lanes| {
+            block.iter().enumerate().fold(0, |mask, (lane, &s)| mask | u64::from(s <= limit) << lane)
+        };
+        nearest_survivor(survivor_words(scores, lanes), *n_clusters, distance)
     }
 }
 
@@ -246,7 +282,6 @@ impl Screen {
             max_norm2: 0.0,
             margin_scale: margin_scale(n_inputs),
             scores: vec![[0.0; LANES]; blocks],
-            block_lows: vec![0.0; blocks],
             x32: vec![0.0; n_inputs],
             arch: pulp::Arch::new(),
             #[cfg(target_arch = "x86_64")]

@@ -4,13 +4,13 @@
 //! survivors. The portable pass in the parent module is the reference; both return the same
 //! winner, because each keeps every cluster within the proven margin of the lowest score (FMA
 //! rounds once where the portable pass rounds twice, so the margin covers it too) and then
-//! compares the survivors exactly; a lone survivor is the winner without a comparison.
+//! compares the survivors exactly, in the same [`nearest_survivor`].
 
 use core::arch::x86_64::{__m256, _CMP_LE_OQ};
 
 use pulp::x86::V3;
 
-use super::{LANES, Lanes, MarginBound, single, single_at_least};
+use super::{Lanes, MarginBound, nearest_survivor, single, single_at_least, survivor_words};
 use crate::config::PAPER_INPUTS;
 
 /// One search: the screen's blocks and scratch, the input, and the exact distance.
@@ -61,38 +61,11 @@ impl<D: Fn(usize) -> f64> pulp::NullaryFnOnce for Search<'_, D> {
         let lows = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b0100_1110>(lows));
         let lowest = avx._mm256_min_ps(lows, avx._mm256_permute_ps::<0b1011_0001>(lows));
         let limit = avx._mm256_add_ps(lowest, slack);
-        let mut best = (0, f64::INFINITY);
-        let mut survivors = 0;
-        // Eight blocks' masks side by side in one word, so that finding the survivors does not
-        // branch on which block holds them (that is different every step).
-        for (group, blocks) in scores.chunks(64 / LANES).enumerate() {
-            let mut mask = blocks.iter().enumerate().fold(0_u64, |mask, (b, &scores)| {
-                let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(scores), limit);
-                // bits 0..8 only: never negative
-                mask | u64::from(avx._mm256_movemask_ps(kept).unsigned_abs()) << (b * LANES)
-            });
-            while mask != 0 {
-                let j = group * 64 + mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                // Padding lanes score +∞: they pass only if every real cluster does too.
-                if j >= n_clusters {
-                    break;
-                }
-                if survivors == 0 {
-                    // Compared exactly only if another cluster survives too.
-                    best.0 = j;
-                } else {
-                    if survivors == 1 {
-                        best.1 = distance(best.0);
-                    }
-                    let d = distance(j);
-                    if d < best.1 {
-                        best = (j, d);
-                    }
-                }
-                survivors += 1;
-            }
-        }
-        Some(best.0)
+        let lanes = |block: &Lanes| {
+            let kept = avx._mm256_cmp_ps::<_CMP_LE_OQ>(pulp::cast(*block), limit);
+            // bits 0..8 only: never negative
+            u64::from(avx._mm256_movemask_ps(kept).unsigned_abs())
+        };
+        Some(nearest_survivor(survivor_words(scores, lanes), n_clusters, distance))
     }
 }
