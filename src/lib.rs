@@ -20,6 +20,7 @@ pub mod run;
 pub mod scene;
 pub mod worlds;
 
+pub use sonarq_io as io;
 pub use sonarq_learn as learn;
 pub use sonarq_record as record;
 pub use sonarq_sim as sim;

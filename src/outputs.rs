@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
-use sonarq_learn::fsutil::write_atomic;
+use sonarq_io::write_atomic;
 use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
 use sonarq_sim::{MetricsSummary, World};

@@ -294,7 +294,7 @@ impl LoopState {
 
     /// Closes the window if `step` was its last step.
     fn end_of_step(&mut self, step: u64) -> Option<WindowRow> {
-        ((step + 1) % self.window_len == 0).then(|| self.close_window(step + 1))
+        (step + 1).is_multiple_of(self.window_len).then(|| self.close_window(step + 1))
     }
 
     fn flush_partial_window(&mut self) -> Option<WindowRow> {

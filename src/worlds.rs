@@ -25,11 +25,11 @@ pub const DEFAULT_WORLD: &str = "corridor";
 /// Returns the world and a label of where it came from.
 pub fn resolve_world(spec: &str) -> Result<(World, String)> {
     let path = Path::new(spec);
-    if !path.exists() {
-        if let Some((name, text)) = SHIPPED_WORLDS.iter().find(|(name, _)| *name == spec) {
-            let label = format!("worlds/{name}.toml");
-            return Ok((World::from_toml_str(text, &label)?, label));
-        }
+    if !path.exists()
+        && let Some((name, text)) = SHIPPED_WORLDS.iter().find(|(name, _)| *name == spec)
+    {
+        let label = format!("worlds/{name}.toml");
+        return Ok((World::from_toml_str(text, &label)?, label));
     }
     Ok((World::load(path)?, spec.to_owned()))
 }

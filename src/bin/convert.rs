@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use sonarq::learn::fsutil::write_atomic;
+use sonarq::io::write_atomic;
 use sonarq::sim::{ImportOptions, World, toml_format};
 
 /// Convert a world file (.toml, .wld, .map, ROS .yaml) to sonarq's native TOML format.

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 use crate::agent::Agent;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
-use crate::fsutil::write_atomic;
 use crate::kohonen::KohonenLayer;
 use crate::qtable::QTable;
+use sonarq_io::write_atomic;
 
 /// The `format` field of every checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "sonarq-agent";

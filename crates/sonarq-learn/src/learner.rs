@@ -15,10 +15,10 @@ use serde::{Deserialize, Serialize};
 use crate::agent::{Agent, Decision, FailureUpdate};
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
-use crate::fsutil::write_atomic;
 use crate::grid_q::GridQ;
 use crate::grow_q::GrowQ;
 use crate::linear_q::LinearQ;
+use sonarq_io::write_atomic;
 
 /// The `format` field of a baseline learner's checkpoint (the Kohonen agent keeps its own).
 pub const LEARNER_FORMAT: &str = "sonarq-learner";

@@ -15,7 +15,7 @@
 //! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`screen`] (the
 //! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax), [`td`] (the Q(λ) update every
 //! tabular learner shares),
-//! [`agent`], [`checkpoint`], [`fsutil`] (atomic writes), [`learner`] (the trait,
+//! [`agent`], [`checkpoint`], [`learner`] (the trait,
 //! [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
 
 pub mod agent;
@@ -23,7 +23,6 @@ pub mod checkpoint;
 pub mod coding;
 pub mod config;
 pub mod error;
-pub mod fsutil;
 pub mod grid_q;
 pub mod grow_q;
 pub mod kohonen;

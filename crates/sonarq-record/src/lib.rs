@@ -2,7 +2,7 @@
 //! file with Foxglove's schemas, opened by Foxglove as it is), `trajectory.png` and
 //! `learning.png`. It knows neither the simulator nor the agent; the caller copies their state
 //! into [`SceneInfo`], [`StepRecord`], [`Event`], [`WindowMetrics`], [`TrajectoryPlot`] and
-//! [`LearningPoint`]. The only sonarq dependency is `sonarq-learn`, for its atomic file writer.
+//! [`LearningPoint`]. The only sonarq dependency is the leaf `sonarq-io`, for atomic file writes.
 //!
 //! # Modules
 //!

@@ -136,7 +136,7 @@ impl RecordConfig {
 
     /// Whether policy step `step` is recorded.
     pub fn records(&self, step: u64) -> bool {
-        self.every > 0 && step % self.every == 0
+        self.every > 0 && step.is_multiple_of(self.every)
     }
 
     /// Simulated nanoseconds per policy step, `round(1e9 / actions_per_second)`.
@@ -455,7 +455,7 @@ impl Recorder {
         self.emit(AGENT, t, &agent)?;
 
         self.recorded_steps += 1;
-        if self.config.path_every > 0 && self.recorded_steps % self.config.path_every == 0 {
+        if self.config.path_every > 0 && self.recorded_steps.is_multiple_of(self.config.path_every) {
             self.write_path(desired)?;
         }
         Ok(true)

@@ -3,7 +3,7 @@
 //! No system font is needed: `DejaVu Sans` (Bitstream Vera license, `assets/LICENSE`) is compiled
 //! in and registered with plotters' `ab_glyph` text renderer as `sans-serif`. Figures are drawn
 //! into an RGB buffer, encoded as PNG with `image`, and written atomically with
-//! `sonarq_learn::fsutil::write_atomic`. Non-finite values are skipped (a non-finite path point
+//! `sonarq_io::write_atomic`. Non-finite values are skipped (a non-finite path point
 //! breaks the path there); empty inputs give a figure that says "no data".
 
 use std::path::Path;
@@ -186,7 +186,7 @@ fn save_png(path: &Path, rgb: &[u8], (w, h): (u32, u32)) -> Result<()> {
     image::codecs::png::PngEncoder::new(&mut png)
         .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
         .map_err(|source| RecordError::Image { path: path.to_path_buf(), source })?;
-    sonarq_learn::fsutil::write_atomic(path, &png).map_err(|e| RecordError::io(path, e))
+    sonarq_io::write_atomic(path, &png).map_err(|e| RecordError::io(path, e))
 }
 
 /// A "nice" scale-bar length, metres: the largest of 1, 2, 5 × 10ⁿ not above `max_m`.
@@ -274,7 +274,8 @@ pub fn plot_trajectory(path: &Path, plot: &TrajectoryPlot<'_>) -> Result<()> {
         if plot.points.is_empty() && plot.segments.is_empty() && plot.failures.is_empty() {
             let [l, t, r, b] = layout.area_px();
             let style = (FONT, 24).into_font().color(&BLACK);
-            root.draw_text("no data", &style, ((l + r) / 2 - 40, (t + b) / 2)).map_err(&err)?;
+            root.draw_text("no data", &style, (i32::midpoint(l, r) - 40, i32::midpoint(t, b)))
+                .map_err(&err)?;
         }
 
         // Scale bar, bottom left: at most a quarter of the shown width.

@@ -114,10 +114,10 @@ pub(crate) fn triangulate(pts: &[P2]) -> Option<Vec<[usize; 3]>> {
         tris.push([idx[(ear + m - 1) % m], idx[ear], idx[(ear + 1) % m]]);
         idx.remove(ear);
     }
-    if let [a, b, c] = idx[..] {
-        if cross(pts[a], pts[b], pts[c]) > 0.0 {
-            tris.push([a, b, c]);
-        }
+    if let [a, b, c] = idx[..]
+        && cross(pts[a], pts[b], pts[c]) > 0.0
+    {
+        tris.push([a, b, c]);
     }
     Some(tris)
 }

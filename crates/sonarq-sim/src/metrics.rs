@@ -32,13 +32,12 @@ impl Coverage {
         let Some(i) = grid.cell_of(x, y) else {
             return;
         };
-        if grid.is_free(i) {
-            if let Some(v) = self.visited.get_mut(i) {
-                if !*v {
-                    *v = true;
-                    self.visited_count += 1;
-                }
-            }
+        if grid.is_free(i)
+            && let Some(v) = self.visited.get_mut(i)
+            && !*v
+        {
+            *v = true;
+            self.visited_count += 1;
         }
     }
 

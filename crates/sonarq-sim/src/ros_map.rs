@@ -106,13 +106,13 @@ fn parse_yaml(text: &str, label: &str) -> Result<Vec<(String, Entry)>> {
             let Some(owner) = block else {
                 return Err(err(indent + 1, "indented content without a key above it".into()));
             };
-            if let Some(item) = body.strip_prefix('-') {
-                if let Some((_, entry)) = out.get_mut(owner) {
-                    match &mut entry.value {
-                        Value::Seq(items) => items.push(unquote(item)),
-                        Value::Scalar(s) if s.is_empty() => entry.value = Value::Seq(vec![unquote(item)]),
-                        Value::Scalar(_) => {}
-                    }
+            if let Some(item) = body.strip_prefix('-')
+                && let Some((_, entry)) = out.get_mut(owner)
+            {
+                match &mut entry.value {
+                    Value::Seq(items) => items.push(unquote(item)),
+                    Value::Scalar(s) if s.is_empty() => entry.value = Value::Seq(vec![unquote(item)]),
+                    Value::Scalar(_) => {}
                 }
             }
             // Other nested content belongs to a key this reader does not use: skipped.

@@ -274,13 +274,13 @@ impl SonarArray {
             let o = [pose.x + c * origin[0] - s * origin[1], pose.y + s * origin[0] + c * origin[1]];
             // A transducer mounted outside the footprint may sit inside an obstacle: echo at 0.
             let buried = exposed && set.is_some() && world.point_in_solid(o);
-            if let Some(rng) = rng.as_deref_mut() {
-                if self.angle_noise_rad > 0.0 {
-                    for f in fan.iter_mut() {
-                        let z: f64 = rng.sample(StandardNormal);
-                        let (ns, nc) = (z * self.angle_noise_rad).sin_cos();
-                        *f = [nc * f[0] - ns * f[1], ns * f[0] + nc * f[1]];
-                    }
+            if let Some(rng) = rng.as_deref_mut()
+                && self.angle_noise_rad > 0.0
+            {
+                for f in fan.iter_mut() {
+                    let z: f64 = rng.sample(StandardNormal);
+                    let (ns, nc) = (z * self.angle_noise_rad).sin_cos();
+                    *f = [nc * f[0] - ns * f[1], ns * f[0] + nc * f[1]];
                 }
             }
             let (fan, dist) = (&*fan, &mut self.dist[..k]);

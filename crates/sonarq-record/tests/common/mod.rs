@@ -111,7 +111,7 @@ pub fn step(step: u64) -> OwnedStep {
         ranges,
         cluster,
         action: (step % 3) as usize,
-        td_error: if step % 17 == 0 { None } else { Some(unit(step ^ 0x4D) * 0.2 - 0.1) },
+        td_error: if step.is_multiple_of(17) { None } else { Some(unit(step ^ 0x4D) * 0.2 - 0.1) },
         q_row: vec![unit(step ^ 1) * 0.2 - 0.1, unit(step ^ 2) * 0.2 - 0.1, unit(step ^ 3) * 0.2 - 0.1],
         reward: if step % 97 == 96 { -1.0 } else { 0.0 },
     }
