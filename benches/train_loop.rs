@@ -34,7 +34,8 @@ fn train(world: &Arc<World>, config: &mut RunConfig, agent: Agent, steps: u64) -
     // A new seed per call, so that successive calls do not replay one simulator stream.
     config.seed += 1;
     let stop = AtomicBool::new(false);
-    run(world, config, agent, Mode::Train, None, &stop, &mut |_| {}).expect("the default run is valid").agent
+    let valid = config.clone().validate().expect("the default config is valid");
+    run(world, &valid, agent, Mode::Train, None, &stop, &mut |_| {}).expect("the default run is valid").agent
 }
 
 fn train_loop(c: &mut Criterion) {

@@ -18,11 +18,25 @@ pub enum Error {
         message: String,
     },
     /// A run parameter has an invalid value.
-    #[error("invalid config: `{field}` {message}")]
+    #[error("invalid config: `{field}` = {value}: {reason}")]
     Invalid {
-        /// The offending field.
-        field: &'static str,
-        /// What is wrong with its value.
+        /// The offending key, dotted (`agent.n_clusters`).
+        field: String,
+        /// Its value, as text.
+        value: String,
+        /// What it must be.
+        reason: String,
+    },
+    /// A key set by a flag, a keyword or a preset is unknown, or its value has the wrong type.
+    #[error("{origin}: `{key}`: {message}")]
+    Key {
+        /// Where the key was set (`--set`, `--clusters`, `keyword`, `preset wander`, ...).
+        origin: String,
+        /// The dotted key.
+        key: String,
+        /// Whether the key is unknown, or its value has the wrong type or an invalid value.
+        problem: crate::config::KeyProblem,
+        /// What is wrong.
         message: String,
     },
     /// An error of the learning core.
@@ -34,6 +48,28 @@ pub enum Error {
     /// An error of the recorder or the plots.
     #[error(transparent)]
     Record(#[from] sonarq_record::RecordError),
+    /// A world argument is neither a file nor a shipped world's name.
+    #[error(
+        "unknown world {spec:?}: no such file, and not a shipped world ({shipped}); world files have one of the extensions {extensions}"
+    )]
+    UnknownWorld {
+        /// The argument as given.
+        spec: String,
+        /// The shipped worlds' names.
+        shipped: String,
+        /// The supported file extensions.
+        extensions: String,
+    },
+    /// An output folder holds files already.
+    #[error("{}: the output folder is not empty ({found}): {hint}", path.display())]
+    OutDirInUse {
+        /// The folder.
+        path: PathBuf,
+        /// What it holds.
+        found: String,
+        /// What to do about it.
+        hint: &'static str,
+    },
     /// A file or folder could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -43,6 +79,13 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+}
+
+impl Error {
+    /// An [`Error::Invalid`] for `field` (a dotted key) with `value` and the `reason` it is rejected.
+    pub fn invalid(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Self::Invalid { field: field.to_owned(), value: value.to_string(), reason: reason.into() }
+    }
 }
 
 /// Shorthand for results of the facade.

@@ -5,31 +5,30 @@
 //! is compiled on its own; [`AnyJob`] picks the learner at run time (from the config, or from a
 //! loaded checkpoint) and dispatches to the right [`Job`].
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
-use crate::config::RunConfig;
+use crate::config::{RunConfig, ValidConfig};
 use crate::error::{Error, Result};
 use crate::outputs::{Summary, files, write_outputs};
 use crate::run::{Mode, Progress, RunOutcome, run};
-use crate::worlds::resolve_world;
+use crate::run_dir::RunDir;
+use crate::worlds::LoadedWorld;
 
 /// What a job is asked to do, with learner type `L` (the paper's Kohonen [`Agent`] by default).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Job<L = Agent> {
-    /// A world file or a shipped world's name.
-    pub world: String,
-    /// Every run parameter.
-    pub config: RunConfig,
+    /// The world, loaded, and where it came from.
+    pub world: LoadedWorld,
+    /// Every run parameter, validated.
+    pub config: ValidConfig,
     /// Train a fresh agent, or evaluate one.
     pub mode: Mode,
     /// The agent to evaluate or continue (`None`: a fresh one from `config` and `config.seed`).
     pub agent: Option<L>,
-    /// The run folder; `None` runs without writing anything.
-    pub out: Option<PathBuf>,
+    /// The run folder, prepared and locked; `None` runs without writing anything.
+    pub out: Option<RunDir>,
 }
 
 /// A finished job: its summary and everything the loop produced.
@@ -82,49 +81,31 @@ impl RunLearner for LinearQ {
     }
 }
 
-/// Creates `dir` (and its parents) and checks that files can be written in it.
-pub fn prepare_out_dir(dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io { path: dir.to_owned(), source })?;
-    let probe = dir.join(".sonarq-write-test");
-    std::fs::write(&probe, b"").map_err(|source| Error::Io { path: dir.to_owned(), source })?;
-    std::fs::remove_file(&probe).map_err(|source| Error::Io { path: probe, source })?;
-    Ok(())
-}
-
 impl<L: RunLearner> Job<L> {
     /// Runs the job; `stop` ends it early (Ctrl-C) with every output still written.
     ///
     /// A fresh learner needs `config.learner` to be `L`'s kind; a given one sets it.
-    pub fn execute(mut self, stop: &AtomicBool, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult<L>> {
-        let (world, source) = resolve_world(&self.world)?;
-        let world = Arc::new(world);
-        self.config.validate()?;
+    pub fn execute(self, stop: &AtomicBool, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult<L>> {
+        let LoadedWorld { world, source } = &self.world;
         let agent = match self.agent {
             Some(agent) => {
                 check_agent_fits(&agent, &self.config)?;
-                self.config.learner = agent.kind();
                 agent
             }
             None if self.config.learner == L::KIND => L::fresh(&self.config)?,
             None => {
-                return Err(Error::Invalid {
-                    field: "learner",
-                    message: format!(
-                        "is {} but this job runs a {} learner (use AnyJob)",
-                        self.config.learner.name(),
-                        L::KIND.name()
-                    ),
-                });
+                return Err(Error::invalid(
+                    "learner",
+                    self.config.learner.name(),
+                    format!("this job runs a {} learner (use AnyJob)", L::KIND.name()),
+                ));
             }
         };
-        if let Some(dir) = &self.out {
-            prepare_out_dir(dir)?;
-        }
-        let mcap = self.out.as_ref().map(|d| d.join(files::MCAP));
-        let outcome = run(&world, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
+        let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
+        let outcome = run(world, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
         let summary = match &self.out {
-            Some(dir) => write_outputs(dir, &outcome, &self.config, &world, &source, self.mode)?,
-            None => Summary::new(&outcome, &self.config, &world, &source, self.mode),
+            Some(dir) => write_outputs(dir.path(), &outcome, &self.config, world, source, self.mode)?,
+            None => Summary::new(&outcome, &self.config, world, source, self.mode),
         };
         Ok(JobResult { summary, outcome })
     }
@@ -132,18 +113,18 @@ impl<L: RunLearner> Job<L> {
 
 /// A job whose learner is picked at run time: from `agent` if given (a loaded checkpoint of any
 /// kind), else from `config.learner`.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct AnyJob {
-    /// A world file or a shipped world's name.
-    pub world: String,
-    /// Every run parameter.
-    pub config: RunConfig,
+    /// The world, loaded, and where it came from.
+    pub world: LoadedWorld,
+    /// Every run parameter, validated.
+    pub config: ValidConfig,
     /// Train, or evaluate.
     pub mode: Mode,
     /// The learner to evaluate or continue (`None`: a fresh one of `config.learner`).
     pub agent: Option<AnyLearner>,
-    /// The run folder; `None` runs without writing anything.
-    pub out: Option<PathBuf>,
+    /// The run folder, prepared and locked; `None` runs without writing anything.
+    pub out: Option<RunDir>,
 }
 
 impl AnyJob {
@@ -205,18 +186,15 @@ pub fn adopt_learner(config: &mut RunConfig, learner: &AnyLearner) {
     }
 }
 
-/// A loaded agent must match the robot's sonars and the action set.
+/// A given agent must be the one the config describes (see [`adopt_learner`]), which validation
+/// matched to the robot's sonars and the action set.
 fn check_agent_fits(agent: &impl Learner, config: &RunConfig) -> Result<()> {
-    let c = agent.agent_config();
-    let (sonars, actions) = (config.env.robot.sonars.len(), config.env.actions.len());
-    if c.n_inputs != sonars || c.n_actions != actions {
-        return Err(Error::Invalid {
-            field: "agent",
-            message: format!(
-                "has {} inputs and {} actions but the robot has {sonars} sonars and {actions} actions",
-                c.n_inputs, c.n_actions
-            ),
-        });
+    if agent.kind() != config.learner || agent.agent_config() != &config.agent {
+        return Err(Error::invalid(
+            "agent",
+            agent.kind().name(),
+            "the given agent differs from the config's `learner` and `[agent]` (call adopt_learner first)",
+        ));
     }
     Ok(())
 }

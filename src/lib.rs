@@ -7,16 +7,20 @@
 //!   traces, [`Agent`](learn::Agent) and its checkpoints;
 //! - [`sim`] (`sonarq-sim`): worlds, the robot, sonars, motion, failure, recovery, `Env`, `VecEnv`;
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
-//! - [`config`] (the run's TOML config), [`run`] (the training/evaluation loop), [`outputs`]
-//!   (the run folder's files), [`job`] (one whole run), [`worlds`] (shipped worlds), [`scene`]
+//! - [`config`] (the one configuration schema and its layers), [`run`] (the training/evaluation
+//!   loop), [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`]
+//!   (one whole run), [`worlds`] (shipped worlds and loading a world argument), [`scene`]
 //!   (plain-data views for the recorder), [`error`].
+//!
+//! The command line lives in the `sonarq-cli` crate, not here: this library has no clap,
+//! progress bar or signal handler.
 
-pub mod cli;
 pub mod config;
 pub mod error;
 pub mod job;
 pub mod outputs;
 pub mod run;
+pub mod run_dir;
 pub mod scene;
 pub mod worlds;
 
@@ -25,10 +29,12 @@ pub use sonarq_learn as learn;
 pub use sonarq_record as record;
 pub use sonarq_sim as sim;
 
-pub use config::RunConfig;
+pub use config::{ConfigLayers, RunConfig, ValidConfig};
 pub use error::{Error, Result};
 pub use job::{AnyJob, Job, JobResult};
 pub use run::Mode;
+pub use run_dir::RunDir;
+pub use worlds::LoadedWorld;
 
 /// The crate version, as written into run summaries.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

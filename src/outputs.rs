@@ -30,6 +30,8 @@ pub mod files {
     pub const MCAP: &str = "run.mcap";
     /// The effective configuration.
     pub const CONFIG: &str = "config.toml";
+    /// Every file a run may write (what `--overwrite` removes before a new run).
+    pub const ALL: [&str; 7] = [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG];
 }
 
 /// A set of figures with the derived failure rate.
@@ -67,8 +69,11 @@ pub struct Summary {
     pub clusters: Option<usize>,
     /// The learner's size: Kohonen clusters, grid cells, or tile-coding features per action.
     pub states: usize,
-    /// The learning policy (`eval` always acts greedily).
+    /// The policy the agent acted by in this run: its learning policy in `train`, `greedy` in
+    /// `eval`.
     pub policy: &'static str,
+    /// The policy the agent learned with (its `agent.policy`).
+    pub trained_policy: &'static str,
     /// Policy steps planned.
     pub planned_steps: u64,
     /// Whole-run figures (`steps` is the number actually run).
@@ -106,7 +111,11 @@ impl Summary {
             clusters: (outcome.agent.kind() == LearnerKind::Kohonen)
                 .then(|| outcome.agent.agent_config().n_clusters),
             states: outcome.agent.size(),
-            policy: outcome.agent.agent_config().policy.name(),
+            policy: match mode {
+                Mode::Train => outcome.agent.agent_config().policy.name(),
+                Mode::Eval => sonarq_learn::PolicyKind::Greedy.name(),
+            },
+            trained_policy: outcome.agent.agent_config().policy.name(),
             planned_steps: config.steps,
             total: outcome.total.into(),
             last_window: outcome.last_window.map(Figures::from),

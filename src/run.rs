@@ -12,7 +12,7 @@ use sonarq_learn::{Agent, Learner};
 use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord, WindowMetrics};
 use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
 
-use crate::config::RunConfig;
+use crate::config::{RunConfig, ValidConfig};
 use crate::error::Result;
 use crate::scene::{ray_ranges, scene_info};
 
@@ -110,14 +110,13 @@ pub fn sim_rng(seed: u64) -> ChaCha8Rng {
 /// `progress` is called after every window.
 pub fn run<L: Learner>(
     world: &Arc<World>,
-    config: &RunConfig,
+    config: &ValidConfig,
     mut agent: L,
     mode: Mode,
     mcap_path: Option<&Path>,
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunOutcome<L>> {
-    config.validate()?;
     let mut env = Env::with_rng(Arc::clone(world), config.env.clone(), sim_rng(config.seed))?;
     let coder = config.coding;
     let mut recorder = match mcap_path {
@@ -126,6 +125,8 @@ pub fn run<L: Learner>(
     };
     let mut loop_state = LoopState::new(world, config);
     let mut x = coder.code(env.readings())?;
+    // The reward of the previous action, which `step` learns from (0 after a failure's update).
+    let mut reward = 0.0;
     let mut rays = Vec::new();
     let started = Instant::now();
     let mut interrupted = false;
@@ -135,7 +136,7 @@ pub fn run<L: Learner>(
             break;
         }
         let d = match mode {
-            Mode::Train => agent.step(&x, 0.0)?,
+            Mode::Train => agent.step(&x, reward)?,
             Mode::Eval => agent.act(&x)?,
         };
         let (action, cluster, td_error) = (d.action, d.cluster, d.td_error);
@@ -161,10 +162,12 @@ pub fn run<L: Learner>(
                 reward: outcome.reward,
             })?;
         }
+        reward = outcome.reward;
         if outcome.failure {
             if mode == Mode::Train {
                 agent.fail(&x, outcome.reward)?;
             }
+            reward = 0.0;
             let recovery = env.recover()?;
             loop_state.record_recovery(&recovery, env.pose());
             coder.code_into(env.readings(), &mut x)?;

@@ -1,11 +1,12 @@
 //! The worlds shipped in `worlds/`, built into the binary, and the one place a world argument
-//! (a file of any supported format, or a shipped name) is resolved.
+//! (a file of any supported format, or a shipped name) becomes a loaded [`World`] value.
 
 use std::path::Path;
+use std::sync::Arc;
 
-use sonarq_sim::World;
+use sonarq_sim::{World, supported_extensions};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// `(name, TOML text)` of every shipped world; `corridor` is the default.
 pub const SHIPPED_WORLDS: [(&str, &str); 7] = [
@@ -21,17 +22,57 @@ pub const SHIPPED_WORLDS: [(&str, &str); 7] = [
 /// The world `train` uses when none is given.
 pub const DEFAULT_WORLD: &str = "corridor";
 
-/// Loads `spec`: an existing file (TOML or any importer's format), else a shipped world's name.
-/// Returns the world and a label of where it came from.
-pub fn resolve_world(spec: &str) -> Result<(World, String)> {
-    let path = Path::new(spec);
-    if !path.exists()
-        && let Some((name, text)) = SHIPPED_WORLDS.iter().find(|(name, _)| *name == spec)
-    {
-        let label = format!("worlds/{name}.toml");
-        return Ok((World::from_toml_str(text, &label)?, label));
+/// A loaded world and an unambiguous label of where it came from: `shipped:<name>` for a
+/// shipped world, the canonical path of a file, or the label a caller gave a world it built.
+#[derive(Debug, Clone)]
+pub struct LoadedWorld {
+    /// The world, shared by every environment and metric of a run.
+    pub world: Arc<World>,
+    /// Where it came from (written to `summary.json` as `world_source`).
+    pub source: String,
+}
+
+impl LoadedWorld {
+    /// A world the caller built (e.g. in Python), labelled `source`.
+    pub fn new(world: Arc<World>, source: impl Into<String>) -> Self {
+        Self { world, source: source.into() }
     }
-    Ok((World::load(path)?, spec.to_owned()))
+
+    /// Loads `spec`: an existing file (TOML or any importer's format), else a shipped world's
+    /// name. Anything else is an error that lists the shipped names and the file formats.
+    pub fn resolve(spec: &str) -> Result<Self> {
+        let path = Path::new(spec);
+        if path.exists() || path.is_symlink() {
+            let world = World::load(path)?;
+            let source =
+                std::fs::canonicalize(path).map_or_else(|_| spec.to_owned(), |p| p.display().to_string());
+            return Ok(Self::new(Arc::new(world), source));
+        }
+        if let Some((name, text)) = SHIPPED_WORLDS.iter().find(|(name, _)| *name == spec) {
+            let source = format!("shipped:{name}");
+            return Ok(Self::new(
+                Arc::new(World::from_toml_str(text, &format!("worlds/{name}.toml"))?),
+                source,
+            ));
+        }
+        let has_format = path
+            .extension()
+            .is_some_and(|e| supported_extensions().contains(&e.to_string_lossy().to_lowercase().as_str()));
+        if has_format {
+            return Err(Error::Io { path: path.to_owned(), source: std::io::ErrorKind::NotFound.into() });
+        }
+        Err(Error::UnknownWorld {
+            spec: spec.to_owned(),
+            shipped: shipped_names().join(", "),
+            extensions: supported_extensions().iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(", "),
+        })
+    }
+
+    /// The world's short name for folder names: the shipped name, or the file's stem.
+    pub fn stem(&self) -> String {
+        let source = self.source.strip_prefix("shipped:").unwrap_or(&self.source);
+        Path::new(source).file_stem().map_or_else(|| "world".into(), |s| s.to_string_lossy().into_owned())
+    }
 }
 
 /// The names of the shipped worlds, for help texts and errors.
@@ -46,15 +87,29 @@ mod tests {
     #[test]
     fn every_shipped_world_loads_by_name() {
         for name in shipped_names() {
-            let (world, label) = resolve_world(name).unwrap();
-            assert!(!world.segments().is_empty(), "{name}");
-            assert_eq!(label, format!("worlds/{name}.toml"));
+            let loaded = LoadedWorld::resolve(name).unwrap();
+            assert!(!loaded.world.segments().is_empty(), "{name}");
+            assert_eq!(loaded.source, format!("shipped:{name}"));
+            assert_eq!(loaded.stem(), name);
         }
     }
 
     #[test]
-    fn an_unknown_name_is_a_missing_file_error() {
-        let msg = resolve_world("no_such_world").unwrap_err().to_string();
-        assert!(msg.contains("no_such_world"), "{msg}");
+    fn an_unknown_name_lists_the_shipped_worlds_and_formats() {
+        let msg = LoadedWorld::resolve("no_such_world").unwrap_err().to_string();
+        assert!(msg.contains("no_such_world") && msg.contains("corridor, l_corridor"), "{msg}");
+        assert!(msg.contains(".toml") && msg.contains(".yaml"), "{msg}");
+        let msg = LoadedWorld::resolve("missing/floor.yaml").unwrap_err().to_string();
+        assert!(msg.contains("missing/floor.yaml") && msg.to_lowercase().contains("not found"), "{msg}");
+    }
+
+    #[test]
+    fn a_file_is_labelled_by_its_canonical_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("room.toml");
+        std::fs::write(&path, SHIPPED_WORLDS[0].1).unwrap();
+        let loaded = LoadedWorld::resolve(&path.display().to_string()).unwrap();
+        assert_eq!(loaded.source, std::fs::canonicalize(&path).unwrap().display().to_string());
+        assert_eq!(loaded.stem(), "room");
     }
 }

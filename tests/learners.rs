@@ -1,14 +1,17 @@
 //! The baseline learners (issue 9) through the whole run: seeded and bit-deterministic,
-//! checkpoints that continue exactly and evaluate through `eval --agent`, and a learning smoke
-//! test for the grid and linear learners on the shipped corridor.
-
-mod common;
+//! checkpoints that continue exactly, and a learning smoke test for the grid and linear learners
+//! on the shipped corridor (`eval --agent` of each is in the CLI crate's tests).
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use sonarq::job::adopt_learner;
 use sonarq::learn::{AnyLearner, GridQ, Learner, LearnerKind, LinearQ};
-use sonarq::{AnyJob, Job, Mode, RunConfig};
+use sonarq::{AnyJob, Job, LoadedWorld, Mode, RunConfig};
+
+fn corridor() -> LoadedWorld {
+    LoadedWorld::resolve("corridor").expect("the shipped corridor")
+}
 
 fn config(learner: LearnerKind, seed: u64, steps: u64) -> RunConfig {
     let mut config = RunConfig { seed, steps, learner, ..RunConfig::default() };
@@ -17,7 +20,12 @@ fn config(learner: LearnerKind, seed: u64, steps: u64) -> RunConfig {
 }
 
 fn any_job(mode: Mode, config: RunConfig, agent: Option<AnyLearner>) -> sonarq::JobResult<AnyLearner> {
-    let job = AnyJob { world: "corridor".into(), config, mode, agent, out: None };
+    let mut config = config;
+    if let Some(agent) = &agent {
+        adopt_learner(&mut config, agent);
+    }
+    let config = config.validate().expect("a valid config");
+    let job = AnyJob { world: corridor(), config, mode, agent, out: None };
     job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
 }
 
@@ -41,8 +49,8 @@ fn every_learner_is_bit_deterministic_and_seeded() {
 #[test]
 fn the_kohonen_any_job_is_the_typed_job_bit_for_bit() {
     let typed = Job {
-        world: "corridor".into(),
-        config: config(LearnerKind::Kohonen, 2, 3000),
+        world: corridor(),
+        config: config(LearnerKind::Kohonen, 2, 3000).validate().unwrap(),
         mode: Mode::Train,
         agent: None,
         out: None,
@@ -58,8 +66,8 @@ fn the_kohonen_any_job_is_the_typed_job_bit_for_bit() {
 #[test]
 fn a_typed_job_refuses_a_config_for_another_learner() {
     let job: Job<GridQ> = Job {
-        world: "corridor".into(),
-        config: config(LearnerKind::Linear, 0, 10),
+        world: corridor(),
+        config: config(LearnerKind::Linear, 0, 10).validate().unwrap(),
         mode: Mode::Train,
         agent: None,
         out: None,
@@ -80,48 +88,6 @@ fn saving_mid_run_and_continuing_is_the_uninterrupted_run() {
         let cont_b = any_job(Mode::Train, config(kind, 3, 2000), Some(first)).outcome.agent;
         assert_eq!(cont_a, cont_b, "{kind:?}: a loaded learner continues exactly");
     }
-}
-
-#[test]
-fn train_learner_then_eval_agent_reads_the_kind_from_the_checkpoint() {
-    let dir = tempfile::tempdir().unwrap();
-    for name in ["grid", "linear", "grow"] {
-        let out = dir.path().join(name);
-        let o = common::train(&[
-            "--learner",
-            name,
-            "--steps",
-            "2000",
-            "--record",
-            "off",
-            "--quiet",
-            "--out",
-            &out.display().to_string(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        let s = common::summary(&out);
-        assert_eq!(s["learner"], name);
-        assert!(s["clusters"].is_null());
-        let (header, rows) = common::metrics(&out);
-        assert_eq!(common::column(&header, &rows, "steps").iter().sum::<f64>(), 2000.0);
-        let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
-        assert!(config.contains(&format!("learner = \"{name}\"")), "{config}");
-        let eval_out = dir.path().join(format!("{name}-eval"));
-        let o = common::eval(&[
-            "--agent",
-            &out.join("agent.json").display().to_string(),
-            "--steps",
-            "500",
-            "--quiet",
-            "--out",
-            &eval_out.display().to_string(),
-        ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert_eq!(common::summary(&eval_out)["learner"], name);
-    }
-    let o = common::train(&["--learner", "dqn", "--steps", "5"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("dqn"), "{err}");
 }
 
 #[test]

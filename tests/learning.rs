@@ -11,7 +11,9 @@ use sonarq::{Job, Mode, RunConfig};
 fn job(mode: Mode, seed: u64, steps: u64, agent: Option<sonarq::learn::Agent>) -> sonarq::JobResult {
     let mut config = RunConfig { seed, steps, ..RunConfig::default() };
     config.record.every = 0;
-    let job = Job { world: "corridor".into(), config, mode, agent, out: None };
+    let config = config.validate().expect("a valid config");
+    let world = sonarq::LoadedWorld::resolve("corridor").expect("the shipped corridor");
+    let job = Job { world, config, mode, agent, out: None };
     job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
 }
 

@@ -163,7 +163,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
         self._options = dict(env_options)
         self._world = world
         self.num_envs = num_envs
-        max_range = float(env_options.get("max_range", 5.0))
+        max_range = self._vec.max_range
         self.single_observation_space = spaces.Box(0.0, max_range, (self._vec.n_sonars,), np.float32)
         self.single_action_space = spaces.Discrete(self._vec.n_actions)
         self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, num_envs)

@@ -46,7 +46,7 @@ def test_shipped_worlds_load_by_name_and_path(repo) -> None:
 
 
 def test_single_ray_readings_equal_exact_distances(box: sonarq.World) -> None:
-    env = sonarq.Env(box, robot="disc", sonar_rays=1, reduction="single")
+    env = sonarq.Env(box, env={"robot": {"preset": "disc"}, "sonar": {"rays": 1, "reduction": "single"}})
     ranges = env.set_pose(2.0, 1.5, 0.0)
     poses = env.sonar_poses()
     for (mx, my, heading), r in zip(poses, ranges):
@@ -99,7 +99,7 @@ def test_failure_is_bumper_or_danger_zone(box: sonarq.World) -> None:
 
 def test_same_seed_same_run(box: sonarq.World) -> None:
     def run(seed: int) -> bytes:
-        env = sonarq.Env(box, seed=seed, noise_std=0.02, dropout=0.05)
+        env = sonarq.Env(box, seed=seed, env={"sonar": {"range_noise_const_m": 0.02, "dropout_prob": 0.05}})
         out = [env.reset()]
         rng = np.random.default_rng(0)
         for a in rng.integers(0, 3, 400):
@@ -114,7 +114,7 @@ def test_same_seed_same_run(box: sonarq.World) -> None:
 
 
 def test_reset_with_seed_restarts_identically(box: sonarq.World) -> None:
-    env = sonarq.Env(box, noise_std=0.05)
+    env = sonarq.Env(box, env={"sonar": {"range_noise_const_m": 0.05}})
     a = env.reset(seed=9)
     env.step(0)
     b = env.reset(seed=9)
@@ -135,11 +135,17 @@ def test_bad_arguments(box: sonarq.World, tmp_path) -> None:
     with pytest.raises(ValueError):
         env.set_pose(0.05, 1.5, 0.0)
     with pytest.raises(ValueError, match="tank"):
-        sonarq.Env(box, robot="tank")
-    with pytest.raises(ValueError, match="danger_zone"):
-        sonarq.Env(box, danger_zone=-1.0)
+        sonarq.Env(box, env={"robot": {"preset": "tank"}})
+    with pytest.raises(ValueError, match=r"env\.danger_zone_m"):
+        sonarq.Env(box, env={"danger_zone_m": -1.0})
     with pytest.raises(TypeError, match="colour"):
         sonarq.Env(box, colour="red")
+    with pytest.raises(TypeError, match=r"env\.sonar\.rayz"):
+        sonarq.Env(box, env={"sonar": {"rayz": 3}})
+    with pytest.raises(TypeError, match=r"env\.sonar\.rays"):
+        sonarq.Env(box, env={"sonar": {"rays": "three"}})
+    with pytest.raises(ValueError, match=r"env\.sonar\.rays"):
+        sonarq.Env(box, env={"sonar": {"rays": -1}})
     with pytest.raises(FileNotFoundError):
         sonarq.Env(tmp_path / "missing.toml")
     bad = tmp_path / "bad.toml"
@@ -151,7 +157,7 @@ def test_bad_arguments(box: sonarq.World, tmp_path) -> None:
 
 def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
     n = 4
-    vec = sonarq.VecEnv(box, n, seed=5, noise_std=0.01)
+    vec = sonarq.VecEnv(box, n, seed=5, env={"sonar": {"range_noise_const_m": 0.01}})
     obs = vec.reset()
     assert obs.shape == (n, 8) and len(vec) == n
     rng = np.random.default_rng(1)
@@ -161,7 +167,7 @@ def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
         ranges, rewards, failures, _bumped = vec.step(a)
         assert ranges.shape == (n, 8) and rewards.shape == (n,) and failures.dtype == np.bool_
         history.append(ranges.copy())
-    vec2 = sonarq.VecEnv(box, n, seed=5, noise_std=0.01)
+    vec2 = sonarq.VecEnv(box, n, seed=5, env={"sonar": {"range_noise_const_m": 0.01}})
     vec2.reset()
     for a, h in zip(actions, history):
         np.testing.assert_array_equal(vec2.step(a)[0], h)
@@ -178,16 +184,46 @@ def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
     action=st.one_of(st.integers(-5, 10), st.floats(allow_nan=True), st.text(max_size=3), st.none()),
     pose=st.tuples(*[st.floats(allow_nan=True, allow_infinity=True, width=32)] * 3),
     kwargs=st.dictionaries(
-        st.sampled_from(["sonar_rays", "beam_width_deg", "max_range", "noise_std", "dropout", "danger_zone"]),
-        st.one_of(st.integers(-3, 100), st.floats(allow_nan=True, allow_infinity=True)),
+        st.sampled_from(
+            ["rays", "beam_width_deg", "max_range_m", "range_noise_const_m", "dropout_prob", "angle_noise_deg"]
+        ),
+        st.one_of(st.integers(-3, 100), st.integers(2**62, 2**70), st.floats(allow_nan=True, allow_infinity=True)),
         max_size=2,
     ),
 )
 def test_no_argument_panics(action: object, pose: tuple[float, float, float], kwargs: dict) -> None:
     try:
-        env = sonarq.Env("ring", **kwargs)
+        env = sonarq.Env("ring", env={"sonar": kwargs})
     except (ValueError, TypeError):
         return
     for call in (lambda: env.step(action), lambda: env.set_pose(*pose), env.recover):
         with contextlib.suppress(ValueError, TypeError, RuntimeError):
             call()
+
+
+def test_the_flat_keywords_of_earlier_versions_still_work_and_warn(box: sonarq.World) -> None:
+    with pytest.warns(DeprecationWarning, match=r"`dropout`.*env\.sonar\.dropout_prob"):
+        old = sonarq.Env(box, seed=2, dropout=0.5, robot="disc")
+    new = sonarq.Env(box, seed=2, env={"sonar": {"dropout_prob": 0.5}, "robot": {"preset": "disc"}})
+    rng = np.random.default_rng(3)
+    for a in rng.integers(0, 3, 200):
+        r_old, _, f_old, _ = old.step(int(a))
+        r_new, _, f_new, _ = new.step(int(a))
+        np.testing.assert_array_equal(r_old, r_new)
+        if f_old:
+            np.testing.assert_array_equal(old.recover(), new.recover())
+
+
+def test_config_dicts_files_and_keywords_mean_the_same(box: sonarq.World, tmp_path) -> None:
+    file = tmp_path / "c.toml"
+    file.write_text("seed = 4\n[env.sonar]\nrays = 3\ndropout_prob = 0.2\n")
+    by_file = sonarq.Env(box, config=file)
+    by_dict = sonarq.Env(box, config={"seed": 4, "env": {"sonar": {"rays": 3, "dropout_prob": 0.2}}})
+    by_keywords = sonarq.Env(box, seed=4, env={"sonar": {"rays": 3, "dropout_prob": 0.2}})
+    runs = []
+    for env in (by_file, by_dict, by_keywords):
+        runs.append(np.concatenate([env.step(0)[0] for _ in range(20)]))
+    np.testing.assert_array_equal(runs[0], runs[1])
+    np.testing.assert_array_equal(runs[0], runs[2])
+    merged = sonarq.Env(box, config=file, env={"sonar": {"rays": 1}})
+    assert merged.seed == 4, "keywords win key by key, the rest of config= stays"

@@ -57,7 +57,7 @@ def test_terminated_on_failure_and_reset_recovers_in_place() -> None:
 
 
 def test_seeded_resets_are_identical_and_restart_is_random() -> None:
-    env = gymnasium.make("sonarq/Corridor-v0", noise_std=0.05).unwrapped
+    env = gymnasium.make("sonarq/Corridor-v0", env={"sonar": {"range_noise_const_m": 0.05}}).unwrapped
     a, _ = env.reset(seed=3)
     env.step(1)
     b, _ = env.reset(seed=3)

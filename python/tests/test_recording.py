@@ -55,7 +55,7 @@ def check_against_schema(value: object, schema: dict, path: str = "$") -> None:
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("rec") / "run"
-    sonarq.train(world="corridor", steps=1200, seed=2, out=out, record="every", window=400)
+    sonarq.train(world="corridor", steps=1200, seed=2, out=out, record={"every": 1}, window=400)
     return out
 
 
@@ -101,7 +101,7 @@ def test_a_killed_run_keeps_its_completed_chunks(tmp_path: Path) -> None:
     out = tmp_path / "killed"
     code = (
         "import sonarq; "
-        f"sonarq.train(world='corridor', steps=10**9, out={str(out)!r}, record='every', window=200)"
+        f"sonarq.train(world='corridor', steps=10**9, out={str(out)!r}, record={'every': 1}, window=200)"
     )
     proc = subprocess.Popen([sys.executable, "-c", code])
     mcap = out / "run.mcap"

@@ -10,7 +10,7 @@ import sonarq
 
 def test_train_returns_the_cli_summary_and_writes_outputs(tmp_path) -> None:
     out = tmp_path / "run"
-    summary = sonarq.train(world="corridor", steps=2000, seed=1, out=out, n_clusters=20, window=500)
+    summary = sonarq.train(world="corridor", steps=2000, seed=1, out=out, agent={"n_clusters": 20}, window=500)
     assert summary["steps"] == 2000 and summary["clusters"] == 20 and summary["seed"] == 1
     for f in ["agent.json", "metrics.csv", "summary.json", "trajectory.png", "learning.png", "run.mcap"]:
         assert (out / f).stat().st_size > 0, f
@@ -30,8 +30,8 @@ def test_train_is_deterministic_without_outputs() -> None:
 def test_train_rejects_bad_keywords() -> None:
     with pytest.raises(TypeError, match="colour"):
         sonarq.train(world="corridor", steps=10, colour=1)
-    with pytest.raises(ValueError, match="n_clusters"):
-        sonarq.train(world="corridor", steps=10, n_clusters=0)
+    with pytest.raises(ValueError, match=r"agent\.n_clusters"):
+        sonarq.train(world="corridor", steps=10, agent={"n_clusters": 0})
     with pytest.raises(ValueError, match="steps"):
         sonarq.train(world="corridor", steps=0)
     with pytest.raises(FileNotFoundError):
@@ -40,7 +40,7 @@ def test_train_rejects_bad_keywords() -> None:
 
 def test_train_passes_the_learner_and_its_keywords_through(tmp_path) -> None:
     out = tmp_path / "grid"
-    summary = sonarq.train(world="corridor", steps=1000, seed=2, out=out, learner="grid", bins=2)
+    summary = sonarq.train(world="corridor", steps=1000, seed=2, out=out, learner="grid", grid={"bins": 2})
     assert summary["learner"] == "grid" and summary["states"] == 2**8 and summary["clusters"] is None
     checkpoint = json.loads((out / "agent.json").read_text())
     assert (checkpoint["format"], checkpoint["learner"], checkpoint["grid"]["bins"]) == (
@@ -49,13 +49,43 @@ def test_train_passes_the_learner_and_its_keywords_through(tmp_path) -> None:
         2,
     )
     lin = sonarq.train(
-        world="corridor", steps=500, learner="linear", tilings=2, tiles=3, traces="accumulating"
+        world="corridor", steps=500, learner="linear", linear={"tilings": 2, "tiles": 3, "traces": "accumulating"}
     )
     assert lin["learner"] == "linear" and lin["states"] == 8 * 2 * 4 + 7 * 2 * 16
     assert sonarq.train(world="corridor", steps=500)["learner"] == "kohonen"
     with pytest.raises(ValueError, match="dqn"):
         sonarq.train(world="corridor", steps=10, learner="dqn")
     with pytest.raises(ValueError, match="traces"):
-        sonarq.train(world="corridor", steps=10, learner="linear", traces="dutch")
+        sonarq.train(world="corridor", steps=10, learner="linear", linear={"traces": "dutch"})
     with pytest.raises(ValueError, match=r"grid\.bins"):
-        sonarq.train(world="corridor", steps=10, learner="grid", bins=0)
+        sonarq.train(world="corridor", steps=10, learner="grid", grid={"bins": 0})
+
+
+def test_a_world_built_in_python_trains_exactly_as_its_file(repo) -> None:
+    text = (repo / "worlds" / "ring.toml").read_text()
+    built = sonarq.World.from_toml(text, source="my ring")
+    from_file = sonarq.train(world=repo / "worlds" / "ring.toml", steps=1500, seed=4)
+    from_value = sonarq.train(world=built, steps=1500, seed=4)
+    for key in ["failures", "distance_m", "coverage", "collisions", "recovery_moves"]:
+        assert from_value[key] == from_file[key], key
+    assert from_value["world_source"] == "my ring"
+
+
+def test_an_out_folder_with_an_earlier_run_needs_overwrite(tmp_path) -> None:
+    out = tmp_path / "run"
+    sonarq.train(world="corridor", steps=300, out=out)
+    with pytest.raises(FileExistsError, match="overwrite"):
+        sonarq.train(world="corridor", steps=300, out=out)
+    summary = sonarq.train(world="corridor", steps=400, out=out, overwrite=True, record={"every": 0})
+    assert summary["steps"] == 400 and not (out / "run.mcap").exists()
+
+
+def test_config_shows_the_effective_keys_and_flat_keywords_warn() -> None:
+    defaults = sonarq.config()
+    assert defaults["agent"]["n_clusters"] == 30 and defaults["env"]["sonar"]["rays"] == 5
+    assert sonarq.config(agent={"eta": 0.02})["agent"]["eta"] == 0.02
+    with pytest.warns(DeprecationWarning, match=r"agent\.n_clusters"):
+        summary = sonarq.train(world="corridor", steps=300, n_clusters=12)
+    assert summary["clusters"] == 12
+    with pytest.raises(ValueError, match=r"agent\.n_clusters"):
+        sonarq.train(world="corridor", steps=10, agent={"n_clusters": 2**70})

@@ -21,7 +21,7 @@ pub const RANGE_MAX_M: f64 = 2.5;
 /// assert_eq!(x, vec![1.0, -1.0, 0.0, -1.0]);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct CoarseCoder {
     /// Lower end of the active range, metres.
     pub range_min_m: f64,

@@ -8,7 +8,6 @@ use sonarq::learn::{Agent, AgentConfig, PolicyKind};
 
 use crate::arrays::{matrix, rows_to_array, vector};
 use crate::error::{BindError, BindResult};
-use crate::json::to_python;
 
 /// A Kohonen winner-take-all layer feeding a Q-table with replacing traces.
 #[pyclass(name = "Agent", module = "sonarq._sonarq")]
@@ -150,9 +149,9 @@ impl PyAgent {
     /// The configuration as a dict.
     #[getter]
     fn config(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let value = serde_json::to_value(self.inner.config())
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
-        to_python(py, &value)
+        pythonize::pythonize(py, self.inner.config())
+            .map(Bound::unbind)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
     }
 
     /// The previous (cluster, action) of the current trial, or None.

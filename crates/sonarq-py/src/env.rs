@@ -7,11 +7,12 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods, ToPyArr
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::sim::{Env, Pose, SimError, VecEnv, World};
+use sonarq::sim::{Env, Pose, SimError, VecEnv};
 
 use crate::arrays::float_array;
+use crate::config::{Keywords, valid_config};
 use crate::error::{BindError, BindResult};
-use crate::options::{env_config, world_arg};
+use crate::world::{PyWorld, world_arg};
 
 /// A step's info dict: `bumped`, `danger`, `distance` (metres).
 ///
@@ -59,12 +60,21 @@ pub struct PyEnv {
 
 #[pymethods]
 impl PyEnv {
+    /// `Env(world, *, config=None, **keywords)`: `config` is a TOML file's path or a dict shaped
+    /// like one; keywords are its top-level keys (`seed=`, `env={"sonar": {"rays": 3}}`, ...).
     #[new]
-    #[pyo3(signature = (world, *, seed = 0, **options))]
-    fn new(world: &Bound<'_, PyAny>, seed: u64, options: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
-        let (world, _) = world_arg(world)?;
-        let config = env_config(options)?;
-        Ok(Self { inner: Env::new(world, config, seed)?, seed, external_resets: 0 })
+    #[pyo3(signature = (world, *, config = None, **keywords))]
+    fn new(
+        py: Python<'_>,
+        world: &Bound<'_, PyAny>,
+        config: Option<&Bound<'_, PyAny>>,
+        keywords: Option<&Bound<'_, PyDict>>,
+    ) -> BindResult<Self> {
+        let world = world_arg(world)?;
+        let config = valid_config(py, config, keywords, Keywords::Run)?;
+        let seed = config.seed;
+        let env = Env::new(world.world, config.into_inner().env, seed)?;
+        Ok(Self { inner: env, seed, external_resets: 0 })
     }
 
     /// Back to the start pose (or a seeded random free pose); `seed` first reseeds the RNG.
@@ -184,11 +194,8 @@ impl PyEnv {
 
     /// The world.
     #[getter]
-    fn world(&self) -> crate::world::PyWorld {
-        crate::world::PyWorld {
-            inner: Arc::clone(self.inner.world()),
-            source: self.inner.world().source().to_owned(),
-        }
+    fn world(&self) -> PyWorld {
+        PyWorld { inner: sonarq::LoadedWorld::new(Arc::clone(self.inner.world()), self.inner.world().source()) }
     }
 }
 
@@ -246,20 +253,22 @@ fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) -> BindResu
 
 #[pymethods]
 impl PyVecEnv {
+    /// `VecEnv(world, n, *, config=None, **keywords)`, keywords as for `Env`.
     #[new]
-    #[pyo3(signature = (world, n, *, seed = 0, **options))]
+    #[pyo3(signature = (world, n, *, config = None, **keywords))]
     fn new(
+        py: Python<'_>,
         world: &Bound<'_, PyAny>,
         n: usize,
-        seed: u64,
-        options: Option<&Bound<'_, PyDict>>,
+        config: Option<&Bound<'_, PyAny>>,
+        keywords: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
         if n == 0 {
             return Err(BindError::Value("`n` must be at least 1".into()));
         }
-        let (world, _): (Arc<World>, String) = world_arg(world)?;
-        let config = env_config(options)?;
-        Ok(Self { inner: VecEnv::new(&world, &config, n, seed)? })
+        let world = world_arg(world)?;
+        let config = valid_config(py, config, keywords, Keywords::Run)?;
+        Ok(Self { inner: VecEnv::new(&world.world, &config.env, n, config.seed)? })
     }
 
     /// Resets every environment; ranges of shape (n, sonars).
@@ -325,5 +334,11 @@ impl PyVecEnv {
     #[getter]
     fn n_sonars(&self) -> usize {
         self.inner.num_sonars()
+    }
+
+    /// Sonar maximum range, metres.
+    #[getter]
+    fn max_range(&self) -> f64 {
+        self.inner.envs().first().map_or(0.0, |e| e.sonar().max_range_m())
     }
 }

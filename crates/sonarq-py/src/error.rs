@@ -2,9 +2,10 @@
 
 use pyo3::PyErr;
 use pyo3::exceptions::{
-    PyFileExistsError, PyFileNotFoundError, PyOSError, PyPermissionError, PyRuntimeError, PyTypeError,
-    PyValueError,
+    PyBlockingIOError, PyFileExistsError, PyFileNotFoundError, PyIsADirectoryError, PyOSError,
+    PyPermissionError, PyRuntimeError, PyTypeError, PyValueError,
 };
+use sonarq::config::KeyProblem;
 use sonarq::learn::LearnError;
 use sonarq::record::RecordError;
 use sonarq::sim::SimError;
@@ -30,6 +31,12 @@ pub enum BindError {
     /// A call made in the wrong state (e.g. `step` while a failure awaits `recover`).
     #[error("{0}")]
     State(String),
+    /// A Python exception raised on the way (e.g. a warning turned into an error), passed on.
+    #[error("{0}")]
+    Python(PyErr),
+    /// An OS-level failure whose message already names its culprit.
+    #[error("{0}")]
+    Os(std::io::Error),
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -47,6 +54,10 @@ fn io_error(message: String, kind: std::io::ErrorKind) -> PyErr {
         ErrorKind::NotFound => PyFileNotFoundError::new_err(message),
         ErrorKind::PermissionDenied => PyPermissionError::new_err(message),
         ErrorKind::AlreadyExists => PyFileExistsError::new_err(message),
+        ErrorKind::IsADirectory => PyIsADirectoryError::new_err(message),
+        ErrorKind::WouldBlock => PyBlockingIOError::new_err(message),
+        // What Python's own text and JSON readers raise for bytes that are not what they expect.
+        ErrorKind::InvalidData => PyValueError::new_err(message),
         _ => PyOSError::new_err(message),
     }
 }
@@ -58,24 +69,37 @@ impl From<BindError> for PyErr {
             BindError::Learn(LearnError::Io { source, .. })
             | BindError::Sim(SimError::Io { source, .. })
             | BindError::Record(RecordError::Io { source, .. })
-            | BindError::Io { source, .. } => io_error(message, source.kind()),
+            | BindError::Io { source, .. }
+            | BindError::Os(source) => io_error(message, source.kind()),
             BindError::Sim(SimError::NeedsRecovery) | BindError::State(_) => PyRuntimeError::new_err(message),
             BindError::Learn(_) | BindError::Sim(_) | BindError::Record(_) | BindError::Value(_) => {
                 PyValueError::new_err(message)
             }
             BindError::Type(_) => PyTypeError::new_err(message),
+            BindError::Python(err) => err,
         }
     }
 }
 
-/// Unwraps the facade's error into the bridge, keeping the underlying error's class.
+/// Unwraps the facade's error into the bridge, keeping the underlying error's class: an unknown
+/// key or a value of the wrong type is a `TypeError` (as an unexpected keyword argument is), a
+/// bad value a `ValueError`, a missing world or a used run folder an `OSError` subclass.
 pub fn from_facade(err: sonarq::Error) -> BindError {
     match err {
         sonarq::Error::Learn(e) => BindError::Learn(e),
         sonarq::Error::Sim(e) => BindError::Sim(e),
         sonarq::Error::Record(e) => BindError::Record(e),
         sonarq::Error::Io { path, source } => BindError::Io { path: path.display().to_string(), source },
-        other @ (sonarq::Error::Config { .. } | sonarq::Error::Invalid { .. }) => {
+        sonarq::Error::Key { problem: KeyProblem::Unknown | KeyProblem::Type, .. } => {
+            BindError::Type(err.to_string())
+        }
+        sonarq::Error::UnknownWorld { .. } => {
+            BindError::Os(std::io::Error::new(std::io::ErrorKind::NotFound, err.to_string()))
+        }
+        sonarq::Error::OutDirInUse { .. } => {
+            BindError::Os(std::io::Error::new(std::io::ErrorKind::AlreadyExists, err.to_string()))
+        }
+        other @ (sonarq::Error::Config { .. } | sonarq::Error::Invalid { .. } | sonarq::Error::Key { .. }) => {
             BindError::Value(other.to_string())
         }
     }

@@ -1,19 +1,17 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
 //! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`]
-//! (`Env`, `VecEnv`), [`train`] (`train`), [`options`] (the shared simulator keywords),
-//! [`arrays`] (NumPy conversions), [`json`] (summaries and configs as dicts), [`error`] (the
-//! one Rust → Python error bridge).
+//! (`Env`, `VecEnv`), [`train`] (`train`, `config`), [`config`] (keywords → the one config
+//! schema), [`arrays`] (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 
 use pyo3::prelude::*;
 
 pub mod agent;
 pub mod arrays;
 pub mod coding;
+pub mod config;
 pub mod env;
 pub mod error;
-pub mod json;
-pub mod options;
 pub mod train;
 pub mod world;
 
@@ -27,5 +25,6 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::config, m)?)?;
     Ok(())
 }

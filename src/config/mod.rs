@@ -1,7 +1,11 @@
-//! The run configuration: every agent, robot, sonar and run parameter, in one TOML file.
+//! The run configuration: one schema for every key, its default, unit and validation.
 //!
-//! Every key is optional; unknown keys are errors. The effective configuration of a run is
-//! written by `train --print-config`:
+//! [`RunConfig`] is the single definition. TOML files, CLI flags and Python keywords all become
+//! layers of one [`ConfigLayers`] (later layers win key by key) that is deserialised into it once,
+//! under the same dotted names everywhere (`agent.n_clusters`, `env.sonar.rays`); the result is
+//! validated once into a [`ValidConfig`], the only form a run accepts. Every key is optional;
+//! unknown keys are errors. The effective configuration of a run is written by
+//! `train --print-config`:
 //!
 //! ```toml
 //! seed = 0                 # fixes the whole run, bit for bit
@@ -13,12 +17,6 @@
 //!
 //! [agent]                  # sonarq_learn::AgentConfig: n_clusters, eta, alpha, gamma, lam,
 //! n_clusters = 30          # policy, epsilon, temperature, watkins_cut, bootstrap_on_failure
-//!
-//! [grid]                   # learner = "grid": tabular Q(λ) over bins^L cells
-//! bins = 3
-//!
-//! [linear]                 # learner = "linear": tile coding (tilings, tiles, pairs, traces)
-//! tilings = 8
 //!
 //! [coding]                 # eq. 12's active range, metres
 //! range_min_m = 0.15
@@ -34,14 +32,19 @@
 //! every = 10
 //! ```
 
+mod layers;
+
+use std::ops::Deref;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnerKind, LinearConfig};
-use sonarq_record::RecordConfig;
-use sonarq_sim::EnvConfig;
+use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
+use sonarq_record::{RecordConfig, RecordError};
+use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
+
+pub use layers::{ConfigLayers, KeyProblem};
 
 /// Everything a training or evaluation run needs besides the world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -102,66 +105,125 @@ impl Default for RunConfig {
 impl RunConfig {
     /// Parses TOML text; `source` names the file in errors (with line and column).
     pub fn from_toml_str(text: &str, source: &str) -> Result<Self> {
-        let config: Self = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((0, 0), |span| line_column(text, span.start));
-            Error::Config { file: source.to_owned(), line, column, message: e.message().to_owned() }
-        })?;
-        Ok(config)
+        let mut layers = ConfigLayers::new();
+        layers.add_toml(text, source)?;
+        layers.build()
     }
 
-    /// Reads a TOML config file.
+    /// Reads a TOML config file (at most [`layers::MAX_CONFIG_BYTES`]).
     pub fn from_file(path: &Path) -> Result<Self> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
-        Self::from_toml_str(&text, &path.display().to_string())
+        let mut layers = ConfigLayers::new();
+        layers.add_file(path)?;
+        layers.build()
     }
 
     /// The configuration as TOML (what `--print-config` writes).
     pub fn to_toml_string(&self) -> Result<String> {
-        toml::to_string(self).map_err(|e| Error::Invalid { field: "config", message: e.to_string() })
+        toml::to_string(self).map_err(|e| Error::invalid("config", "", e.to_string()))
     }
 
-    /// Checks every part; the error names the field and its value.
-    pub fn validate(&self) -> Result<()> {
+    /// Checks every part, once; the error names the field by its dotted key (`agent.gamma`), its
+    /// value and what it must be.
+    pub fn validate(self) -> Result<ValidConfig> {
         if self.steps == 0 {
-            return Err(Error::Invalid { field: "steps", message: "must be at least 1".into() });
+            return Err(Error::invalid("steps", 0, "must be at least 1"));
         }
         if self.window == 0 {
-            return Err(Error::Invalid { field: "window", message: "must be at least 1".into() });
+            return Err(Error::invalid("window", 0, "must be at least 1"));
         }
-        self.agent.validate()?;
+        self.agent.validate().map_err(|e| learn_field("agent", e))?;
         match self.learner {
-            LearnerKind::Kohonen => {}
-            LearnerKind::Grid => self.grid.validate(self.agent.n_inputs)?,
-            LearnerKind::Linear => self.linear.validate(self.agent.n_inputs)?,
-            LearnerKind::Grow => self.grow.validate()?,
-        }
-        CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)?;
-        self.env.validate()?;
-        self.record.validate()?;
+            LearnerKind::Kohonen => Ok(()),
+            LearnerKind::Grid => self.grid.validate(self.agent.n_inputs).map_err(|e| learn_field("grid", e)),
+            LearnerKind::Linear => {
+                self.linear.validate(self.agent.n_inputs).map_err(|e| learn_field("linear", e))
+            }
+            LearnerKind::Grow => self.grow.validate().map_err(|e| learn_field("grow", e)),
+        }?;
+        CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)
+            .map_err(|e| learn_field("coding", e))?;
+        self.env.validate().map_err(|e| sim_field("env", e))?;
+        self.record.validate().map_err(|e| record_field("record", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {
-            return Err(Error::Invalid {
-                field: "agent.n_inputs",
-                message: format!("is {} but the robot has {sonars} sonars", self.agent.n_inputs),
-            });
+            return Err(Error::invalid(
+                "agent.n_inputs",
+                self.agent.n_inputs,
+                format!("must equal the robot's {sonars} sonars"),
+            ));
         }
         if self.agent.n_actions != actions {
-            return Err(Error::Invalid {
-                field: "agent.n_actions",
-                message: format!("is {} but the action set has {actions} actions", self.agent.n_actions),
-            });
+            return Err(Error::invalid(
+                "agent.n_actions",
+                self.agent.n_actions,
+                format!("must equal the action set's {actions} actions"),
+            ));
         }
-        Ok(())
+        Ok(ValidConfig(self))
     }
 }
 
-/// 1-based line and column of byte offset `at` in `text`.
-fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let before = &text[..at.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
+/// `record.every` from a word: `off` → 0, `every` → 1, a number of steps → itself.
+pub fn parse_record_every(value: &str) -> Option<u64> {
+    match value {
+        "off" => Some(0),
+        "every" => Some(1),
+        k => k.parse().ok(),
+    }
+}
+
+/// A [`RunConfig`] that passed [`RunConfig::validate`]: what jobs and the loop take, so that a run
+/// validates its configuration exactly once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidConfig(RunConfig);
+
+impl ValidConfig {
+    /// The configuration, for changing and validating again.
+    pub fn into_inner(self) -> RunConfig {
+        self.0
+    }
+}
+
+impl Deref for ValidConfig {
+    type Target = RunConfig;
+
+    fn deref(&self) -> &RunConfig {
+        &self.0
+    }
+}
+
+/// A learning-core validation error, its field put under `table`.
+fn learn_field(table: &str, err: LearnError) -> Error {
+    match err {
+        LearnError::InvalidConfig { field, value, reason } => {
+            Error::invalid(&dotted(table, field), value, reason.to_owned())
+        }
+        other => Error::Learn(other),
+    }
+}
+
+/// A simulator validation error, its field put under `table`.
+fn sim_field(table: &str, err: SimError) -> Error {
+    match err {
+        SimError::Config { field, value, reason } => Error::invalid(&dotted(table, &field), value, reason),
+        other => Error::Sim(other),
+    }
+}
+
+/// A recorder validation error, its field put under `table`.
+fn record_field(table: &str, err: RecordError) -> Error {
+    match err {
+        RecordError::InvalidConfig { field, value, reason } => {
+            Error::invalid(&dotted(table, field), value, reason.to_owned())
+        }
+        other => Error::Record(other),
+    }
+}
+
+/// `table.field`, unless `field` already starts with the table (or carries a `Type::` prefix).
+fn dotted(table: &str, field: &str) -> String {
+    let field = field.rsplit("::").next().unwrap_or(field);
+    if field.starts_with(&format!("{table}.")) { field.to_owned() } else { format!("{table}.{field}") }
 }
 
 #[cfg(test)]
@@ -180,6 +242,8 @@ mod tests {
     fn partial_files_keep_defaults() {
         let c = RunConfig::from_toml_str("steps = 5\n[agent]\nn_clusters = 20\n", "c.toml").unwrap();
         assert_eq!((c.steps, c.agent.n_clusters, c.agent.alpha), (5, 20, 0.05));
+        let c = RunConfig::from_toml_str("[coding]\nrange_min_m = 0.2\n", "c.toml").unwrap();
+        assert_eq!((c.coding.range_min_m, c.coding.range_max_m), (0.2, 2.5), "one key of a table");
     }
 
     #[test]
@@ -209,14 +273,24 @@ mod tests {
     }
 
     #[test]
-    fn invalid_values_name_the_field() {
-        let mut c = RunConfig { steps: 0, ..RunConfig::default() };
-        assert!(c.validate().unwrap_err().to_string().contains("steps"));
-        c.steps = 10;
+    fn invalid_values_name_the_dotted_key_and_value() {
+        let msg = RunConfig { steps: 0, ..RunConfig::default() }.validate().unwrap_err().to_string();
+        assert!(msg.contains("`steps`"), "{msg}");
+        let mut c = RunConfig::default();
         c.agent.n_inputs = 5;
-        assert!(c.validate().unwrap_err().to_string().contains("agent.n_inputs"));
-        c.agent.n_inputs = 8;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`agent.n_inputs` = 5"), "{msg}");
+        let mut c = RunConfig::default();
         c.agent.gamma = 1.5;
-        assert!(c.validate().unwrap_err().to_string().contains("gamma"));
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`agent.gamma` = 1.5"), "{msg}");
+        let mut c = RunConfig::default();
+        c.env.sonar.rays = 0;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`env.sonar.rays` = 0"), "{msg}");
+        let mut c = RunConfig::default();
+        c.record.chunk_bytes = 1;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`record.chunk_bytes` = 1"), "{msg}");
     }
 }

@@ -1,11 +1,9 @@
 //! The `train` and `eval` binaries end to end: outputs, agreement between files, determinism,
 //! and one clear line for every kind of bad input.
 
-mod common;
-
 use std::path::Path;
 
-use common::{column, eval, metrics, summary, train};
+use crate::common::{column, eval, metrics, summary, train};
 
 fn out_arg(dir: &Path) -> String {
     dir.display().to_string()
@@ -53,7 +51,7 @@ fn a_short_run_writes_every_output_and_they_agree() {
     assert_eq!(s["steps"], 3000);
     assert_eq!(s["seed"], 3);
     assert_eq!(s["world"], "corridor loop");
-    assert_eq!(s["world_source"], "worlds/corridor.toml");
+    assert_eq!(s["world_source"], "shipped:corridor");
     let (header, rows) = metrics(&out);
     assert_eq!(rows.len(), 6, "3000 steps in windows of 500");
     let sum = |name: &str| column(&header, &rows, name).iter().sum::<f64>();
@@ -82,6 +80,7 @@ fn the_same_seed_gives_an_identical_agent() {
             "--record",
             "off",
             "--quiet",
+            "--overwrite",
             "--out",
             &out_arg(&out),
         ]);
@@ -131,22 +130,40 @@ fn bad_input_gives_one_clear_line_and_a_failing_exit_code() {
     let err = one_error_line(&train(&["--config", &out_arg(&bad_config)]));
     assert!(err.contains("c.toml:3") && err.contains("clusterz"), "{err}");
 
-    let err = one_error_line(&train(&["--steps", "0"]));
-    assert!(err.contains("steps"), "{err}");
-    let err = one_error_line(&train(&["--clusters", "0", "--steps", "5"]));
-    assert!(err.contains("n_clusters"), "{err}");
-    let err = one_error_line(&train(&["--robot", "tank", "--steps", "5"]));
-    assert!(err.contains("tank"), "{err}");
-    let err = one_error_line(&train(&["--policy", "random", "--steps", "5"]));
-    assert!(err.contains("random"), "{err}");
+    // An invalid value of a well-formed flag or key: exit 1, naming the key and the value.
+    for (args, key) in [
+        (vec!["--steps", "0"], "`steps` = 0"),
+        (vec!["--clusters", "0", "--steps", "5"], "`agent.n_clusters` = 0"),
+        (vec!["--set", "agent.eta=5", "--steps", "5"], "`agent.eta` = 5"),
+    ] {
+        let o = train(&args);
+        let err = one_error_line(&o);
+        assert!(err.contains(key), "{args:?}: {err}");
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+    }
+    // A malformed flag value, an unknown flag or key: a usage error, exit 2, naming it.
+    for (args, needle) in [
+        (vec!["--robot", "tank"], "tank"),
+        (vec!["--policy", "random"], "random"),
+        (vec!["--learner", "dqn"], "dqn"),
+        (vec!["--record", "sometimes"], "sometimes"),
+        (vec!["--steps", "many"], "many"),
+        (vec!["--clusters", "99999999999999999999999"], "99999999999999999999999"),
+        (vec!["--set", "agent.etaa=0.1"], "agent.etaa"),
+        (vec!["--set", "agent.n_clusters=lots"], "agent.n_clusters"),
+        (vec!["--set", "agent.eta"], "KEY=VALUE"),
+    ] {
+        let o = train(&args);
+        let err = one_error_line(&o);
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    }
 
     let file = dir.path().join("a_file");
     std::fs::write(&file, "").unwrap();
     let err = one_error_line(&train(&["--steps", "5", "--out", &out_arg(&file.join("sub"))]));
     assert!(err.contains("a_file"), "{err}");
 
-    let o = train(&["--steps", "many"]);
-    assert_eq!(o.status.code(), Some(2), "usage errors exit with 2");
     let o = eval(&["--world", "corridor"]);
     assert_eq!(o.status.code(), Some(2), "eval needs --agent or --untrained");
 }
@@ -216,4 +233,99 @@ fn ctrl_c_ends_the_run_with_every_output_valid() {
     sonarq::learn::Agent::load(&out.join("agent.json")).expect("a valid checkpoint");
     let mcap = std::fs::read(out.join("run.mcap")).unwrap();
     assert!(mcap.ends_with(b"\x89MCAP0\r\n"), "the MCAP footer was written");
+}
+
+#[test]
+fn set_reaches_any_key_with_the_meaning_of_the_config_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let o =
+        train(&["--print-config", "--set", "env.sonar.dropout_prob=0.05", "--set", "agent.policy=softmax"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed = String::from_utf8(o.stdout).unwrap();
+    let file = dir.path().join("c.toml");
+    std::fs::write(&file, "[env.sonar]\ndropout_prob = 0.05\n[agent]\npolicy = \"softmax\"\n").unwrap();
+    let o = train(&["--print-config", "--config", &out_arg(&file)]);
+    assert_eq!(String::from_utf8(o.stdout).unwrap(), printed, "--set and the file agree");
+    let o = train(&["--print-config", "--config", &out_arg(&file), "--set", "agent.policy=greedy"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(
+        text.contains("policy = \"greedy\"") && text.contains("dropout_prob = 0.05"),
+        "flags win key by key"
+    );
+}
+
+#[test]
+fn a_used_out_folder_is_refused_unless_overwrite_and_overwrite_clears_the_old_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let out_s = out_arg(&out);
+    let args = |extra: &[&'static str]| {
+        let mut a: Vec<String> = ["--steps", "300", "--quiet", "--out", &out_s].map(String::from).to_vec();
+        a.extend(extra.iter().map(|s| (*s).to_owned()));
+        a
+    };
+    let train = |a: Vec<String>| train(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(train(args(&[])).status.success());
+    let o = train(args(&[]));
+    let err = one_error_line(&o);
+    assert!(err.contains("not empty") && err.contains("--overwrite"), "{err}");
+    assert_eq!(o.status.code(), Some(1));
+    let o = train(args(&["--overwrite", "--record", "off"]));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.join("run.mcap").exists(), "the old run's run.mcap is gone with --record off");
+    assert_eq!(summary(&out)["steps"], 300);
+}
+
+#[test]
+fn two_runs_on_one_folder_do_not_mix_the_second_fails_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("run.mcap").exists() && started.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let second = train(&["--steps", "10", "--overwrite", "--out", &out_arg(&out)]);
+    let err = one_error_line(&second);
+    assert!(err.contains("another sonarq run"), "{err}");
+    std::process::Command::new("kill").args(["-INT", &first.id().to_string()]).status().unwrap();
+    assert!(first.wait().unwrap().success());
+    assert_eq!(summary(&out)["interrupted"], true, "the first run's files, whole");
+}
+
+#[test]
+fn eval_of_an_agent_refuses_flags_that_would_change_it_and_reports_its_greedy_policy() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = train(&[
+        "--steps",
+        "500",
+        "--policy",
+        "epsilon_greedy",
+        "--quiet",
+        "--record",
+        "off",
+        "--out",
+        &out_arg(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let agent = out_arg(&run.join("agent.json"));
+    let err = one_error_line(&eval(&["--agent", &agent, "--clusters", "5", "--steps", "10"]));
+    assert!(err.contains("agent.n_clusters") && err.contains('5') && err.contains("30"), "{err}");
+    let err = one_error_line(&eval(&["--agent", &agent, "--learner", "grid", "--steps", "10"]));
+    assert!(err.contains("learner"), "{err}");
+    let config = out_arg(&run.join("config.toml"));
+    let out = dir.path().join("eval");
+    let o =
+        eval(&["--agent", &agent, "--config", &config, "--steps", "200", "--quiet", "--out", &out_arg(&out)]);
+    assert!(
+        o.status.success(),
+        "the run's own config.toml agrees with its agent: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(summary(&out)["policy"], "greedy", "eval acts greedily");
+    assert_eq!(summary(&out)["trained_policy"], "epsilon_greedy");
 }

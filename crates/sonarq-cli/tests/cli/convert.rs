@@ -8,7 +8,7 @@ use std::process::{Command, Output};
 use sonarq::sim::World;
 
 fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/sonarq-sim/tests/data").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sonarq-sim/tests/data").join(name)
 }
 
 fn convert(args: &[&str]) -> Output {

@@ -3,6 +3,7 @@
 //!
 //! `cargo run --release --bin convert -- maps/office.map office.toml`
 
+use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -11,10 +12,12 @@ use clap::Parser;
 use sonarq::io::write_atomic;
 use sonarq::sim::{ImportOptions, World, toml_format};
 
+use crate::{parse, report};
+
 /// Convert a world file (.toml, .wld, .map, ROS .yaml) to sonarq's native TOML format.
 #[derive(Debug, Parser)]
 #[command(name = "convert", version)]
-struct Cli {
+pub struct ConvertCli {
     /// The world to read: .toml, Saphira .wld, ARIA .map, or ROS `map_server` .yaml/.yml.
     #[arg(value_name = "IN")]
     input: PathBuf,
@@ -30,17 +33,15 @@ struct Cli {
     quiet: bool,
 }
 
-fn main() -> ExitCode {
-    match convert(&Cli::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(err) => {
-            eprintln!("error: {err:#}");
-            ExitCode::FAILURE
-        }
+/// The `convert` command; `args` starts with the program name.
+pub fn convert_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    match parse::<ConvertCli>(args) {
+        Ok(cli) => report(convert(&cli)),
+        Err(code) => code,
     }
 }
 
-fn convert(cli: &Cli) -> anyhow::Result<()> {
+fn convert(cli: &ConvertCli) -> anyhow::Result<()> {
     if !cli.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
         bail!("{}: the output must be a .toml file", cli.output.display());
     }

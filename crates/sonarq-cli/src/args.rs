@@ -1,0 +1,188 @@
+//! The flags `train` and `eval` share, and how they become configuration layers.
+//!
+//! Every flag that sets a parameter is a short form of one dotted config key ([`FLAG_KEYS`]);
+//! `--set KEY=VALUE` reaches every other key. Flags are layered over the `--config` file, so the
+//! same key means the same thing from a file, a flag and Python.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::{Value, json};
+use sonarq::config::{ConfigLayers, parse_record_every};
+use sonarq::learn::{LearnerKind, PolicyKind};
+use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
+use sonarq::worlds::DEFAULT_WORLD;
+
+/// Each parameter flag and the config key it sets.
+pub const FLAG_KEYS: [(&str, &str); 9] = [
+    ("--steps", "steps"),
+    ("--seed", "seed"),
+    ("--window", "window"),
+    ("--trajectory-steps", "trajectory_steps"),
+    ("--clusters", "agent.n_clusters"),
+    ("--policy", "agent.policy"),
+    ("--learner", "learner"),
+    ("--robot", "env.robot.preset"),
+    ("--record", "record.every"),
+];
+
+/// Flags common to `train` and `eval`. Parameter flags override the config file.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// The world to run in.
+    #[arg(
+        long,
+        default_value = DEFAULT_WORLD,
+        value_name = "PATH|NAME",
+        help = "World: a file (.toml, .wld, .map, ROS .yaml) or a shipped world's name \
+                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag)"
+    )]
+    pub world: String,
+    /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
+    /// Policy steps to run [default: 100000, i.e. about 10 km at 0.10 m per step].
+    #[arg(long, value_name = "N")]
+    pub steps: Option<u64>,
+    /// Seed of every random stream; the same seed gives the same run, bit for bit [default: 0].
+    #[arg(long, value_name = "S")]
+    pub seed: Option<u64>,
+    /// Kohonen clusters N (discrete states), `agent.n_clusters` [default: 30].
+    #[arg(long, value_name = "N")]
+    pub clusters: Option<u64>,
+    /// Learning policy, `agent.policy`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = parse_policy,
+        help = "Learning policy (agent.policy): greedy (the paper's), epsilon_greedy or softmax [default: greedy]"
+    )]
+    pub policy: Option<String>,
+    /// The learner, `learner`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = parse_learner,
+        help = "Learner: kohonen (the paper's), grid (tabular Q(lambda) over [grid] bins per sonar), \
+                linear (linear Q(lambda) over [linear] tile coding) or grow (Kohonen clusters grown on \
+                demand, [grow] max_clusters, threshold) [default: kohonen]"
+    )]
+    pub learner: Option<String>,
+    /// Robot preset, `env.robot.preset`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = parse_robot,
+        help = "Robot preset (env.robot.preset): p2dx (Pioneer 2-DX, 8 front sonars) or disc (0.25 m radius) [default: p2dx]"
+    )]
+    pub robot: Option<String>,
+    /// Steps per learning-curve window (one metrics.csv row) [default: 1000].
+    #[arg(long, value_name = "N")]
+    pub window: Option<u64>,
+    /// Final steps drawn in trajectory.png, 0 for the whole run [default: 3000].
+    #[arg(long, value_name = "N")]
+    pub trajectory_steps: Option<u64>,
+    /// MCAP recording of run.mcap (record.every): off, every (each step) or K (every K-th step)
+    /// [default: every 10].
+    #[arg(long, value_name = "off|every|K", value_parser = parse_record)]
+    pub record: Option<u64>,
+    /// Any config key, as KEY=VALUE with a TOML value (e.g. `--set agent.eta=0.02 --set
+    /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Output folder [default: runs/<world>-<seed>-<UTC time>/].
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Replace the files of an earlier run in --out (otherwise a non-empty folder is refused).
+    #[arg(long)]
+    pub overwrite: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+    /// Print the effective configuration as TOML and exit.
+    #[arg(long)]
+    pub print_config: bool,
+}
+
+impl RunArgs {
+    /// The `--config` file (if any), then every parameter flag, then `--set`, as layers.
+    pub fn layers(&self) -> anyhow::Result<ConfigLayers> {
+        let mut layers = ConfigLayers::new();
+        if let Some(path) = &self.config {
+            layers.add_file(path)?;
+        }
+        for (flag, value) in self.flag_values() {
+            let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map_or(flag, |(_, k)| k);
+            layers.set(key, value, flag)?;
+        }
+        for assignment in &self.set {
+            layers.set_assignment(assignment, "--set")?;
+        }
+        Ok(layers)
+    }
+
+    /// The parameter flags given, with their values.
+    fn flag_values(&self) -> Vec<(&'static str, Value)> {
+        let mut v = Vec::new();
+        let mut push = |flag, value: Option<Value>| {
+            if let Some(value) = value {
+                v.push((flag, value));
+            }
+        };
+        push("--steps", self.steps.map(|x| json!(x)));
+        push("--seed", self.seed.map(|x| json!(x)));
+        push("--window", self.window.map(|x| json!(x)));
+        push("--trajectory-steps", self.trajectory_steps.map(|x| json!(x)));
+        push("--clusters", self.clusters.map(|x| json!(x)));
+        push("--policy", self.policy.clone().map(Value::String));
+        push("--learner", self.learner.clone().map(Value::String));
+        push("--robot", self.robot.clone().map(Value::String));
+        push("--record", self.record.map(|x| json!(x)));
+        v
+    }
+}
+
+/// Parses `--record`: `off` → 0, `every` → 1, `K` → K.
+pub fn parse_record(value: &str) -> Result<u64, String> {
+    parse_record_every(value).ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
+}
+
+/// Parses `--policy` into its canonical name.
+fn parse_policy(name: &str) -> Result<String, String> {
+    PolicyKind::from_name(name).map(|p| p.name().to_owned()).map_err(|e| e.to_string())
+}
+
+/// Parses `--learner` into its canonical name.
+fn parse_learner(name: &str) -> Result<String, String> {
+    LearnerKind::from_name(name).map(|k| k.name().to_owned()).map_err(|e| e.to_string())
+}
+
+/// Checks `--robot` names a preset.
+fn parse_robot(name: &str) -> Result<String, String> {
+    RobotConfig::preset(name)
+        .map(|_| name.to_owned())
+        .map_err(|_| format!("unknown robot preset {name:?} (known presets: {})", ROBOT_PRESETS.join(", ")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_flag_key_is_a_config_key() {
+        let defaults = serde_json::to_value(sonarq::RunConfig::default()).unwrap();
+        for (flag, key) in FLAG_KEYS {
+            let key = key.replace(".preset", "");
+            let found = key.split('.').try_fold(&defaults, |v, part| v.get(part));
+            assert!(found.is_some(), "{flag} sets {key}, which --print-config does not have");
+        }
+    }
+
+    #[test]
+    fn record_values() {
+        assert_eq!(parse_record("off"), Ok(0));
+        assert_eq!(parse_record("every"), Ok(1));
+        assert_eq!(parse_record("25"), Ok(25));
+        assert!(parse_record("sometimes").unwrap_err().contains("sometimes"));
+    }
+}

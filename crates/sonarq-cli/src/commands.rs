@@ -1,0 +1,134 @@
+//! `train` and `eval`: flags → one validated configuration → one job in a locked run folder.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::bail;
+use clap::Parser;
+use serde_json::Value;
+use sonarq::config::ConfigLayers;
+use sonarq::job::adopt_learner;
+use sonarq::learn::AnyLearner;
+use sonarq::run_dir::default_out_base;
+use sonarq::{AnyJob, LoadedWorld, Mode, RunConfig, RunDir, ValidConfig};
+
+use crate::args::RunArgs;
+use crate::progress::{Reporter, install_stop_flag, print_summary};
+use crate::{parse, report};
+
+/// Learn reactive obstacle avoidance (Kohonen states + Q-learning with replacing traces).
+///
+/// Writes agent.json, metrics.csv, summary.json, trajectory.png, learning.png, run.mcap and
+/// config.toml into the output folder. Ctrl-C stops early and still writes everything.
+#[derive(Debug, Parser)]
+#[command(name = "train", version)]
+pub struct TrainCli {
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// Evaluate an agent greedily (no learning) and write summary.json, metrics.csv and the figures.
+#[derive(Debug, Parser)]
+#[command(name = "eval", version)]
+pub struct EvalCli {
+    #[command(flatten)]
+    run: RunArgs,
+    /// The agent checkpoint to evaluate (an agent.json written by `train`, any learner); its
+    /// learner and [agent] parameters are used, and flags may not change them.
+    #[arg(long, value_name = "PATH", required_unless_present_any = ["untrained", "print_config"])]
+    agent: Option<PathBuf>,
+    /// Evaluate a fresh, untrained agent (seeded by --seed) as the baseline.
+    #[arg(long, conflicts_with = "agent")]
+    untrained: bool,
+}
+
+/// The `train` command; `args` starts with the program name.
+pub fn train_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    match parse::<TrainCli>(args) {
+        Ok(cli) => report(train(&cli)),
+        Err(code) => code,
+    }
+}
+
+/// The `eval` command; `args` starts with the program name.
+pub fn eval_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+    match parse::<EvalCli>(args) {
+        Ok(cli) => report(eval(&cli)),
+        Err(code) => code,
+    }
+}
+
+fn train(cli: &TrainCli) -> anyhow::Result<()> {
+    let config = cli.run.layers()?.build()?.validate()?;
+    run_job(&cli.run, config, Mode::Train, None)
+}
+
+fn eval(cli: &EvalCli) -> anyhow::Result<()> {
+    let layers = cli.run.layers()?;
+    let mut config = layers.build()?;
+    let agent = match (&cli.agent, cli.untrained) {
+        (Some(path), _) => {
+            let agent = AnyLearner::load(path)?;
+            let asked = config.clone();
+            adopt_learner(&mut config, &agent);
+            reject_changes_to_the_agent(&layers, &asked, &config)?;
+            Some(agent)
+        }
+        (None, true) => None,
+        (None, false) if cli.run.print_config => None,
+        (None, false) => bail!("give --agent PATH or --untrained"),
+    };
+    run_job(&cli.run, config.validate()?, Mode::Eval, agent)
+}
+
+/// Config keys that describe a trained agent: `eval --agent` takes them from the checkpoint.
+const AGENT_KEYS: [&str; 5] = ["learner", "agent", "grid", "linear", "grow"];
+
+/// Fails if a flag, `--set` or the config file set an agent key to something other than what
+/// the checkpoint holds (e.g. `eval --agent A --clusters 5`).
+fn reject_changes_to_the_agent(
+    layers: &ConfigLayers,
+    asked: &RunConfig,
+    adopted: &RunConfig,
+) -> anyhow::Result<()> {
+    let (asked, adopted) = (serde_json::to_value(asked)?, serde_json::to_value(adopted)?);
+    let at = |v: &Value, key: &str| key.split('.').try_fold(v, |v, part| v.get(part)).cloned();
+    for key in layers.keys() {
+        if !AGENT_KEYS.iter().any(|k| key == *k || key.starts_with(&format!("{k}."))) {
+            continue;
+        }
+        let (want, have) = (at(&asked, key), at(&adopted, key));
+        if want != have {
+            let show = |v: Option<Value>| v.map_or_else(|| "nothing".to_owned(), |v| v.to_string());
+            bail!(
+                "`{key}` = {} cannot change the agent of --agent, which has {}: a trained agent is evaluated as it is",
+                show(want),
+                show(have)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `--print-config`, or the job in its run folder with Ctrl-C handling, progress display and the
+/// closing summary.
+fn run_job(args: &RunArgs, config: ValidConfig, mode: Mode, agent: Option<AnyLearner>) -> anyhow::Result<()> {
+    if args.print_config {
+        print!("{}", config.to_toml_string()?);
+        return Ok(());
+    }
+    let world = LoadedWorld::resolve(&args.world)?;
+    let out = match &args.out {
+        Some(dir) => RunDir::prepare(dir, args.overwrite)?,
+        None => RunDir::fresh(&default_out_base(&world.stem(), config.seed))?,
+    };
+    let out_path = out.path().to_owned();
+    let stop = install_stop_flag()?;
+    let mut reporter = Reporter::new(args.quiet, config.steps);
+    let job = AnyJob { world, config, mode, agent, out: Some(out) };
+    let result = job.execute(&stop, &mut |p| reporter.update(p));
+    reporter.finish();
+    print_summary(&result?.summary, &out_path, args.quiet);
+    Ok(())
+}

@@ -1,0 +1,6 @@
+//! The command line end to end (one test binary: every extra one is another link of rapier).
+
+mod common;
+mod convert;
+mod learners;
+mod train;
