@@ -7,7 +7,8 @@
 //!   traces, [`Agent`](learn::Agent) and its checkpoints;
 //! - [`sim`] (`sonarq-sim`): worlds, the robot, sonars, motion, failure, recovery, `Env`, `VecEnv`;
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
-//! - [`config`] (the one configuration schema and its layers), [`run`] (the training/evaluation
+//! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
+//!   stuck or unreliable), [`run`] (the training/evaluation
 //!   loop), [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`]
 //!   (one whole run), [`worlds`] (shipped worlds and loading a world argument), [`scene`]
 //!   (plain-data views for the recorder), [`error`].
@@ -15,6 +16,7 @@
 //! The command line lives in the `sonarq-cli` crate, not here: this library has no clap,
 //! progress bar or signal handler.
 
+pub mod behaviour;
 pub mod config;
 pub mod error;
 pub mod job;

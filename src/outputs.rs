@@ -10,9 +10,10 @@ use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
 use sonarq_sim::{MetricsSummary, World};
 
+use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
-use crate::run::{Mode, RunOutcome, WindowRow, failures_per_100m};
+use crate::run::{Mode, RunOutcome, WindowRow};
 
 /// File names inside a run folder.
 pub mod files {
@@ -32,22 +33,6 @@ pub mod files {
     pub const CONFIG: &str = "config.toml";
     /// Every file a run may write (what `--overwrite` removes before a new run).
     pub const ALL: [&str; 7] = [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG];
-}
-
-/// A set of figures with the derived failure rate.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Figures {
-    /// The accumulated figures.
-    #[serde(flatten)]
-    pub figures: MetricsSummary,
-    /// `100 · failures / distance_m`.
-    pub failures_per_100m: f64,
-}
-
-impl From<MetricsSummary> for Figures {
-    fn from(figures: MetricsSummary) -> Self {
-        Self { figures, failures_per_100m: failures_per_100m(&figures) }
-    }
 }
 
 /// `summary.json`.
@@ -78,9 +63,12 @@ pub struct Summary {
     pub planned_steps: u64,
     /// Whole-run figures (`steps` is the number actually run).
     #[serde(flatten)]
-    pub total: Figures,
+    pub total: MetricsSummary,
     /// Figures of the final 10 % of the planned steps; null if the run stopped before them.
-    pub last_window: Option<Figures>,
+    pub last_window: Option<MetricsSummary>,
+    /// What the robot did over the run: `wander`, `circle`, `stuck` or `unreliable` (see
+    /// [`Behaviour`]).
+    pub behaviour: Behaviour,
     /// Policy steps per wall-clock second (recovery moves not counted).
     pub steps_per_s: f64,
     /// Wall-clock seconds of the loop.
@@ -117,8 +105,9 @@ impl Summary {
             },
             trained_policy: outcome.agent.agent_config().policy.name(),
             planned_steps: config.steps,
-            total: outcome.total.into(),
-            last_window: outcome.last_window.map(Figures::from),
+            total: outcome.total,
+            last_window: outcome.last_window,
+            behaviour: Behaviour::of(&outcome.total, outcome.last_window.as_ref()),
             steps_per_s: if outcome.wall_time_s > 0.0 { steps as f64 / outcome.wall_time_s } else { 0.0 },
             wall_time_s: outcome.wall_time_s,
             interrupted: outcome.interrupted,
@@ -136,7 +125,7 @@ impl Summary {
 }
 
 /// The columns of `metrics.csv`, in order.
-pub const METRICS_COLUMNS: [&str; 13] = [
+pub const METRICS_COLUMNS: [&str; 16] = [
     "window",
     "end_step",
     "steps",
@@ -148,7 +137,10 @@ pub const METRICS_COLUMNS: [&str; 13] = [
     "recovery_moves",
     "mean_distance_between_failures_m",
     "coverage",
+    "visited_cells",
+    "free_cells",
     "failures_per_100m",
+    "failures_per_1000_steps",
     "cumulative_distance_m",
 ];
 
@@ -160,7 +152,7 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
         let f = &w.figures;
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             w.window,
             w.end_step,
             f.steps,
@@ -172,7 +164,10 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
             f.recovery_moves,
             f.mean_distance_between_failures_m,
             f.coverage,
-            w.failures_per_100m,
+            f.visited_cells,
+            f.free_cells,
+            f.failures_per_100m,
+            f.failures_per_1000_steps,
             w.cumulative_distance_m
         );
     }
@@ -216,7 +211,7 @@ pub fn write_outputs<L: Learner>(
         .iter()
         .map(|w| LearningPoint {
             distance_m: w.cumulative_distance_m,
-            failures_per_100m: w.failures_per_100m,
+            failures_per_100m: w.figures.failures_per_100m,
             m_per_failure: w.figures.mean_distance_between_failures_m,
         })
         .collect();

@@ -35,8 +35,6 @@ pub struct WindowRow {
     pub end_step: u64,
     /// Distance driven by policy actions since the run began, metres.
     pub cumulative_distance_m: f64,
-    /// Failures per 100 m driven in this window.
-    pub failures_per_100m: f64,
     /// The window's own figures.
     #[serde(flatten)]
     pub figures: MetricsSummary,
@@ -238,11 +236,6 @@ fn window_metrics(row: &WindowRow) -> WindowMetrics {
     }
 }
 
-/// `100 · failures / distance`, 0 when nothing was driven.
-pub fn failures_per_100m(figures: &MetricsSummary) -> f64 {
-    if figures.distance_m > 0.0 { 100.0 * figures.failures as f64 / figures.distance_m } else { 0.0 }
-}
-
 /// The loop's bookkeeping: whole-run, window and tail metrics and the trajectory tail.
 struct LoopState {
     planned: u64,
@@ -312,7 +305,6 @@ impl LoopState {
             window: self.windows.len() as u64,
             end_step,
             cumulative_distance_m: self.total.summary().distance_m,
-            failures_per_100m: failures_per_100m(&figures),
             figures,
         };
         self.windows.push(row);

@@ -36,10 +36,7 @@ fn every_learner_is_bit_deterministic_and_seeded() {
         let b = any_job(Mode::Train, config(kind, 5, 4000), None);
         let c = any_job(Mode::Train, config(kind, 6, 4000), None);
         assert_eq!(a.outcome.agent.checkpoint_json(), b.outcome.agent.checkpoint_json(), "{kind:?}");
-        assert_eq!(
-            a.summary.total.figures.distance_m.to_bits(),
-            b.summary.total.figures.distance_m.to_bits()
-        );
+        assert_eq!(a.summary.total.distance_m.to_bits(), b.summary.total.distance_m.to_bits());
         assert_ne!(a.outcome.agent.checkpoint_json(), c.outcome.agent.checkpoint_json(), "{kind:?}");
         assert_eq!(a.summary.learner, kind.name());
         assert_eq!(a.outcome.agent.kind(), kind);

@@ -26,7 +26,7 @@ fn training_at_least_halves_the_failure_rate_on_three_seeds() {
         let (b, a) = (before.total.failures_per_100m, after.total.failures_per_100m);
         eprintln!(
             "seed {seed}: untrained {b:.2} failures/100 m (coverage {:.2}), trained {a:.2} (coverage {:.2})",
-            before.total.figures.coverage, after.total.figures.coverage
+            before.total.coverage, after.total.coverage
         );
         assert!(a <= 0.5 * b, "seed {seed}: trained {a:.2} vs untrained {b:.2} failures per 100 m");
     }

@@ -144,7 +144,8 @@ impl RunArgs {
 
 /// Parses `--record`: `off` → 0, `every` → 1, `K` → K.
 pub fn parse_record(value: &str) -> Result<u64, String> {
-    parse_record_every(value).ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
+    parse_record_every(value)
+        .ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
 }
 
 /// Parses `--policy` into its canonical name.

@@ -105,7 +105,7 @@ pub fn print_summary(summary: &Summary, out: &Path, quiet: bool) {
     if quiet {
         return;
     }
-    let t = &summary.total.figures;
+    let t = &summary.total;
     let stopped = if summary.interrupted { " (interrupted)" } else { "" };
     eprintln!(
         "{} steps{stopped} in {:.2} s ({} steps/s): {:.1} m driven, {} failures ({} collisions), {:.2} failures/100 m, coverage {:.0} %",
@@ -115,15 +115,16 @@ pub fn print_summary(summary: &Summary, out: &Path, quiet: bool) {
         t.distance_m,
         t.failures,
         t.collisions,
-        summary.total.failures_per_100m,
+        t.failures_per_100m,
         100.0 * t.coverage
     );
     if let Some(last) = &summary.last_window {
         eprintln!(
             "last 10 %: {:.2} failures/100 m, {:.1} m/failure",
-            last.failures_per_100m, last.figures.mean_distance_between_failures_m
+            last.failures_per_100m, last.mean_distance_between_failures_m
         );
     }
+    eprintln!("behaviour: {}", summary.behaviour.name());
     eprintln!("outputs in {}", out.display());
 }
 

@@ -97,9 +97,9 @@ pub fn layers(
                 Some((old, new)) => {
                     warn_deprecated(py, old, new)?;
                     if let (&"record", Value::String(s)) = (old, &value) {
-                        value = parse_record_every(s)
-                            .map(Value::from)
-                            .ok_or_else(|| BindError::Value(format!("`record` must be off, every or a number, got {s:?}")))?;
+                        value = parse_record_every(s).map(Value::from).ok_or_else(|| {
+                            BindError::Value(format!("`record` must be off, every or a number, got {s:?}"))
+                        })?;
                     }
                     (*new).to_owned()
                 }

@@ -195,7 +195,9 @@ impl PyEnv {
     /// The world.
     #[getter]
     fn world(&self) -> PyWorld {
-        PyWorld { inner: sonarq::LoadedWorld::new(Arc::clone(self.inner.world()), self.inner.world().source()) }
+        PyWorld {
+            inner: sonarq::LoadedWorld::new(Arc::clone(self.inner.world()), self.inner.world().source()),
+        }
     }
 }
 

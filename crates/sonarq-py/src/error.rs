@@ -99,7 +99,8 @@ pub fn from_facade(err: sonarq::Error) -> BindError {
         sonarq::Error::OutDirInUse { .. } => {
             BindError::Os(std::io::Error::new(std::io::ErrorKind::AlreadyExists, err.to_string()))
         }
-        other @ (sonarq::Error::Config { .. } | sonarq::Error::Invalid { .. } | sonarq::Error::Key { .. }) => {
+        other
+        @ (sonarq::Error::Config { .. } | sonarq::Error::Invalid { .. } | sonarq::Error::Key { .. }) => {
             BindError::Value(other.to_string())
         }
     }

@@ -34,12 +34,15 @@ pub fn train(
     let out = match out.filter(|o| !o.is_none()) {
         None => None,
         Some(o) if o.is_instance_of::<pyo3::types::PyBool>() => match o.extract::<bool>() {
-            Ok(true) => Some(RunDir::fresh(&default_out_base(&world.stem(), config.seed)).map_err(from_facade)?),
+            Ok(true) => {
+                Some(RunDir::fresh(&default_out_base(&world.stem(), config.seed)).map_err(from_facade)?)
+            }
             _ => None,
         },
         Some(o) => {
-            let dir: PathBuf =
-                o.extract().map_err(|_| BindError::Type("`out` must be a folder path, True or None".into()))?;
+            let dir: PathBuf = o
+                .extract()
+                .map_err(|_| BindError::Type("`out` must be a folder path, True or None".into()))?;
             Some(RunDir::prepare(&dir, overwrite).map_err(from_facade)?)
         }
     };

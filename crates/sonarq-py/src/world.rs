@@ -30,7 +30,9 @@ pub fn world_arg(world: &Bound<'_, PyAny>) -> BindResult<LoadedWorld> {
     } else if let Ok(path) = world.extract::<PathBuf>() {
         path.display().to_string()
     } else {
-        return Err(BindError::Type("`world` must be a sonarq.World, a path or a shipped world's name".into()));
+        return Err(BindError::Type(
+            "`world` must be a sonarq.World, a path or a shipped world's name".into(),
+        ));
     };
     LoadedWorld::resolve(&spec).map_err(from_facade)
 }

@@ -1,5 +1,7 @@
 //! Run metrics as DESIGN.md "Training runs" defines them: distance, failures, collisions,
-//! danger-zone failures, external resets, mean distance between failures, coverage.
+//! danger-zone failures, external resets, mean distance between failures, coverage, and the
+//! rates derived from them. [`MetricsSummary`] is the one shape these figures take everywhere
+//! (`summary.json`, each `metrics.csv` row, the `/metrics` topic).
 
 use std::sync::Arc;
 
@@ -87,6 +89,15 @@ pub struct MetricsSummary {
     pub mean_distance_between_failures_m: f64,
     /// Fraction of the world's free cells the robot's centre visited.
     pub coverage: f64,
+    /// Free 0.5 m cells the robot's centre visited.
+    pub visited_cells: usize,
+    /// The world's free 0.5 m cells (those reachable from the start).
+    pub free_cells: usize,
+    /// `100 · failures / distance_m` (0 when nothing was driven).
+    pub failures_per_100m: f64,
+    /// `1000 · failures / steps` (0 with no step): meaningful even for a pinned robot that
+    /// drives almost no distance.
+    pub failures_per_1000_steps: f64,
 }
 
 /// An accumulator of [`MetricsSummary`] figures; keep one for the whole run and one per
@@ -164,6 +175,10 @@ impl RunMetrics {
             recovery_moves: self.recovery_moves,
             mean_distance_between_failures_m: self.mean_distance_between_failures_m(),
             coverage: self.coverage.fraction(),
+            visited_cells: self.coverage.visited_cells(),
+            free_cells: self.coverage.free_cells(),
+            failures_per_100m: rate(self.failures, self.distance_m / 100.0),
+            failures_per_1000_steps: rate(self.failures, self.steps as f64 / 1000.0),
         }
     }
 
@@ -178,6 +193,11 @@ impl RunMetrics {
         self.recovery_moves = 0;
         self.coverage.clear();
     }
+}
+
+/// `count / per`, 0 when `per` is not positive.
+fn rate(count: u64, per: f64) -> f64 {
+    if per > 0.0 { count as f64 / per } else { 0.0 }
 }
 
 #[cfg(test)]
@@ -232,7 +252,16 @@ mod tests {
         assert!((s.distance_m - 0.35).abs() < 1e-12);
         assert!((s.mean_distance_between_failures_m - 0.175).abs() < 1e-12);
         assert!((s.coverage - 2.0 / 8.0).abs() < 1e-12);
+        assert_eq!((s.visited_cells, s.free_cells), (2, 8));
+        assert!((s.failures_per_100m - 100.0 * 2.0 / 0.35).abs() < 1e-9);
+        assert!((s.failures_per_1000_steps - 500.0).abs() < 1e-12);
         m.clear();
-        assert_eq!(m.summary(), MetricsSummary::default());
+        let cleared = m.summary();
+        assert_eq!(cleared, MetricsSummary { free_cells: 8, ..MetricsSummary::default() });
+        assert_eq!(
+            (cleared.failures_per_100m, cleared.failures_per_1000_steps),
+            (0.0, 0.0),
+            "no division by 0"
+        );
     }
 }
