@@ -202,8 +202,11 @@ def test_no_argument_panics(action: object, pose: tuple[float, float, float], kw
 
 
 def test_the_flat_keywords_of_earlier_versions_still_work_and_warn(box: sonarq.World) -> None:
-    with pytest.warns(DeprecationWarning, match=r"`dropout`.*env\.sonar\.dropout_prob"):
+    with pytest.warns(DeprecationWarning, match="deprecated") as caught:
         old = sonarq.Env(box, seed=2, dropout=0.5, robot="disc")
+    messages = sorted(str(w.message) for w in caught)
+    assert "`dropout`" in messages[0] and "env.sonar.dropout_prob" in messages[0], messages
+    assert "`robot`" in messages[1] and "env.robot.preset" in messages[1], messages
     new = sonarq.Env(box, seed=2, env={"sonar": {"dropout_prob": 0.5}, "robot": {"preset": "disc"}})
     rng = np.random.default_rng(3)
     for a in rng.integers(0, 3, 200):
@@ -222,7 +225,11 @@ def test_config_dicts_files_and_keywords_mean_the_same(box: sonarq.World, tmp_pa
     by_keywords = sonarq.Env(box, seed=4, env={"sonar": {"rays": 3, "dropout_prob": 0.2}})
     runs = []
     for env in (by_file, by_dict, by_keywords):
-        runs.append(np.concatenate([env.step(0)[0] for _ in range(20)]))
+        readings = []
+        for a in [1, 2, 0] * 7:
+            ranges, _, failure, _ = env.step(a)
+            readings.append(env.recover() if failure else ranges)
+        runs.append(np.concatenate(readings))
     np.testing.assert_array_equal(runs[0], runs[1])
     np.testing.assert_array_equal(runs[0], runs[2])
     merged = sonarq.Env(box, config=file, env={"sonar": {"rays": 1}})

@@ -101,7 +101,7 @@ def test_a_killed_run_keeps_its_completed_chunks(tmp_path: Path) -> None:
     out = tmp_path / "killed"
     code = (
         "import sonarq; "
-        f"sonarq.train(world='corridor', steps=10**9, out={str(out)!r}, record={'every': 1}, window=200)"
+        f"sonarq.train(world='corridor', steps=10**9, out={str(out)!r}, record={{'every': 1}}, window=200)"
     )
     proc = subprocess.Popen([sys.executable, "-c", code])
     mcap = out / "run.mcap"

@@ -93,6 +93,8 @@ pub fn layers(
         let mut value = to_value(&value, &key)?;
         let dotted = match shape {
             Keywords::Agent if !AGENT_TOP_LEVEL.contains(&key.as_str()) => format!("agent.{key}"),
+            // `record` is both a table (`record={"every": 1}`) and an old flat keyword.
+            _ if value.is_object() => key.clone(),
             _ => match DEPRECATED_KEYWORDS.iter().find(|(old, _)| *old == key) {
                 Some((old, new)) => {
                     warn_deprecated(py, old, new)?;
