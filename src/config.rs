@@ -132,9 +132,9 @@ impl RunConfig {
         self.agent.validate()?;
         match self.learner {
             LearnerKind::Kohonen => {}
-            LearnerKind::Grid => self.grid.validate(self.agent.n_inputs)?,
-            LearnerKind::Linear => self.linear.validate(self.agent.n_inputs)?,
-            LearnerKind::Grow => self.grow.validate()?,
+            LearnerKind::Grid => self.grid.validate(&self.agent)?,
+            LearnerKind::Linear => self.linear.validate(&self.agent)?,
+            LearnerKind::Grow => self.grow.validate(&self.agent)?,
         }
         CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)?;
         self.env.validate()?;

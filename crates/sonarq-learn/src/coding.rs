@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::PAPER_INPUTS;
 use crate::error::{LearnError, Result};
+use crate::input::check_finite;
 
 /// The paper's `RANGE_MIN`, metres.
 pub const RANGE_MIN_M: f64 = 0.15;
@@ -119,12 +120,18 @@ pub fn normalize_into(x: &[f64], out: &mut [f64]) -> Result<()> {
     }
 }
 
-/// Checks that every element of `x` is finite (the error names the first that is not).
-pub fn check_finite(x: &[f64]) -> Result<()> {
-    match x.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(LearnError::NonFiniteInput { index, value: x[index] }),
-        None => Ok(()),
-    }
+/// The bin of one coded input among `bins` equal bins of `[−1, 1]`:
+/// `floor((clip(x, −1, 1) + 1) / 2 · bins)`, the top edge in the last bin (bin 0 when `bins` is 0).
+pub fn uniform_bin(x: f64, bins: usize) -> usize {
+    let u = f64::midpoint(x.clamp(-1.0, 1.0), 1.0);
+    ((u * bins as f64) as usize).min(bins.saturating_sub(1))
+}
+
+/// The cell of a coded input vector on a grid of `bins` bins per input: the mixed-radix number
+/// `Σ_i uniform_bin(x_i) · bins^i` (input 0 the least significant digit). Wraps modulo 2⁶⁴
+/// where `bins^L` does not fit a `usize`; [`GridQ`](crate::GridQ) keeps `bins^L` far below.
+pub fn uniform_cell(x: &[f64], bins: usize) -> usize {
+    x.iter().rev().fold(0_usize, |acc, &v| acc.wrapping_mul(bins).wrapping_add(uniform_bin(v, bins)))
 }
 
 #[cfg(test)]

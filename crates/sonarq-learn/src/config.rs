@@ -3,6 +3,10 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{LearnError, Result};
+use crate::limits::{
+    MAX_ACTIONS, MAX_CLUSTERS, MAX_INPUTS, PAIR_BYTES, WEIGHT_BYTES, at_most, bytes_text, kohonen_bytes,
+    product, within_budget,
+};
 
 /// The paper's input length L, one per front sonar; the hot loops have unrolled code for it.
 pub const PAPER_INPUTS: usize = 8;
@@ -99,19 +103,34 @@ fn check(ok: bool, field: &'static str, value: impl std::fmt::Display, reason: &
 }
 
 impl AgentConfig {
-    /// Checks every field against DESIGN.md's ranges; the error names the first bad field.
+    /// Checks every field against DESIGN.md's ranges and the sizes against their
+    /// [`limits`](crate::limits) ([`MAX_CLUSTERS`], [`MAX_INPUTS`], [`MAX_ACTIONS`], and the
+    /// Kohonen agent's tables within [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES)); the
+    /// error names the first bad field. Nothing is allocated.
     pub fn validate(&self) -> Result<()> {
-        check(self.n_clusters >= 1, "n_clusters", self.n_clusters, "must be >= 1")?;
-        check(self.n_inputs >= 1, "n_inputs", self.n_inputs, "must be >= 1")?;
-        check(self.n_actions >= 1, "n_actions", self.n_actions, "must be >= 1")?;
-        check(self.eta > 0.0 && self.eta <= 1.0, "eta", self.eta, "must be in (0, 1]")?;
-        check(self.alpha > 0.0 && self.alpha <= 1.0, "alpha", self.alpha, "must be in (0, 1]")?;
-        check((0.0..1.0).contains(&self.gamma), "gamma", self.gamma, "must be in [0, 1)")?;
-        check((0.0..=1.0).contains(&self.lam), "lam", self.lam, "must be in [0, 1]")?;
-        check((0.0..=1.0).contains(&self.epsilon), "epsilon", self.epsilon, "must be in [0, 1]")?;
+        let (n, l, m) = (self.n_clusters, self.n_inputs, self.n_actions);
+        check(n >= 1, "agent.n_clusters", n, "must be >= 1")?;
+        check(l >= 1, "agent.n_inputs", l, "must be >= 1")?;
+        check(m >= 1, "agent.n_actions", m, "must be >= 1")?;
+        let pairs = || format!("Q and traces would need {}", bytes_text(product(n, m, PAIR_BYTES)));
+        at_most("agent.n_clusters", n, MAX_CLUSTERS, pairs)?;
+        at_most("agent.n_inputs", l, MAX_INPUTS, || {
+            format!("the weights would need {}", bytes_text(product(n, l, WEIGHT_BYTES)))
+        })?;
+        at_most("agent.n_actions", m, MAX_ACTIONS, pairs)?;
+        within_budget("the kohonen learner's tables", kohonen_bytes(n, l, m), || {
+            format!(
+                "`agent.n_clusters` = {n} × (`agent.n_inputs` = {l} weights + `agent.n_actions` = {m} actions)"
+            )
+        })?;
+        check(self.eta > 0.0 && self.eta <= 1.0, "agent.eta", self.eta, "must be in (0, 1]")?;
+        check(self.alpha > 0.0 && self.alpha <= 1.0, "agent.alpha", self.alpha, "must be in (0, 1]")?;
+        check((0.0..1.0).contains(&self.gamma), "agent.gamma", self.gamma, "must be in [0, 1)")?;
+        check((0.0..=1.0).contains(&self.lam), "agent.lam", self.lam, "must be in [0, 1]")?;
+        check((0.0..=1.0).contains(&self.epsilon), "agent.epsilon", self.epsilon, "must be in [0, 1]")?;
         check(
             self.temperature > 0.0 && self.temperature.is_finite(),
-            "temperature",
+            "agent.temperature",
             self.temperature,
             "must be finite and > 0",
         )?;

@@ -63,9 +63,42 @@ pub enum LearnError {
         /// The valid range.
         reason: &'static str,
     },
-    /// A checkpoint file is not a valid checkpoint.
-    #[error("checkpoint {path}: {reason}")]
-    Checkpoint {
+    /// A size that allocates (clusters, inputs, actions, grid cells, tilings, tiles, features)
+    /// exceeds its limit (the `MAX_*` constants of the `limits` module, e.g.
+    /// [`MAX_CLUSTERS`](crate::MAX_CLUSTERS)).
+    #[error("`{field}` = {value} exceeds the limit of {limit} ({need})")]
+    TooLarge {
+        /// The offending field (`agent.n_clusters`, `grid.bins`, ...) or derived size.
+        field: &'static str,
+        /// The value asked for.
+        value: usize,
+        /// The largest value allowed (given the other sizes, where it depends on them).
+        limit: usize,
+        /// What the value would need (memory, cells), and what the limit depends on.
+        need: String,
+    },
+    /// Sizes each within their own limits whose tables together exceed the memory budget of one
+    /// learner ([`MAX_TABLE_BYTES`](crate::MAX_TABLE_BYTES)).
+    #[error(
+        "{what} ({sizes}) would need {}, over the budget of {} per learner",
+        sonarq_io::format_bytes(*.need_bytes),
+        sonarq_io::format_bytes(*.budget_bytes)
+    )]
+    OverBudget {
+        /// Whose tables (`the kohonen learner's tables`, `a Q-table`).
+        what: &'static str,
+        /// The sizes that multiply up, with their fields.
+        sizes: String,
+        /// The bytes the tables would need (saturating at `u64::MAX`).
+        need_bytes: u64,
+        /// The budget, in bytes.
+        budget_bytes: u64,
+    },
+    /// A checkpoint file holds invalid data: not UTF-8, not JSON, a wrong header, a missing or
+    /// unknown field, a size over its limit, a shape that disagrees with its config. Not an I/O
+    /// failure: the file was read, its contents are wrong.
+    #[error("invalid checkpoint {path}: {reason}")]
+    InvalidCheckpoint {
         /// The file.
         path: PathBuf,
         /// What is wrong with it.
@@ -83,7 +116,8 @@ pub enum LearnError {
         /// The version this build reads and writes.
         supported: u64,
     },
-    /// Reading or writing a file failed.
+    /// Reading or writing a file failed (missing, unreadable, not a regular file, over the size
+    /// limit of its kind).
     #[error("{path}: {source}")]
     Io {
         /// The file.

@@ -4,7 +4,9 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::config::PAPER_INPUTS;
-use crate::error::{LearnError, Result};
+use crate::error::Result;
+use crate::limits::{WEIGHT_BYTES, product, within_budget};
+use crate::matrix::flat_rows;
 use crate::screen::Screen;
 
 /// N weight vectors of length L on the unit sphere; the nearest one to an input wins.
@@ -48,7 +50,7 @@ fn moved(w: f64, x: f64, eta: f64) -> f64 {
 
 /// Eq. 8 on one row, then renormalisation; returns whether the row moved (it keeps its value
 /// when the moved vector has zero length).
-pub(crate) fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
+fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool {
     if let (Ok(row), Ok(x)) =
         (<&mut [f64; PAPER_INPUTS]>::try_from(&mut *row), <&[f64; PAPER_INPUTS]>::try_from(x))
     {
@@ -71,14 +73,19 @@ pub(crate) fn move_and_renormalise(row: &mut [f64], x: &[f64], eta: f64) -> bool
 }
 
 impl KohonenLayer {
-    fn from_weights(weights: Vec<f64>, n_clusters: usize, n_inputs: usize) -> Self {
-        let screen = Screen::new(&weights, n_clusters, n_inputs);
+    /// A layer of flat, row-major weights whose shape and finiteness are already checked.
+    pub(crate) fn from_flat(weights: Vec<f64>, n_inputs: usize) -> Self {
+        let screen = Screen::new(&weights, n_inputs);
         Self { n_inputs, weights, screen }
     }
 
     /// `n_clusters` rows drawn uniformly on the unit sphere S^(L−1) (normalised Gaussian draws,
-    /// row by row).
-    pub fn random(n_clusters: usize, n_inputs: usize, rng: &mut impl Rng) -> Self {
+    /// row by row); an error, before anything is allocated, if the weights would exceed
+    /// [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES).
+    pub fn random(n_clusters: usize, n_inputs: usize, rng: &mut impl Rng) -> Result<Self> {
+        within_budget("a Kohonen layer", product(n_clusters, n_inputs, WEIGHT_BYTES), || {
+            format!("{n_clusters} clusters × {n_inputs} inputs")
+        })?;
         let mut weights = vec![0.0; n_clusters * n_inputs];
         for row in weights.chunks_exact_mut(n_inputs.max(1)) {
             loop {
@@ -95,26 +102,24 @@ impl KohonenLayer {
                 }
             }
         }
-        Self::from_weights(weights, n_clusters, n_inputs)
+        Ok(Self::from_flat(weights, n_inputs))
     }
 
     /// A layer from N rows of length L (checked for shape and finiteness, used as given).
     pub fn from_rows(rows: &[Vec<f64>], n_inputs: usize) -> Result<Self> {
-        let mut weights = Vec::with_capacity(rows.len() * n_inputs);
-        for (j, row) in rows.iter().enumerate() {
-            if row.len() != n_inputs {
-                return Err(LearnError::Shape {
-                    what: "weights",
-                    expected: (rows.len(), n_inputs),
-                    got: (rows.len(), row.len()),
-                });
-            }
-            if let Some(i) = row.iter().position(|w| !w.is_finite()) {
-                return Err(LearnError::NonFiniteEntry { what: "weights", row: j, col: i, value: row[i] });
-            }
-            weights.extend_from_slice(row);
-        }
-        Ok(Self::from_weights(weights, rows.len(), n_inputs))
+        Ok(Self::from_flat(flat_rows("weights", rows, (rows.len(), n_inputs))?, n_inputs))
+    }
+
+    /// The weights, flat and row-major (N rows of L).
+    pub(crate) fn flat(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Appends a cluster at `row` (of length L, finite); the screen grows with it.
+    pub(crate) fn push(&mut self, row: &[f64]) {
+        debug_assert_eq!(row.len(), self.n_inputs, "a new cluster has L weights");
+        self.weights.extend_from_slice(row);
+        self.screen.push_row(row, row.iter().map(|w| w * w).sum());
     }
 
     /// Number of clusters N.
@@ -138,6 +143,14 @@ impl KohonenLayer {
     /// The weights as N rows of length L.
     pub fn rows(&self) -> Vec<Vec<f64>> {
         self.weights.chunks_exact(self.n_inputs.max(1)).map(<[f64]>::to_vec).collect()
+    }
+
+    /// Eq. 7's squared distance `Σ (x̂_i − w_ji)²` from `x_hat` to cluster `j`.
+    ///
+    /// # Panics
+    /// If `j >= n_clusters()`.
+    pub fn squared_distance(&self, j: usize, x_hat: &[f64]) -> f64 {
+        squared_distance(x_hat, self.row(j))
     }
 
     /// Eq. 7: the cluster nearest to `x_hat` in Euclidean distance, ties to the lowest index.
@@ -188,8 +201,8 @@ mod tests {
 
     #[test]
     fn random_rows_are_unit_length_and_seeded() {
-        let a = KohonenLayer::random(30, 8, &mut ChaCha8Rng::seed_from_u64(7));
-        let b = KohonenLayer::random(30, 8, &mut ChaCha8Rng::seed_from_u64(7));
+        let a = KohonenLayer::random(30, 8, &mut ChaCha8Rng::seed_from_u64(7)).unwrap();
+        let b = KohonenLayer::random(30, 8, &mut ChaCha8Rng::seed_from_u64(7)).unwrap();
         assert_eq!(a, b);
         for row in a.rows() {
             let n: f64 = row.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -216,7 +229,7 @@ mod tests {
     #[test]
     fn blocked_search_matches_a_plain_scan_across_block_edges() {
         for n in [1, 7, 8, 9, 30, 200] {
-            let mut layer = KohonenLayer::random(n, 8, &mut ChaCha8Rng::seed_from_u64(2));
+            let mut layer = KohonenLayer::random(n, 8, &mut ChaCha8Rng::seed_from_u64(2)).unwrap();
             let rows = layer.rows();
             for t in 0..100 {
                 let x: Vec<f64> = (0..8).map(|i| f64::from(t * 8 + i).sin()).collect();
@@ -257,7 +270,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         for l in [8, 7] {
             for trial in 0..3000 {
-                let x = KohonenLayer::random(1, l, &mut rng).rows().remove(0);
+                let x = KohonenLayer::random(1, l, &mut rng).unwrap().rows().remove(0);
                 let mut w0: Vec<f64> = x.iter().map(|v| v + rng.random_range(-0.3..0.3)).collect();
                 let mut w1: Vec<f64> = w0.iter().map(|v| v + rng.random_range(-1e-8..1e-8)).collect();
                 for w in [&mut w0, &mut w1] {
@@ -298,7 +311,7 @@ mod tests {
             eta in 0.001_f64..1.0,
         ) {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let mut layer = KohonenLayer::random(n, l, &mut rng);
+            let mut layer = KohonenLayer::random(n, l, &mut rng).unwrap();
             for _ in 0..200 {
                 let mut x: Vec<f64> = (0..l).map(|_| rng.random_range(-1.0..1.0)).collect();
                 crate::coding::normalize_into(&x.clone(), &mut x).unwrap();
@@ -330,7 +343,7 @@ mod tests {
     #[test]
     fn from_rows_checks_shape_and_finiteness() {
         let err = KohonenLayer::from_rows(&[vec![1.0, 0.0], vec![1.0]], 2).unwrap_err();
-        assert!(matches!(err, LearnError::Shape { what: "weights", .. }), "{err}");
+        assert!(matches!(err, crate::LearnError::Shape { what: "weights", .. }), "{err}");
         let err = KohonenLayer::from_rows(&[vec![1.0, f64::NAN]], 2).unwrap_err();
         assert!(err.to_string().contains("weights`[0][1]"), "{err}");
     }

@@ -9,38 +9,49 @@
 //!
 //! Baselines for comparison sit behind the same [`Learner`] trait: [`GridQ`] (tabular Q(λ) over a
 //! uniform grid of the coded inputs) and [`LinearQ`] (linear Q(λ) over tile coding), and one of
-//! the paper's future directions, [`GrowQ`] (a Kohonen layer that grows its clusters, module
-//! [`grow_q`]); [`AnyLearner`] loads any checkpoint.
+//! the paper's future directions, [`GrowQ`] (a Kohonen layer that grows its clusters);
+//! [`AnyLearner`] loads any checkpoint.
 //!
-//! Modules: [`config`] (parameters and validation), [`coding`], [`kohonen`], [`screen`] (the
-//! f32 pre-filter of the winner search), [`qtable`], [`policy`] (greedy, ε-greedy, softmax), [`td`] (the Q(λ) update every
-//! tabular learner shares),
-//! [`agent`], [`checkpoint`], [`learner`] (the trait,
-//! [`AnyLearner`]), [`grid_q`], [`linear_q`], [`error`].
+//! Modules, each importing only those below it:
+//!
+//! - [`learners`]: the registry ([`AnyLearner`]) over one file per learner — [`learners::kohonen`]
+//!   ([`Agent`]), [`learners::grid`], [`learners::linear`], [`learners::grow`];
+//! - [`checkpoint`]: the one checkpoint envelope (header, body, capped reads);
+//! - [`learner`]: the [`Learner`] trait, [`Decision`], [`FailureUpdate`], [`LearnerKind`];
+//! - [`td`] (the Q(λ) update every tabular learner shares), [`policy`] (greedy, ε-greedy,
+//!   softmax), [`qtable`], [`kohonen`] (the layer) and [`screen`] (the f32 pre-filter of its
+//!   winner search), [`coding`], [`input`] (the input and reward checks);
+//! - [`config`] (parameters and validation), [`limits`] (the bound on every size that
+//!   allocates), [`error`].
 
-pub mod agent;
 pub mod checkpoint;
 pub mod coding;
 pub mod config;
 pub mod error;
-pub mod grid_q;
-pub mod grow_q;
+pub mod input;
 pub mod kohonen;
 pub mod learner;
-pub mod linear_q;
+pub mod learners;
+pub mod limits;
+mod matrix;
 pub mod policy;
 pub mod qtable;
 pub mod screen;
 pub mod td;
 
-pub use agent::{Agent, Decision, FailureUpdate};
-pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION};
+pub use checkpoint::{
+    CHECKPOINT_FORMAT, CHECKPOINT_VERSION, LEARNER_FORMAT, LEARNER_VERSION, MAX_CHECKPOINT_BYTES,
+};
 pub use coding::{CoarseCoder, RANGE_MAX_M, RANGE_MIN_M};
 pub use config::{AgentConfig, PolicyKind};
 pub use error::{LearnError, Result};
-pub use grid_q::{GridConfig, GridQ};
-pub use grow_q::{GrowConfig, GrowQ};
 pub use kohonen::KohonenLayer;
-pub use learner::{AnyLearner, Learner, LearnerKind};
-pub use linear_q::{LinearConfig, LinearQ, TraceKind};
+pub use learner::{Decision, FailureUpdate, Learner, LearnerKind};
+pub use learners::{
+    Agent, AnyLearner, GridConfig, GridQ, GrowConfig, GrowQ, LinearConfig, LinearQ, TraceKind,
+};
+pub use limits::{
+    MAX_ACTIONS, MAX_CLUSTERS, MAX_FEATURES, MAX_GRID_CELLS, MAX_INPUTS, MAX_TABLE_BYTES, MAX_TILES,
+    MAX_TILINGS,
+};
 pub use qtable::{QTable, TRACE_FLOOR};

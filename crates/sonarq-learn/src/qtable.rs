@@ -4,6 +4,8 @@ use nalgebra::DMatrix;
 use rand::{Rng, RngExt};
 
 use crate::error::{LearnError, Result};
+use crate::limits::{PAIR_BYTES, product, within_budget};
+use crate::matrix::flat_rows;
 
 /// Traces below this are flushed to exact zero.
 ///
@@ -33,34 +35,72 @@ impl PartialEq for QTable {
     }
 }
 
-fn check_matrix(what: &'static str, rows: &[Vec<f64>], shape: (usize, usize)) -> Result<()> {
-    let bad_shape = |got_cols| LearnError::Shape { what, expected: shape, got: (rows.len(), got_cols) };
-    if rows.len() != shape.0 {
-        return Err(bad_shape(rows.first().map_or(0, Vec::len)));
+/// Checks that every trace is in [0, 1].
+fn check_trace_range(traces: &[f64]) -> Result<()> {
+    match traces.iter().find(|v| !(0.0..=1.0).contains(*v)) {
+        Some(bad) => Err(LearnError::OutOfRange {
+            what: "traces",
+            value: bad.to_string(),
+            reason: "must be in [0, 1]",
+        }),
+        None => Ok(()),
     }
-    for (j, row) in rows.iter().enumerate() {
-        if row.len() != shape.1 {
-            return Err(bad_shape(row.len()));
-        }
-        if let Some(i) = row.iter().position(|v| !v.is_finite()) {
-            return Err(LearnError::NonFiniteEntry { what, row: j, col: i, value: row[i] });
-        }
-    }
-    Ok(())
+}
+
+/// The flat indices of the non-zero entries.
+fn nonzero(traces: &DMatrix<f64>) -> Vec<usize> {
+    (0..traces.len()).filter(|&i| traces.as_slice()[i] != 0.0).collect()
 }
 
 impl QTable {
-    /// Q and traces all zero.
-    pub fn zeros(n_clusters: usize, n_actions: usize) -> Self {
+    /// Q and traces all zero; an error, before anything is allocated, if the two tables would
+    /// exceed [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES).
+    pub fn zeros(n_clusters: usize, n_actions: usize) -> Result<Self> {
+        within_budget("a Q-table", product(n_clusters, n_actions, PAIR_BYTES), || {
+            format!("{n_clusters} states × {n_actions} actions")
+        })?;
         let zeros = DMatrix::zeros(n_actions, n_clusters);
-        Self { q: zeros.clone(), traces: zeros, active: Vec::new() }
+        Ok(Self { q: zeros.clone(), traces: zeros, active: Vec::new() })
     }
 
-    /// Q uniform in [−0.1, 0.1] (row by row), traces zero.
-    pub fn random(n_clusters: usize, n_actions: usize, rng: &mut impl Rng) -> Self {
-        let mut table = Self::zeros(n_clusters, n_actions);
+    /// Q uniform in [−0.1, 0.1] (row by row), traces zero; errors as [`zeros`](Self::zeros).
+    pub fn random(n_clusters: usize, n_actions: usize, rng: &mut impl Rng) -> Result<Self> {
+        let mut table = Self::zeros(n_clusters, n_actions)?;
         table.q.iter_mut().for_each(|v| *v = rng.random_range(-0.1..=0.1));
-        table
+        Ok(table)
+    }
+
+    /// A table from flat, row-major Q and traces of `n_clusters × n_actions` entries each, already
+    /// checked for shape and finiteness (checkpoint loading); the traces must be in [0, 1].
+    pub(crate) fn from_flat(
+        n_clusters: usize,
+        n_actions: usize,
+        q: Vec<f64>,
+        traces: Vec<f64>,
+    ) -> Result<Self> {
+        let entries = n_clusters.checked_mul(n_actions);
+        for (what, v) in [("q", &q), ("traces", &traces)] {
+            if Some(v.len()) != entries {
+                let got = (v.len() / n_actions.max(1), n_actions);
+                return Err(LearnError::Shape { what, expected: (n_clusters, n_actions), got });
+            }
+        }
+        check_trace_range(&traces)?;
+        // Row-major N × M is column-major M × N: the storage as it is.
+        let q = DMatrix::from_vec(n_actions, n_clusters, q);
+        let traces = DMatrix::from_vec(n_actions, n_clusters, traces);
+        let active = nonzero(&traces);
+        Ok(Self { q, traces, active })
+    }
+
+    /// Q, flat and row-major (N rows of M).
+    pub(crate) fn q_flat(&self) -> &[f64] {
+        self.q.as_slice()
+    }
+
+    /// The traces, flat and row-major (N rows of M).
+    pub(crate) fn traces_flat(&self) -> &[f64] {
+        self.traces.as_slice()
     }
 
     /// Number of clusters N.
@@ -168,25 +208,20 @@ impl QTable {
         to_rows(&self.traces)
     }
 
-    /// Replaces Q (N rows of M, finite); traces are kept.
+    /// Replaces Q (N rows of M, finite); traces are kept. On error nothing changes.
     pub fn set_q_rows(&mut self, rows: &[Vec<f64>]) -> Result<()> {
-        check_matrix("q", rows, (self.n_clusters(), self.n_actions()))?;
-        self.q = from_rows(rows, self.n_actions());
+        let (n, m) = (self.n_clusters(), self.n_actions());
+        self.q = DMatrix::from_vec(m, n, flat_rows("q", rows, (n, m))?);
         Ok(())
     }
 
-    /// Replaces the traces (N rows of M, each in [0, 1]).
+    /// Replaces the traces (N rows of M, each in [0, 1]). On error nothing changes.
     pub fn set_trace_rows(&mut self, rows: &[Vec<f64>]) -> Result<()> {
-        check_matrix("traces", rows, (self.n_clusters(), self.n_actions()))?;
-        if let Some(&bad) = rows.iter().flatten().find(|v| !(0.0..=1.0).contains(*v)) {
-            return Err(LearnError::OutOfRange {
-                what: "traces",
-                value: bad.to_string(),
-                reason: "must be in [0, 1]",
-            });
-        }
-        self.traces = from_rows(rows, self.n_actions());
-        self.active = (0..self.traces.len()).filter(|&i| self.traces.as_slice()[i] != 0.0).collect();
+        let (n, m) = (self.n_clusters(), self.n_actions());
+        let traces = flat_rows("traces", rows, (n, m))?;
+        check_trace_range(&traces)?;
+        self.traces = DMatrix::from_vec(m, n, traces);
+        self.active = nonzero(&self.traces);
         Ok(())
     }
 }
@@ -208,16 +243,12 @@ fn to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.column_iter().map(|c| c.iter().copied().collect()).collect()
 }
 
-fn from_rows(rows: &[Vec<f64>], n_cols: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(n_cols, rows.len(), |i, j| rows[j][i])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn table(q: &[[f64; 2]]) -> QTable {
-        let mut t = QTable::zeros(q.len(), 2);
+        let mut t = QTable::zeros(q.len(), 2).unwrap();
         t.set_q_rows(&q.iter().map(|r| r.to_vec()).collect::<Vec<_>>()).unwrap();
         t
     }

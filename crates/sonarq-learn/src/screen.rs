@@ -7,7 +7,7 @@
 //! by column (padded to whole [`LANES`] blocks, padding scores +∞), and their squared norms; it
 //! scores every cluster in f32 and keeps those within a margin of the lowest score. The
 //! margin bounds twice the f32 rounding error of a score, so the exact winner always survives.
-//! On x86-64 with AVX2 and FMA the paper's L = 8 takes the explicit-vector pass in [`avx2`];
+//! On x86-64 with AVX2 and FMA the paper's L = 8 takes the explicit-vector pass in `avx2`;
 //! everywhere else a portable pass, compiled for the widest SIMD found at run time.
 
 #[cfg(target_arch = "x86_64")]
@@ -267,30 +267,44 @@ fn margin_scale(n_inputs: usize) -> f64 {
 }
 
 impl Screen {
-    /// A screen of `weights` (N rows of length L, row-major in one slice).
-    pub fn new(weights: &[f64], n_clusters: usize, n_inputs: usize) -> Self {
-        let blocks = n_clusters.div_ceil(LANES);
-        let mut norms = vec![[f32::INFINITY; LANES]; blocks];
-        for j in 0..n_clusters {
-            norms[j / LANES][j % LANES] = 0.0;
-        }
+    /// A screen of `weights`: N = `weights.len() / n_inputs` rows of length L = `n_inputs`,
+    /// row-major in one slice (so that its size is bounded by the weights it screens).
+    pub fn new(weights: &[f64], n_inputs: usize) -> Self {
         let mut screen = Self {
-            n_clusters,
+            n_clusters: 0,
             n_inputs,
-            columns: vec![[0.0; LANES]; blocks * n_inputs],
-            norms,
+            columns: Vec::new(),
+            norms: Vec::new(),
             max_norm2: 0.0,
             margin_scale: margin_scale(n_inputs),
-            scores: vec![[0.0; LANES]; blocks],
+            scores: Vec::new(),
             x32: vec![0.0; n_inputs],
             arch: pulp::Arch::new(),
             #[cfg(target_arch = "x86_64")]
             avx2: pulp::x86::V3::try_new(),
         };
-        for (j, row) in weights.chunks_exact(n_inputs.max(1)).enumerate().take(n_clusters) {
-            screen.set_row(j, row, row.iter().map(|w| w * w).sum());
+        let n_clusters = weights.len().checked_div(n_inputs).unwrap_or(0);
+        let blocks = n_clusters.div_ceil(LANES);
+        screen.columns.reserve_exact(blocks * n_inputs);
+        screen.norms.reserve_exact(blocks);
+        screen.scores.reserve_exact(blocks);
+        for row in weights.chunks_exact(n_inputs.max(1)).take(n_clusters) {
+            screen.push_row(row, row.iter().map(|w| w * w).sum());
         }
         screen
+    }
+
+    /// Appends a cluster with weight row `row` (whose squared norm is `norm2`).
+    pub fn push_row(&mut self, row: &[f64], norm2: f64) {
+        let j = self.n_clusters;
+        if j.is_multiple_of(LANES) {
+            // A new block: padding lanes score +∞ and never survive.
+            self.columns.extend(std::iter::repeat_n([0.0; LANES], self.n_inputs));
+            self.norms.push([f32::INFINITY; LANES]);
+            self.scores.push([0.0; LANES]);
+        }
+        self.n_clusters += 1;
+        self.set_row(j, row, norm2);
     }
 
     /// Copies row `j` (whose squared norm is `norm2`) into the screen.
@@ -362,7 +376,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         for n in [1, 7, 8, 9, 30, 200] {
             let weights: Vec<f64> = (0..n * PAPER_INPUTS).map(|_| rng.random_range(-1.0..1.0)).collect();
-            let mut fast = Screen::new(&weights, n, PAPER_INPUTS);
+            let mut fast = Screen::new(&weights, PAPER_INPUTS);
             if fast.avx2.is_none() {
                 return; // this CPU has no AVX2: only the portable pass exists
             }

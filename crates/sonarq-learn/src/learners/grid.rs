@@ -12,19 +12,16 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{Decision, FailureUpdate};
+use crate::checkpoint::{self, Checkpointed, checked_previous};
+use crate::coding::{uniform_bin, uniform_cell};
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
-use crate::learner::{
-    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input, check_learner_header, check_reward,
-    to_pretty_json,
-};
+use crate::input::{check_input, check_reward};
+use crate::learner::{Decision, FailureUpdate, Learner, LearnerKind};
+use crate::limits::{MAX_GRID_CELLS, PAIR_BYTES, product, within_budget};
+use crate::matrix::{Rows, RowsOf};
 use crate::qtable::QTable;
 use crate::td::{learn_failure, learn_step};
-
-/// The most grid cells a [`GridQ`] may have (`bins^L`): 2²² cells × M actions stay well under
-/// a gigabyte of Q and traces.
-pub const MAX_GRID_CELLS: usize = 1 << 22;
 
 /// The grid's parameters (`[grid]` in a run config).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,23 +38,32 @@ impl Default for GridConfig {
 }
 
 impl GridConfig {
-    /// Checks `bins ≥ 1` and that `bins^n_inputs` is at most [`MAX_GRID_CELLS`].
-    pub fn validate(&self, n_inputs: usize) -> Result<()> {
-        if self.bins == 0 {
+    /// Checks `bins ≥ 1`, that the `bins^L` cells are at most [`MAX_GRID_CELLS`] and that their
+    /// Q and traces fit [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES) (L and M from
+    /// `agent`). Nothing is allocated.
+    pub fn validate(&self, agent: &AgentConfig) -> Result<()> {
+        let (bins, l, m) = (self.bins, agent.n_inputs, agent.n_actions);
+        if bins == 0 {
             return Err(LearnError::InvalidConfig {
                 field: "grid.bins",
-                value: self.bins.to_string(),
+                value: bins.to_string(),
                 reason: "must be >= 1",
             });
         }
-        if self.cells(n_inputs).is_none_or(|c| c > MAX_GRID_CELLS) {
-            return Err(LearnError::InvalidConfig {
+        let Some(cells) = self.cells(l).filter(|&c| c <= MAX_GRID_CELLS) else {
+            let cells = self.cells(l).map_or_else(|| "more than 2^64".to_owned(), |c| c.to_string());
+            return Err(LearnError::TooLarge {
                 field: "grid.bins",
-                value: self.bins.to_string(),
-                reason: "bins^n_inputs must be at most 2^22 cells",
+                value: bins,
+                limit: max_bins(l),
+                need: format!(
+                    "`agent.n_inputs` = {l}: {bins}^{l} = {cells} cells, over the limit of {MAX_GRID_CELLS}"
+                ),
             });
-        }
-        Ok(())
+        };
+        within_budget("the grid learner's tables", product(cells, m, PAIR_BYTES), || {
+            format!("`grid.bins`^`agent.n_inputs` = {bins}^{l} = {cells} cells × `agent.n_actions` = {m}")
+        })
     }
 
     /// `bins^n_inputs`, or `None` on overflow.
@@ -68,14 +74,28 @@ impl GridConfig {
     /// The bin of one coded input: `floor((clip(x, −1, 1) + 1) / 2 · bins)`, the top edge in the
     /// last bin.
     pub fn bin(&self, x: f64) -> usize {
-        let u = f64::midpoint(x.clamp(-1.0, 1.0), 1.0);
-        ((u * self.bins as f64) as usize).min(self.bins - 1)
+        uniform_bin(x, self.bins)
     }
 
     /// The cell of a coded input vector: `Σ_i bin(x_i) · bins^i`.
     pub fn cell(&self, x: &[f64]) -> usize {
-        x.iter().rev().fold(0, |acc, &v| acc * self.bins + self.bin(v))
+        uniform_cell(x, self.bins)
     }
+}
+
+/// The most bins per input whose `bins^n_inputs` cells are at most [`MAX_GRID_CELLS`] (1 when
+/// even 2 bins are too many).
+fn max_bins(n_inputs: usize) -> usize {
+    let fits = |b: usize| {
+        u32::try_from(n_inputs).ok().and_then(|n| b.checked_pow(n)).is_some_and(|c| c <= MAX_GRID_CELLS)
+    };
+    // Binary search for the last `b` that fits, in [1, MAX_GRID_CELLS] (1 always fits).
+    let (mut lo, mut hi) = (1, MAX_GRID_CELLS);
+    while lo < hi {
+        let mid = lo + (hi - lo).div_ceil(2);
+        if fits(mid) { lo = mid } else { hi = mid - 1 }
+    }
+    lo
 }
 
 /// Tabular Q(λ) with replacing traces over a uniform grid of the coded inputs.
@@ -109,32 +129,15 @@ impl PartialEq for GridQ {
     }
 }
 
-/// The on-disk layout of a grid checkpoint.
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct GridFile {
-    format: String,
-    version: u64,
-    learner: String,
-    config: AgentConfig,
-    grid: GridConfig,
-    /// `bins^L` rows of M.
-    q: Vec<Vec<f64>>,
-    /// `bins^L` rows of M.
-    traces: Vec<Vec<f64>>,
-    previous: Option<[usize; 2]>,
-    rng: ChaCha8Rng,
-}
-
 impl GridQ {
     /// A fresh learner: Q uniform in [−0.1, 0.1] from `ChaCha8Rng::seed_from_u64(seed)`, as the
     /// Kohonen agent's table. `config.n_clusters` and `config.eta` are not used.
     pub fn new(config: AgentConfig, grid: GridConfig, seed: u64) -> Result<Self> {
         config.validate()?;
-        grid.validate(config.n_inputs)?;
+        grid.validate(&config)?;
         let cells = grid.cells(config.n_inputs).unwrap_or(0);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let table = QTable::random(cells, config.n_actions, &mut rng);
+        let table = QTable::random(cells, config.n_actions, &mut rng)?;
         Ok(Self { config, grid, table, previous: None, rng })
     }
 
@@ -161,24 +164,50 @@ impl GridQ {
 
     /// Parses a checkpoint written by [`Learner::checkpoint_json`]; `path` only labels errors.
     pub fn from_checkpoint_json(text: &str, path: &Path) -> Result<Self> {
-        let bad = |reason: String| LearnError::Checkpoint { path: path.to_owned(), reason };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-        check_learner_header(&value, LearnerKind::Grid, path)?;
-        let file: GridFile = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
-        let in_file = |e: LearnError| bad(e.to_string());
-        file.config.validate().map_err(in_file)?;
-        file.grid.validate(file.config.n_inputs).map_err(in_file)?;
-        let cells = file.grid.cells(file.config.n_inputs).unwrap_or(0);
-        let mut table = QTable::zeros(cells, file.config.n_actions);
-        table.set_q_rows(&file.q).map_err(in_file)?;
-        table.set_trace_rows(&file.traces).map_err(in_file)?;
-        let previous = match file.previous {
-            Some([k, a]) if k < cells && a < file.config.n_actions => Some((k, a)),
-            Some([k, a]) => return Err(bad(format!("`previous` = [{k}, {a}] is out of range"))),
-            None => None,
-        };
-        Ok(Self { config: file.config, grid: file.grid, table, previous, rng: file.rng })
+        checkpoint::from_json(text, path)
+    }
+}
+
+/// The body of a grid checkpoint (after the header); matrices are lists of rows.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GridBody<M> {
+    config: AgentConfig,
+    grid: GridConfig,
+    /// `bins^L` rows of M.
+    q: M,
+    /// `bins^L` rows of M.
+    traces: M,
+    previous: Option<[usize; 2]>,
+    rng: ChaCha8Rng,
+}
+
+impl Checkpointed for GridQ {
+    const KIND: LearnerKind = LearnerKind::Grid;
+    type Body<'a> = GridBody<RowsOf<'a>>;
+    type Read = GridBody<Rows>;
+
+    fn body(&self) -> GridBody<RowsOf<'_>> {
+        let m = self.config.n_actions;
+        GridBody {
+            config: self.config.clone(),
+            grid: self.grid,
+            q: RowsOf { data: self.table.q_flat(), n_cols: m },
+            traces: RowsOf { data: self.table.traces_flat(), n_cols: m },
+            previous: self.previous.map(|(k, a)| [k, a]),
+            rng: self.rng.clone(),
+        }
+    }
+
+    fn from_body(body: GridBody<Rows>) -> Result<Self> {
+        body.config.validate()?;
+        body.grid.validate(&body.config)?;
+        let (cells, m) = (body.grid.cells(body.config.n_inputs).unwrap_or(0), body.config.n_actions);
+        let q = body.q.checked("q", (cells, m))?;
+        let traces = body.traces.checked("traces", (cells, m))?;
+        let previous = checked_previous(body.previous, cells, m)?;
+        let table = QTable::from_flat(cells, m, q, traces)?;
+        Ok(Self { config: body.config, grid: body.grid, table, previous, rng: body.rng })
     }
 }
 
@@ -232,17 +261,7 @@ impl Learner for GridQ {
     }
 
     fn checkpoint_json(&self) -> String {
-        to_pretty_json(&GridFile {
-            format: LEARNER_FORMAT.to_owned(),
-            version: LEARNER_VERSION,
-            learner: LearnerKind::Grid.name().to_owned(),
-            config: self.config.clone(),
-            grid: self.grid,
-            q: self.table.q_rows(),
-            traces: self.table.trace_rows(),
-            previous: self.previous.map(|(k, a)| [k, a]),
-            rng: self.rng.clone(),
-        })
+        checkpoint::to_json(self)
     }
 }
 
@@ -271,10 +290,26 @@ mod tests {
     }
 
     #[test]
-    fn validation_names_the_field() {
-        assert!(GridConfig { bins: 0 }.validate(8).unwrap_err().to_string().contains("grid.bins"));
-        assert!(GridConfig { bins: 10 }.validate(8).is_err(), "10^8 cells is too many");
-        GridConfig { bins: 6 }.validate(8).expect("6^8 = 1.7 M cells is fine");
+    fn validation_names_the_field_the_value_and_the_limit() {
+        let agent = AgentConfig::default();
+        assert!(GridConfig { bins: 0 }.validate(&agent).unwrap_err().to_string().contains("grid.bins"));
+        let msg = GridConfig { bins: 10 }.validate(&agent).unwrap_err().to_string();
+        assert!(
+            msg.contains("`grid.bins` = 10 exceeds the limit of 6") && msg.contains("100000000 cells"),
+            "{msg}"
+        );
+        GridConfig { bins: 6 }.validate(&agent).expect("6^8 = 1.7 M cells is fine");
+        let many = AgentConfig { n_actions: 200, ..AgentConfig::default() };
+        let msg = GridConfig { bins: 6 }.validate(&many).unwrap_err().to_string();
+        assert!(msg.contains("1679616 cells × `agent.n_actions` = 200") && msg.contains("budget"), "{msg}");
+    }
+
+    #[test]
+    fn the_bin_limit_is_the_largest_that_fits() {
+        assert_eq!(max_bins(1), MAX_GRID_CELLS);
+        assert_eq!(max_bins(2), 2048);
+        assert_eq!(max_bins(8), 6);
+        assert_eq!((max_bins(22), max_bins(23), max_bins(usize::MAX)), (2, 1, 1));
     }
 
     #[test]

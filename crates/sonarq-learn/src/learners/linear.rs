@@ -22,14 +22,16 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{Decision, FailureUpdate};
+use crate::checkpoint::{self, Checkpointed};
+use crate::coding::uniform_cell;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
-use crate::grid_q::GridConfig;
-use crate::learner::{
-    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input, check_learner_header, check_reward,
-    to_pretty_json,
+use crate::input::{check_input, check_reward};
+use crate::learner::{Decision, FailureUpdate, Learner, LearnerKind};
+use crate::limits::{
+    MAX_FEATURES, MAX_TILES, MAX_TILINGS, PAIR_BYTES, at_most, bytes_text, product, within_budget,
 };
+use crate::matrix::{Rows, RowsOf};
 use crate::policy::select_action;
 use crate::qtable::{TRACE_FLOOR, argmax};
 
@@ -64,25 +66,46 @@ impl Default for LinearConfig {
     }
 }
 
-/// The most features per action a [`LinearQ`] may have.
-pub const MAX_FEATURES: usize = 1 << 22;
+/// The bins per input of the cell [`LinearQ`] reports as its state, for logs only.
+const RECORDED_BINS: usize = 3;
 
 impl LinearConfig {
-    /// Checks `tilings ≥ 1`, `tiles ≥ 1` and the feature count.
-    pub fn validate(&self, n_inputs: usize) -> Result<()> {
-        let field = |field, value: usize, reason| {
-            Err(LearnError::InvalidConfig { field, value: value.to_string(), reason })
+    /// Checks `1 ≤ tilings ≤` [`MAX_TILINGS`], `1 ≤ tiles ≤` [`MAX_TILES`], the features per
+    /// action F (at most [`MAX_FEATURES`]) and that the M × F weights and traces fit
+    /// [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES) (L and M from `agent`). Nothing is
+    /// allocated.
+    pub fn validate(&self, agent: &AgentConfig) -> Result<()> {
+        let (l, m) = (agent.n_inputs, agent.n_actions);
+        let field = |field, value: usize| {
+            Err(LearnError::InvalidConfig { field, value: value.to_string(), reason: "must be >= 1" })
         };
         if self.tilings == 0 {
-            return field("linear.tilings", self.tilings, "must be >= 1");
+            return field("linear.tilings", self.tilings);
         }
         if self.tiles == 0 {
-            return field("linear.tiles", self.tiles, "must be >= 1");
+            return field("linear.tiles", self.tiles);
         }
-        if self.n_features_checked(n_inputs).is_none_or(|f| f > MAX_FEATURES) {
-            return field("linear.tiles", self.tiles, "too many features (at most 2^22 per action)");
-        }
-        Ok(())
+        // The fewest features a tiling can have: one tile per input and side, side ≥ 2.
+        let at_least = |n: usize| {
+            format!(
+                "weights and traces would need at least {}",
+                bytes_text(product(n, l.saturating_mul(m), PAIR_BYTES))
+            )
+        };
+        at_most("linear.tilings", self.tilings, MAX_TILINGS, || at_least(self.tilings.saturating_mul(2)))?;
+        at_most("linear.tiles", self.tiles, MAX_TILES, || at_least(self.tiles.saturating_add(1)))?;
+        let features = self.n_features_checked(l);
+        let describe = || {
+            format!(
+                "from `linear.tilings` = {}, `linear.tiles` = {}, `linear.pairs` = {} over `agent.n_inputs` = {l}",
+                self.tilings, self.tiles, self.pairs
+            )
+        };
+        at_most("linear features per action", features.unwrap_or(usize::MAX), MAX_FEATURES, describe)?;
+        let features = features.unwrap_or(usize::MAX);
+        within_budget("the linear learner's tables", product(features, m, PAIR_BYTES), || {
+            format!("{features} features × `agent.n_actions` = {m}")
+        })
     }
 
     fn n_features_checked(&self, n_inputs: usize) -> Option<usize> {
@@ -101,10 +124,10 @@ impl LinearConfig {
         self.n_features_checked(n_inputs).unwrap_or(usize::MAX)
     }
 
-    /// Active features per input: `tilings · (L + pairs·(L − 1))`.
+    /// Active features per input: `tilings · (L + pairs·(L − 1))` (saturating).
     pub fn n_active(&self, n_inputs: usize) -> usize {
         let pairs = if self.pairs { n_inputs.saturating_sub(1) } else { 0 };
-        self.tilings * (n_inputs + pairs)
+        self.tilings.saturating_mul(n_inputs.saturating_add(pairs))
     }
 
     /// The tile of `x` along one dimension of tiling `j` with offset factor `displacement`.
@@ -116,8 +139,13 @@ impl LinearConfig {
     }
 
     /// The active feature indices of coded input `x`, in a fixed order, into `out` (cleared).
+    /// None for a config that fails [`validate`](Self::validate) on `x.len()` inputs.
     pub fn features_into(&self, x: &[f64], out: &mut Vec<usize>) {
         out.clear();
+        let valid = (1..=MAX_TILINGS).contains(&self.tilings) && (1..=MAX_TILES).contains(&self.tiles);
+        if !valid || self.n_features_checked(x.len()).is_none_or(|f| f > MAX_FEATURES) {
+            return;
+        }
         let side = self.tiles + 1;
         let per_input = self.tilings * side;
         for (i, &xi) in x.iter().enumerate() {
@@ -180,26 +208,24 @@ impl PartialEq for LinearQ {
     }
 }
 
+/// The previous step of a trial: its active features and action.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct PreviousStep {
+pub(crate) struct PreviousStep {
     features: Vec<usize>,
     action: usize,
 }
 
-/// The on-disk layout of a linear checkpoint.
+/// The body of a linear checkpoint (after the header); matrices are lists of rows.
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct LinearFile {
-    format: String,
-    version: u64,
-    learner: String,
+pub(crate) struct LinearBody<M> {
     config: AgentConfig,
     linear: LinearConfig,
     /// M rows of F.
-    weights: Vec<Vec<f64>>,
+    weights: M,
     /// M rows of F.
-    traces: Vec<Vec<f64>>,
+    traces: M,
     previous: Option<PreviousStep>,
     rng: ChaCha8Rng,
 }
@@ -210,7 +236,7 @@ impl LinearQ {
     /// `config.n_clusters` and `config.eta` are not used.
     pub fn new(config: AgentConfig, linear: LinearConfig, seed: u64) -> Result<Self> {
         config.validate()?;
-        linear.validate(config.n_inputs)?;
+        linear.validate(&config)?;
         let n_features = linear.n_features(config.n_inputs);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let scale = 1.0 / linear.n_active(config.n_inputs) as f64;
@@ -341,38 +367,58 @@ impl LinearQ {
 
     /// Parses a checkpoint written by [`Learner::checkpoint_json`]; `path` only labels errors.
     pub fn from_checkpoint_json(text: &str, path: &Path) -> Result<Self> {
-        let bad = |reason: String| LearnError::Checkpoint { path: path.to_owned(), reason };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-        check_learner_header(&value, LearnerKind::Linear, path)?;
-        let file: LinearFile = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
-        let in_file = |e: LearnError| bad(e.to_string());
-        file.config.validate().map_err(in_file)?;
-        file.linear.validate(file.config.n_inputs).map_err(in_file)?;
-        let (m, f) = (file.config.n_actions, file.linear.n_features(file.config.n_inputs));
-        let flat = |what: &'static str, rows: &[Vec<f64>]| -> Result<Vec<f64>> {
-            if rows.len() != m || rows.iter().any(|r| r.len() != f) {
-                let got = (rows.len(), rows.first().map_or(0, Vec::len));
-                return Err(LearnError::Shape { what, expected: (m, f), got });
-            }
-            for (r, row) in rows.iter().enumerate() {
-                if let Some(c) = row.iter().position(|v| !v.is_finite()) {
-                    return Err(LearnError::NonFiniteEntry { what, row: r, col: c, value: row[c] });
-                }
-            }
-            Ok(rows.concat())
-        };
-        let weights = flat("weights", &file.weights).map_err(in_file)?;
-        let traces = flat("traces", &file.traces).map_err(in_file)?;
-        if traces.iter().any(|&e| e < 0.0) {
-            return Err(bad("`traces` must be >= 0".to_owned()));
+        checkpoint::from_json(text, path)
+    }
+}
+
+impl Checkpointed for LinearQ {
+    const KIND: LearnerKind = LearnerKind::Linear;
+    type Body<'a> = LinearBody<RowsOf<'a>>;
+    type Read = LinearBody<Rows>;
+
+    fn body(&self) -> LinearBody<RowsOf<'_>> {
+        let f = self.n_features;
+        LinearBody {
+            config: self.config.clone(),
+            linear: self.linear,
+            weights: RowsOf { data: &self.weights, n_cols: f },
+            traces: RowsOf { data: &self.traces, n_cols: f },
+            previous: self
+                .previous
+                .as_ref()
+                .map(|(features, action)| PreviousStep { features: features.clone(), action: *action }),
+            rng: self.rng.clone(),
         }
-        let previous = match file.previous {
-            Some(p) if p.action < m && p.features.iter().all(|&i| i < f) => Some((p.features, p.action)),
-            Some(_) => return Err(bad("`previous` is out of range".to_owned())),
+    }
+
+    fn from_body(body: LinearBody<Rows>) -> Result<Self> {
+        body.config.validate()?;
+        body.linear.validate(&body.config)?;
+        let (m, f) = (body.config.n_actions, body.linear.n_features(body.config.n_inputs));
+        let weights = body.weights.checked("weights", (m, f))?;
+        let traces = body.traces.checked("traces", (m, f))?;
+        if let Some(&bad) = traces.iter().find(|&&e| e < 0.0) {
+            return Err(LearnError::OutOfRange {
+                what: "traces",
+                value: bad.to_string(),
+                reason: "must be >= 0",
+            });
+        }
+        let n_active = body.linear.n_active(body.config.n_inputs);
+        let previous = match body.previous {
+            Some(p) if p.action < m && p.features.len() == n_active && p.features.iter().all(|&i| i < f) => {
+                Some((p.features, p.action))
+            }
+            Some(p) => {
+                return Err(LearnError::OutOfRange {
+                    what: "previous",
+                    value: format!("{} features, action {}", p.features.len(), p.action),
+                    reason: "must hold the active features and an action of the tables",
+                });
+            }
             None => None,
         };
-        let mut learner = Self::from_parts(file.config, file.linear, weights, previous, file.rng);
+        let mut learner = Self::from_parts(body.config, body.linear, weights, previous, body.rng);
         learner.active = (0..traces.len()).filter(|&i| traces[i] != 0.0).collect();
         learner.traces = traces;
         Ok(learner)
@@ -450,28 +496,16 @@ impl Learner for LinearQ {
     }
 
     fn checkpoint_json(&self) -> String {
-        to_pretty_json(&LinearFile {
-            format: LEARNER_FORMAT.to_owned(),
-            version: LEARNER_VERSION,
-            learner: LearnerKind::Linear.name().to_owned(),
-            config: self.config.clone(),
-            linear: self.linear,
-            weights: self.weights(),
-            traces: self.traces(),
-            previous: self
-                .previous
-                .as_ref()
-                .map(|(features, action)| PreviousStep { features: features.clone(), action: *action }),
-            rng: self.rng.clone(),
-        })
+        checkpoint::to_json(self)
     }
 }
 
 impl LinearQ {
-    /// The recorded "state" of `x`: its cell on a 3-bin grid. Only for logs: the learner itself
-    /// generalises over features, not states.
+    /// The recorded "state" of `x`: the mixed-radix cell of its inputs in 3 bins each (the
+    /// [`GridQ`](crate::GridQ) cell with `bins = 3`; wrapping for L > 40). Only for logs: the
+    /// learner itself generalises over features, not states.
     fn state_of(x: &[f64]) -> usize {
-        GridConfig { bins: 3 }.cell(x)
+        uniform_cell(x, RECORDED_BINS)
     }
 }
 

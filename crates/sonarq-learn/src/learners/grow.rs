@@ -11,18 +11,17 @@ use std::path::Path;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use crate::agent::{Decision, FailureUpdate};
-use crate::coding::{normalize_in_place, normalize_into};
+use crate::checkpoint::{self, Checkpointed, checked_previous};
+use crate::coding::normalize_into;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
-use crate::kohonen::move_and_renormalise;
-use crate::learner::{
-    LEARNER_FORMAT, LEARNER_VERSION, Learner, LearnerKind, check_input_length, check_learner_header,
-    check_reward, to_pretty_json,
-};
+use crate::input::{check_length, check_reward};
+use crate::kohonen::KohonenLayer;
+use crate::learner::{Decision, FailureUpdate, Learner, LearnerKind};
+use crate::limits::{MAX_CLUSTERS, PAIR_BYTES, at_most, bytes_text, kohonen_bytes, product, within_budget};
+use crate::matrix::{Rows, RowsOf};
 use crate::qtable::QTable;
 use crate::td::{learn_failure, learn_step};
 
@@ -30,7 +29,7 @@ use crate::td::{learn_failure, learn_step};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GrowConfig {
-    /// The most clusters the layer may grow, ≥ 1.
+    /// The most clusters the layer may grow, from 1 to [`MAX_CLUSTERS`].
     pub max_clusters: usize,
     /// Grow a cluster when the normalised input is farther than this from every cluster
     /// (Euclidean distance between unit vectors, in (0, 2]).
@@ -44,15 +43,26 @@ impl Default for GrowConfig {
 }
 
 impl GrowConfig {
-    /// Checks `max_clusters ≥ 1` and `0 < threshold ≤ 2`.
-    pub fn validate(&self) -> Result<()> {
-        if self.max_clusters == 0 {
+    /// Checks `1 ≤ max_clusters ≤` [`MAX_CLUSTERS`], `0 < threshold ≤ 2`, and that the tables of
+    /// `max_clusters` clusters fit [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES) (L and M
+    /// from `agent`). Nothing is allocated.
+    pub fn validate(&self, agent: &AgentConfig) -> Result<()> {
+        let (n, l, m) = (self.max_clusters, agent.n_inputs, agent.n_actions);
+        if n == 0 {
             return Err(LearnError::InvalidConfig {
                 field: "grow.max_clusters",
-                value: self.max_clusters.to_string(),
+                value: n.to_string(),
                 reason: "must be >= 1",
             });
         }
+        at_most("grow.max_clusters", n, MAX_CLUSTERS, || {
+            format!("Q and traces would need {}", bytes_text(product(n, m, PAIR_BYTES)))
+        })?;
+        within_budget("the grow learner's tables", kohonen_bytes(n, l, m), || {
+            format!(
+                "`grow.max_clusters` = {n} × (`agent.n_inputs` = {l} weights + `agent.n_actions` = {m} actions)"
+            )
+        })?;
         if !(self.threshold > 0.0 && self.threshold <= 2.0) {
             return Err(LearnError::InvalidConfig {
                 field: "grow.threshold",
@@ -79,8 +89,8 @@ impl GrowConfig {
 pub struct GrowQ {
     config: AgentConfig,
     grow: GrowConfig,
-    /// The grown clusters' weights, row-major, `size() × L`.
-    weights: Vec<f64>,
+    /// The clusters grown so far, in the Kohonen layer's storage and screen.
+    layer: KohonenLayer,
     table: QTable,
     previous: Option<(usize, usize)>,
     rng: ChaCha8Rng,
@@ -92,29 +102,11 @@ impl PartialEq for GrowQ {
     fn eq(&self, other: &Self) -> bool {
         self.config == other.config
             && self.grow == other.grow
-            && self.weights == other.weights
+            && self.layer == other.layer
             && self.table == other.table
             && self.previous == other.previous
             && self.rng == other.rng
     }
-}
-
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct GrowFile {
-    format: String,
-    version: u64,
-    learner: String,
-    config: AgentConfig,
-    grow: GrowConfig,
-    /// The grown clusters, rows of L.
-    weights: Vec<Vec<f64>>,
-    /// `max_clusters` rows of M (rows past the grown clusters wait for growth).
-    q: Vec<Vec<f64>>,
-    /// `max_clusters` rows of M.
-    traces: Vec<Vec<f64>>,
-    previous: Option<[usize; 2]>,
-    rng: ChaCha8Rng,
 }
 
 impl GrowQ {
@@ -122,21 +114,12 @@ impl GrowQ {
     /// `max_clusters`, from `ChaCha8Rng::seed_from_u64(seed)`. `config.n_clusters` is not used.
     pub fn new(config: AgentConfig, grow: GrowConfig, seed: u64) -> Result<Self> {
         config.validate()?;
-        grow.validate()?;
+        grow.validate(&config)?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut first = vec![0.0; config.n_inputs];
-        loop {
-            for w in &mut first {
-                *w = StandardNormal.sample(&mut rng);
-            }
-            if first.iter().map(|v| v * v).sum::<f64>() > 1e-24 {
-                break;
-            }
-        }
-        normalize_in_place(&mut first);
-        let table = QTable::random(grow.max_clusters, config.n_actions, &mut rng);
+        let layer = KohonenLayer::random(1, config.n_inputs, &mut rng)?;
+        let table = QTable::random(grow.max_clusters, config.n_actions, &mut rng)?;
         let x_hat = vec![0.0; config.n_inputs];
-        Ok(Self { config, grow, weights: first, table, previous: None, rng, x_hat })
+        Ok(Self { config, grow, layer, table, previous: None, rng, x_hat })
     }
 
     /// The growth parameters.
@@ -146,7 +129,12 @@ impl GrowQ {
 
     /// The grown clusters' weights, rows of L.
     pub fn weights(&self) -> Vec<Vec<f64>> {
-        self.weights.chunks(self.config.n_inputs).map(<[f64]>::to_vec).collect()
+        self.layer.rows()
+    }
+
+    /// The Kohonen layer of the clusters grown so far.
+    pub fn layer(&self) -> &KohonenLayer {
+        &self.layer
     }
 
     /// The Q-table and traces (`max_clusters` rows).
@@ -155,77 +143,85 @@ impl GrowQ {
     }
 
     fn load_input(&mut self, x: &[f64]) -> Result<()> {
-        check_input_length(x, self.config.n_inputs)?;
+        check_length(x, self.config.n_inputs)?;
         normalize_into(x, &mut self.x_hat)
     }
 
-    /// Eq. 7 over the grown clusters: (index, distance), ties to the lowest index.
-    fn winner(&self) -> (usize, f64) {
-        let mut best = (0, f64::INFINITY);
-        for (j, w) in self.weights.chunks(self.config.n_inputs).enumerate() {
-            let d2: f64 = w.iter().zip(&self.x_hat).map(|(a, b)| (a - b) * (a - b)).sum();
-            if d2 < best.1 {
-                best = (j, d2);
-            }
-        }
-        (best.0, best.1.sqrt())
-    }
-
-    /// The winner, after growing a cluster at x̂ if x̂ is farther than the threshold from all.
+    /// The winner, after growing a cluster at x̂ if x̂ is farther than the threshold from all
+    /// (eq. 7 over the grown clusters, through the layer's screened search, ties to the lowest
+    /// index).
     fn winner_or_grow(&mut self) -> usize {
-        let (k, d) = self.winner();
+        let k = self.layer.winner(&self.x_hat);
+        let d = self.layer.squared_distance(k, &self.x_hat).sqrt();
         let has_direction = self.x_hat.iter().any(|&v| v != 0.0);
         if d > self.grow.threshold && self.size() < self.grow.max_clusters && has_direction {
-            self.weights.extend_from_slice(&self.x_hat);
+            self.layer.push(&self.x_hat);
             self.size() - 1
         } else {
             k
         }
     }
 
-    /// Eq. 8 with renormalisation (a zero result keeps the old row).
-    fn update_weights(&mut self, k: usize) {
-        let l = self.config.n_inputs;
-        let eta = self.config.eta;
-        move_and_renormalise(&mut self.weights[k * l..(k + 1) * l], &self.x_hat, eta);
-    }
-
     /// Parses a checkpoint written by [`Learner::checkpoint_json`]; `path` only labels errors.
     pub fn from_checkpoint_json(text: &str, path: &Path) -> Result<Self> {
-        let bad = |reason: String| LearnError::Checkpoint { path: path.to_owned(), reason };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| bad(format!("not valid JSON ({e})")))?;
-        check_learner_header(&value, LearnerKind::Grow, path)?;
-        let file: GrowFile = serde_json::from_value(value).map_err(|e| bad(e.to_string()))?;
-        let in_file = |e: LearnError| bad(e.to_string());
-        file.config.validate().map_err(in_file)?;
-        file.grow.validate().map_err(in_file)?;
-        let (l, n) = (file.config.n_inputs, file.weights.len());
-        if n == 0 || n > file.grow.max_clusters {
-            return Err(bad(format!("`weights` has {n} rows, expected 1 to {}", file.grow.max_clusters)));
+        checkpoint::from_json(text, path)
+    }
+}
+
+/// The body of a grow checkpoint (after the header); matrices are lists of rows.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GrowBody<M> {
+    config: AgentConfig,
+    grow: GrowConfig,
+    /// The grown clusters, rows of L.
+    weights: M,
+    /// `max_clusters` rows of M (rows past the grown clusters wait for growth).
+    q: M,
+    /// `max_clusters` rows of M.
+    traces: M,
+    previous: Option<[usize; 2]>,
+    rng: ChaCha8Rng,
+}
+
+impl Checkpointed for GrowQ {
+    const KIND: LearnerKind = LearnerKind::Grow;
+    type Body<'a> = GrowBody<RowsOf<'a>>;
+    type Read = GrowBody<Rows>;
+
+    fn body(&self) -> GrowBody<RowsOf<'_>> {
+        let (l, m) = (self.config.n_inputs, self.config.n_actions);
+        GrowBody {
+            config: self.config.clone(),
+            grow: self.grow,
+            weights: RowsOf { data: self.layer.flat(), n_cols: l },
+            q: RowsOf { data: self.table.q_flat(), n_cols: m },
+            traces: RowsOf { data: self.table.traces_flat(), n_cols: m },
+            previous: self.previous.map(|(k, a)| [k, a]),
+            rng: self.rng.clone(),
         }
-        if file.weights.iter().flatten().any(|v| !v.is_finite()) || file.weights.iter().any(|r| r.len() != l)
-        {
-            return Err(bad(format!("`weights` rows must hold {l} finite numbers")));
+    }
+
+    fn from_body(body: GrowBody<Rows>) -> Result<Self> {
+        body.config.validate()?;
+        body.grow.validate(&body.config)?;
+        let (l, m, max) = (body.config.n_inputs, body.config.n_actions, body.grow.max_clusters);
+        let n = body.weights.n_rows();
+        if n == 0 || n > max {
+            return Err(LearnError::OutOfRange {
+                what: "weights",
+                value: format!("{n} rows"),
+                reason: "must hold 1 to `grow.max_clusters` rows",
+            });
         }
-        let mut table = QTable::zeros(file.grow.max_clusters, file.config.n_actions);
-        table.set_q_rows(&file.q).map_err(in_file)?;
-        table.set_trace_rows(&file.traces).map_err(in_file)?;
-        let previous = match file.previous {
-            Some([k, a]) if k < n && a < file.config.n_actions => Some((k, a)),
-            Some([k, a]) => return Err(bad(format!("`previous` = [{k}, {a}] is out of range"))),
-            None => None,
-        };
+        let weights = body.weights.checked("weights", (n, l))?;
+        let q = body.q.checked("q", (max, m))?;
+        let traces = body.traces.checked("traces", (max, m))?;
+        let previous = checked_previous(body.previous, n, m)?;
+        let table = QTable::from_flat(max, m, q, traces)?;
         let x_hat = vec![0.0; l];
-        Ok(Self {
-            config: file.config,
-            grow: file.grow,
-            weights: file.weights.concat(),
-            table,
-            previous,
-            rng: file.rng,
-            x_hat,
-        })
+        let layer = KohonenLayer::from_flat(weights, l);
+        Ok(Self { config: body.config, grow: body.grow, layer, table, previous, rng: body.rng, x_hat })
     }
 }
 
@@ -240,7 +236,7 @@ impl Learner for GrowQ {
 
     /// The clusters grown so far.
     fn size(&self) -> usize {
-        self.weights.len() / self.config.n_inputs
+        self.layer.n_clusters()
     }
 
     fn step(&mut self, x: &[f64], reward: f64) -> Result<Decision> {
@@ -249,7 +245,7 @@ impl Learner for GrowQ {
         let k = self.winner_or_grow();
         let c = &self.config;
         let (action, td_error) = learn_step(&mut self.table, k, self.previous, reward, c, &mut self.rng);
-        self.update_weights(k);
+        self.layer.update(k, &self.x_hat, c.eta);
         self.previous = Some((k, action));
         Ok(Decision { action, cluster: k, td_error })
     }
@@ -260,7 +256,7 @@ impl Learner for GrowQ {
         let k = self.winner_or_grow();
         let c = &self.config;
         let td_error = learn_failure(&mut self.table, k, self.previous, reward, c);
-        self.update_weights(k);
+        self.layer.update(k, &self.x_hat, c.eta);
         self.reset_traces();
         Ok(FailureUpdate { cluster: k, td_error })
     }
@@ -272,7 +268,7 @@ impl Learner for GrowQ {
 
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         self.load_input(x)?;
-        let (cluster, _) = self.winner();
+        let cluster = self.layer.winner(&self.x_hat);
         Ok(Decision { action: self.table.greedy(cluster), cluster, td_error: None })
     }
 
@@ -281,18 +277,7 @@ impl Learner for GrowQ {
     }
 
     fn checkpoint_json(&self) -> String {
-        to_pretty_json(&GrowFile {
-            format: LEARNER_FORMAT.to_owned(),
-            version: LEARNER_VERSION,
-            learner: LearnerKind::Grow.name().to_owned(),
-            config: self.config.clone(),
-            grow: self.grow,
-            weights: self.weights(),
-            q: self.table.q_rows(),
-            traces: self.table.trace_rows(),
-            previous: self.previous.map(|(k, a)| [k, a]),
-            rng: self.rng.clone(),
-        })
+        checkpoint::to_json(self)
     }
 }
 
@@ -303,7 +288,7 @@ mod tests {
     fn tiny(threshold: f64, max_clusters: usize) -> GrowQ {
         let config = AgentConfig { n_inputs: 2, n_actions: 2, eta: 0.5, ..AgentConfig::default() };
         let mut g = GrowQ::new(config, GrowConfig { max_clusters, threshold }, 0).unwrap();
-        g.weights = vec![1.0, 0.0];
+        g.layer = KohonenLayer::from_rows(&[vec![1.0, 0.0]], 2).unwrap();
         g
     }
 
@@ -330,10 +315,14 @@ mod tests {
         let mut g = tiny(0.1, 5);
         assert_eq!(g.act(&[0.0, 1.0]).unwrap().cluster, 0);
         assert_eq!(g.size(), 1);
+        let agent = AgentConfig::default();
         let bad = GrowConfig { threshold: 0.0, ..GrowConfig::default() };
-        assert!(bad.validate().unwrap_err().to_string().contains("grow.threshold"));
+        assert!(bad.validate(&agent).unwrap_err().to_string().contains("grow.threshold"));
         let bad = GrowConfig { max_clusters: 0, ..GrowConfig::default() };
-        assert!(bad.validate().unwrap_err().to_string().contains("grow.max_clusters"));
+        assert!(bad.validate(&agent).unwrap_err().to_string().contains("grow.max_clusters"));
+        let bad = GrowConfig { max_clusters: MAX_CLUSTERS + 1, ..GrowConfig::default() };
+        let msg = bad.validate(&agent).unwrap_err().to_string();
+        assert!(msg.contains("`grow.max_clusters` = 1000001 exceeds the limit of 1000000"), "{msg}");
     }
 
     #[test]

@@ -1,35 +1,22 @@
-//! The learning agent: DESIGN.md's `step`, `fail`, `reset_traces`, `act` and `winner`.
+//! The paper's learning agent: DESIGN.md's `step`, `fail`, `reset_traces`, `act` and `winner`,
+//! and its checkpoint body.
+
+use std::path::Path;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
 
+use crate::checkpoint::{self, Checkpointed, checked_previous};
 use crate::coding::normalize_into;
 use crate::config::AgentConfig;
 use crate::error::{LearnError, Result};
+use crate::input::{check_length, check_reward};
 use crate::kohonen::KohonenLayer;
-use crate::learner::{check_input_length, check_reward};
+use crate::learner::{Decision, FailureUpdate, Learner, LearnerKind};
+use crate::matrix::{Rows, RowsOf};
 use crate::qtable::QTable;
 use crate::td::{learn_failure, learn_step};
-
-/// What one learning step decided.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Decision {
-    /// The action to take.
-    pub action: usize,
-    /// The winning cluster (discrete state).
-    pub cluster: usize,
-    /// The TD error δ of this step's Q update; `None` on the first step of a trial.
-    pub td_error: Option<f64>,
-}
-
-/// What a failure update did.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FailureUpdate {
-    /// The winning cluster of the failure input.
-    pub cluster: usize,
-    /// The TD error δ of the terminal update; `None` if the trial had no previous step.
-    pub td_error: Option<f64>,
-}
 
 /// A Kohonen winner-take-all layer feeding a Q-table with replacing traces.
 ///
@@ -70,13 +57,13 @@ impl Agent {
     pub fn new(config: AgentConfig, seed: u64) -> Result<Self> {
         config.validate()?;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let layer = KohonenLayer::random(config.n_clusters, config.n_inputs, &mut rng);
-        let table = QTable::random(config.n_clusters, config.n_actions, &mut rng);
+        let layer = KohonenLayer::random(config.n_clusters, config.n_inputs, &mut rng)?;
+        let table = QTable::random(config.n_clusters, config.n_actions, &mut rng)?;
         Ok(Self::from_parts(config, layer, table, None, rng))
     }
 
-    /// Assembles an agent from validated parts (used by checkpoint loading).
-    pub(crate) fn from_parts(
+    /// Assembles an agent from validated parts.
+    fn from_parts(
         config: AgentConfig,
         layer: KohonenLayer,
         table: QTable,
@@ -89,7 +76,7 @@ impl Agent {
 
     /// Copies `x` into the scratch buffer, normalised; errors on a wrong length or non-finite value.
     fn load_input(&mut self, x: &[f64]) -> Result<()> {
-        check_input_length(x, self.config.n_inputs)?;
+        check_length(x, self.config.n_inputs)?;
         normalize_into(x, &mut self.x_hat)
     }
 
@@ -201,5 +188,129 @@ impl Agent {
     /// Replaces Q (N rows of M, finite). On error nothing changes.
     pub fn set_q(&mut self, rows: &[Vec<f64>]) -> Result<()> {
         self.table.set_q_rows(rows)
+    }
+
+    /// The checkpoint as JSON text (the same as [`Learner::checkpoint_json`]).
+    pub fn to_checkpoint_json(&self) -> String {
+        checkpoint::to_json(self)
+    }
+
+    /// Writes the checkpoint to `path` atomically (temp file, fsync, rename).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        self.save_checkpoint(path)
+    }
+
+    /// Reads a checkpoint written by [`Agent::save`] (at most
+    /// [`MAX_CHECKPOINT_BYTES`](crate::checkpoint::MAX_CHECKPOINT_BYTES)).
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::from_checkpoint_json(&checkpoint::read_text(path)?, path)
+    }
+
+    /// Parses checkpoint text; `path` only labels errors. Checks the header, the config and its
+    /// limits, shapes, finiteness, trace range and the previous (cluster, action), before any
+    /// table is built.
+    pub fn from_checkpoint_json(text: &str, path: &Path) -> Result<Self> {
+        checkpoint::from_json(text, path)
+    }
+}
+
+/// The body of a Kohonen checkpoint (after `format` and `version`); matrices are lists of rows.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct AgentBody<M> {
+    config: AgentConfig,
+    /// N rows of L.
+    weights: M,
+    /// N rows of M.
+    q: M,
+    /// N rows of M.
+    traces: M,
+    /// `[cluster, action]` of the trial's previous step, or null.
+    previous: Option<[usize; 2]>,
+    rng: ChaCha8Rng,
+}
+
+impl Checkpointed for Agent {
+    const KIND: LearnerKind = LearnerKind::Kohonen;
+    type Body<'a> = AgentBody<RowsOf<'a>>;
+    type Read = AgentBody<Rows>;
+
+    fn body(&self) -> AgentBody<RowsOf<'_>> {
+        let (l, m) = (self.config.n_inputs, self.config.n_actions);
+        AgentBody {
+            config: self.config.clone(),
+            weights: RowsOf { data: self.layer.flat(), n_cols: l },
+            q: RowsOf { data: self.table.q_flat(), n_cols: m },
+            traces: RowsOf { data: self.table.traces_flat(), n_cols: m },
+            previous: self.previous.map(|(k, a)| [k, a]),
+            rng: self.rng.clone(),
+        }
+    }
+
+    fn from_body(body: AgentBody<Rows>) -> Result<Self> {
+        body.config.validate()?;
+        let (n, l, m) = (body.config.n_clusters, body.config.n_inputs, body.config.n_actions);
+        let weights = body.weights.checked("weights", (n, l))?;
+        let q = body.q.checked("q", (n, m))?;
+        let traces = body.traces.checked("traces", (n, m))?;
+        let previous = checked_previous(body.previous, n, m)?;
+        let table = QTable::from_flat(n, m, q, traces)?;
+        let layer = KohonenLayer::from_flat(weights, l);
+        Ok(Self::from_parts(body.config, layer, table, previous, body.rng))
+    }
+}
+
+impl Learner for Agent {
+    fn kind(&self) -> LearnerKind {
+        LearnerKind::Kohonen
+    }
+
+    fn agent_config(&self) -> &AgentConfig {
+        self.config()
+    }
+
+    fn size(&self) -> usize {
+        self.config().n_clusters
+    }
+
+    fn step(&mut self, x: &[f64], reward: f64) -> Result<Decision> {
+        Agent::step(self, x, reward)
+    }
+
+    fn fail(&mut self, x: &[f64], reward: f64) -> Result<FailureUpdate> {
+        Agent::fail(self, x, reward)
+    }
+
+    fn reset_traces(&mut self) {
+        Agent::reset_traces(self);
+    }
+
+    fn act(&mut self, x: &[f64]) -> Result<Decision> {
+        let cluster = self.winner(x)?;
+        Ok(Decision { action: self.table().greedy(cluster), cluster, td_error: None })
+    }
+
+    fn q_row(&self, state: usize) -> &[f64] {
+        self.table().row(state)
+    }
+
+    fn checkpoint_json(&self) -> String {
+        self.to_checkpoint_json()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_trait_act_of_the_agent_is_its_greedy_winner() {
+        let mut agent = Agent::new(AgentConfig::default(), 5).unwrap();
+        let x = [0.2, -0.4, -1.0, -1.0, -1.0, -1.0, -0.4, 0.2];
+        let d = Learner::act(&mut agent, &x).unwrap();
+        assert_eq!(d.cluster, agent.winner(&x).unwrap());
+        assert_eq!(d.action, Agent::act(&mut agent, &x).unwrap());
+        assert_eq!(d.td_error, None);
+        assert_eq!(Learner::q_row(&agent, d.cluster), agent.table().row(d.cluster));
     }
 }
