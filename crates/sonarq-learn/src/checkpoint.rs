@@ -14,7 +14,8 @@
 //! every declared size against its [`limits`](crate::limits) and every table against its shape
 //! before it builds anything. Files are read through [`sonarq_io::read_text_capped`] with a cap
 //! of [`MAX_CHECKPOINT_BYTES`]: a directory, device or FIFO is refused before it is opened, and
-//! a huge file is not read whole. Matrices stream into flat vectors as they are parsed.
+//! a huge file is not read whole. Matrices stream into flat vectors as they are parsed (8 bytes
+//! per number, no vector per row, no JSON tree), so parsing holds little more than the numbers.
 
 use std::fmt;
 use std::io;

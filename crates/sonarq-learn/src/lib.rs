@@ -22,7 +22,7 @@
 //!   softmax), [`qtable`], [`kohonen`] (the layer) and [`screen`] (the f32 pre-filter of its
 //!   winner search), [`coding`], [`input`] (the input and reward checks);
 //! - [`config`] (parameters and validation), [`limits`] (the bound on every size that
-//!   allocates), [`error`].
+//!   allocates), `matrix` (private: matrices as rows, checked, stored flat), [`error`].
 
 pub mod checkpoint;
 pub mod coding;
