@@ -51,7 +51,7 @@ impl GridConfig {
             });
         }
         let Some(cells) = self.cells(l).filter(|&c| c <= MAX_GRID_CELLS) else {
-            let cells = self.cells(l).map_or_else(|| "more than 2^64".to_owned(), |c| c.to_string());
+            let cells = self.cells(l).map_or_else(|| format!("more than {}", usize::MAX), |c| c.to_string());
             return Err(LearnError::TooLarge {
                 field: "grid.bins",
                 value: bins,
