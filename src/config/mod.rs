@@ -134,11 +134,9 @@ impl RunConfig {
         self.agent.validate().map_err(|e| learn_field("agent", e))?;
         match self.learner {
             LearnerKind::Kohonen => Ok(()),
-            LearnerKind::Grid => self.grid.validate(self.agent.n_inputs).map_err(|e| learn_field("grid", e)),
-            LearnerKind::Linear => {
-                self.linear.validate(self.agent.n_inputs).map_err(|e| learn_field("linear", e))
-            }
-            LearnerKind::Grow => self.grow.validate().map_err(|e| learn_field("grow", e)),
+            LearnerKind::Grid => self.grid.validate(&self.agent).map_err(|e| learn_field("grid", e)),
+            LearnerKind::Linear => self.linear.validate(&self.agent).map_err(|e| learn_field("linear", e)),
+            LearnerKind::Grow => self.grow.validate(&self.agent).map_err(|e| learn_field("grow", e)),
         }?;
         CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)
             .map_err(|e| learn_field("coding", e))?;
