@@ -19,9 +19,10 @@ help: ## List the targets
 test: lint rust-test py-test py-lint ## The one test command: lint, Rust tests, wheel + pytest, stubs
 
 .PHONY: lint
-lint: ## rustfmt check and clippy with -D warnings
+lint: ## rustfmt check, clippy with -D warnings, rustdoc with -D warnings
 	cargo fmt --all -- --check
 	cargo clippy --workspace --all-targets --locked -- -D warnings
+	RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
 .PHONY: rust-test
 rust-test: ## Rust unit, integration and doc tests (default members: no Python needed)

@@ -35,7 +35,7 @@ pub enum Error {
         /// The dotted key.
         key: String,
         /// Whether the key is unknown, or its value has the wrong type or an invalid value.
-        problem: crate::config::KeyProblem,
+        problem: KeyProblem,
         /// What is wrong.
         message: String,
     },
@@ -86,6 +86,17 @@ impl Error {
     pub fn invalid(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
         Self::Invalid { field: field.to_owned(), value: value.to_string(), reason: reason.into() }
     }
+}
+
+/// What is wrong with a key set by a layer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeyProblem {
+    /// No such key.
+    Unknown,
+    /// The value has the wrong type.
+    Type,
+    /// The value has the right type but is not allowed (e.g. an unknown enum name).
+    Value,
 }
 
 /// Shorthand for results of the facade.

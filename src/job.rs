@@ -173,6 +173,17 @@ fn typed<L: RunLearner + Into<AnyLearner>>(
     Ok(JobResult { summary: result.summary, outcome: result.outcome.map_agent(Into::into) })
 }
 
+/// A fresh learner of `config.learner`, from its `[agent]` and own table, seeded by
+/// `config.seed` (see [`RunConfig::validate_learner`]).
+pub fn fresh_learner(config: &RunConfig) -> Result<AnyLearner> {
+    Ok(match config.learner {
+        LearnerKind::Kohonen => Agent::fresh(config)?.into(),
+        LearnerKind::Grid => GridQ::fresh(config)?.into(),
+        LearnerKind::Linear => LinearQ::fresh(config)?.into(),
+        LearnerKind::Grow => GrowQ::fresh(config)?.into(),
+    })
+}
+
 /// Makes `config` describe `learner` (kind, shared parameters, its own table): what `eval`
 /// does with a loaded checkpoint.
 pub fn adopt_learner(config: &mut RunConfig, learner: &AnyLearner) {

@@ -7,7 +7,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "coarse_code", "train"]
+__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "coarse_code", "config", "train"]
 __version__: str
 
 _Path = str | PathLike[str]
@@ -15,59 +15,66 @@ _Vector = npt.ArrayLike
 
 @final
 class Agent:
-    """A Kohonen winner-take-all layer feeding a Q-table with replacing traces."""
+    """Any learner of the learning core: ``learner="kohonen"`` (the paper's: a Kohonen
+    winner-take-all layer feeding a Q-table with replacing traces), ``"grid"``, ``"linear"`` or
+    ``"grow"``.
 
-    def __new__(
-        cls,
-        *,
-        n_clusters: int = 30,
-        n_inputs: int = 8,
-        n_actions: int = 3,
-        eta: float = 0.01,
-        alpha: float = 0.05,
-        gamma: float = 0.99,
-        lam: float = 0.05,
-        seed: int = 0,
-        bootstrap_on_failure: bool = False,
-        policy: str = "greedy",
-        epsilon: float = 0.1,
-        temperature: float = 1.0,
-        watkins_cut: bool = False,
-    ) -> Self: ...
+    Keywords are the config file's ``[agent]`` keys (``n_clusters=30``, ``n_inputs=8``,
+    ``n_actions=3``, ``eta=0.01``, ``alpha=0.05``, ``gamma=0.99``, ``lam=0.05``,
+    ``policy="greedy"``, ``epsilon``, ``temperature``, ``watkins_cut``,
+    ``bootstrap_on_failure``), plus ``learner``, ``seed`` and the learner's own table
+    (``grid={"bins": 3}``, ``linear={"tilings": 8, ...}``, ``grow={"max_clusters": 60, ...}``).
+    ``config`` is a TOML file's path or a dict shaped like one; keywords win key by key.
+    """
+
+    def __new__(cls, *, config: _Path | dict[str, Any] | None = None, **keywords: Any) -> Self: ...
     def step(self, x: _Vector, reward: float) -> int:
         """One learning step on coded input ``x`` with the reward of the previous action."""
     def fail(self, x: _Vector, reward: float = -1.0) -> None:
-        """The failure step: terminal update, Kohonen update, traces reset."""
+        """The failure step: terminal update, traces reset."""
     def reset_traces(self) -> None:
         """End the trial without a terminal update."""
     def act(self, x: _Vector) -> int:
         """The greedy action for ``x``, without learning."""
+    def state(self, x: _Vector) -> int:
+        """The discrete state ``act(x)`` uses: the winning cluster, or the grid cell."""
     def winner(self, x: _Vector) -> int:
-        """The winning cluster for ``x``, without learning."""
+        """The winning cluster for ``x`` (the same as ``state(x)``)."""
+    def q_values(self, x: _Vector) -> npt.NDArray[np.float64]:
+        """The action values for ``x``, shape (M,), without learning."""
     def save(self, path: _Path) -> None:
-        """Write a checkpoint atomically."""
+        """Write a checkpoint atomically (a symlink is written through)."""
     @staticmethod
     def load(path: _Path) -> Agent:
-        """Read a checkpoint written by ``save``."""
+        """Read a checkpoint of any learner."""
+    @property
+    def learner(self) -> str:
+        """``kohonen``, ``grid``, ``linear`` or ``grow``."""
+    @property
+    def n_states(self) -> int:
+        """Discrete states (clusters, grid cells) or, for ``linear``, features."""
     @property
     def weights(self) -> npt.NDArray[np.float64]:
-        """Kohonen weights, shape (N, L), a copy."""
+        """Kohonen weights (N, L) or linear weights (M, F), a copy (not for ``grid``)."""
     @weights.setter
     def weights(self, value: npt.ArrayLike) -> None: ...
     @property
     def q(self) -> npt.NDArray[np.float64]:
-        """Q values, shape (N, M), a copy."""
+        """The Q-table (states, M), a copy (not for ``linear``)."""
     @q.setter
     def q(self, value: npt.ArrayLike) -> None: ...
     @property
     def traces(self) -> npt.NDArray[np.float64]:
-        """Eligibility traces, shape (N, M), a copy."""
+        """Eligibility traces (states, M), or (M, F) for ``linear``, a copy."""
     @property
     def config(self) -> dict[str, Any]:
-        """The configuration as a dict."""
+        """The ``[agent]`` parameters as a dict."""
+    @property
+    def learner_config(self) -> dict[str, Any] | None:
+        """The learner's own table as a dict; None for ``kohonen``."""
     @property
     def previous(self) -> tuple[int, int] | None:
-        """The previous (cluster, action) of the current trial, or None."""
+        """The previous (state, action) of the current trial, or None."""
 
 def coarse_code(
     ranges: npt.ArrayLike, range_min: float = 0.15, range_max: float = 2.5
@@ -92,7 +99,7 @@ class World:
         """The world's name."""
     @property
     def source(self) -> str:
-        """Where the world was loaded from."""
+        """Where it came from: ``shipped:<name>``, a file's canonical path, or its ``source``."""
     @property
     def bounds(self) -> npt.NDArray[np.float64]:
         """``[x_min, y_min, x_max, y_max]`` in metres."""
@@ -109,32 +116,14 @@ _World = World | _Path
 class Env:
     """One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
 
-    Simulator keywords: robot ("p2dx" or "disc"), sonar_rays, beam_width_deg, max_range,
-    reduction ("nearest", "single", "mean"), noise_std, noise_proportional, angle_noise_deg,
-    dropout, danger_zone, safe_margin, front_clearance, max_recovery_moves, recovery_back_off,
-    recovery_turn_deg.
+    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    (``seed=0``, ``env={"robot": {"preset": "disc"}, "sonar": {"rays": 3, "dropout_prob":
+    0.05}}``, ...), exactly as in the file. The flat keywords of earlier versions (``robot``,
+    ``sonar_rays``, ``max_range``, ``noise_std``, ``dropout``, ...) still work and warn.
     """
 
     def __new__(
-        cls,
-        world: _World,
-        *,
-        seed: int = 0,
-        robot: str = "p2dx",
-        sonar_rays: int = 5,
-        beam_width_deg: float = 15.0,
-        max_range: float = 5.0,
-        reduction: str = "nearest",
-        noise_std: float = 0.0,
-        noise_proportional: float = 0.0,
-        angle_noise_deg: float = 0.0,
-        dropout: float = 0.0,
-        danger_zone: float = 0.15,
-        safe_margin: float = 0.10,
-        front_clearance: float = 0.5,
-        max_recovery_moves: int = 200,
-        recovery_back_off: float = 0.10,
-        recovery_turn_deg: float = 30.0,
+        cls, world: _World, *, config: _Path | dict[str, Any] | None = None, **keywords: Any
     ) -> Self: ...
     def reset(self, *, seed: int | None = None) -> npt.NDArray[np.float64]:
         """Back to the start pose (or a seeded random free pose); ``seed`` reseeds first."""
@@ -183,29 +172,13 @@ class Env:
 
 @final
 class VecEnv:
-    """``n`` environments stepped in parallel with the GIL released; failed ones recover first."""
+    """``n`` environments stepped in parallel with the GIL released; failed ones recover first.
+
+    ``config`` and keywords as for ``Env``.
+    """
 
     def __new__(
-        cls,
-        world: _World,
-        n: int,
-        *,
-        seed: int = 0,
-        robot: str = "p2dx",
-        sonar_rays: int = 5,
-        beam_width_deg: float = 15.0,
-        max_range: float = 5.0,
-        reduction: str = "nearest",
-        noise_std: float = 0.0,
-        noise_proportional: float = 0.0,
-        angle_noise_deg: float = 0.0,
-        dropout: float = 0.0,
-        danger_zone: float = 0.15,
-        safe_margin: float = 0.10,
-        front_clearance: float = 0.5,
-        max_recovery_moves: int = 200,
-        recovery_back_off: float = 0.10,
-        recovery_turn_deg: float = 30.0,
+        cls, world: _World, n: int, *, config: _Path | dict[str, Any] | None = None, **keywords: Any
     ) -> Self: ...
     def reset(self) -> npt.NDArray[np.float64]:
         """Reset every environment; ranges of shape (n, sonars)."""
@@ -225,25 +198,29 @@ class VecEnv:
     @property
     def n_sonars(self) -> int:
         """Number of sonars."""
+    @property
+    def max_range(self) -> float:
+        """Sonar maximum range, metres."""
 
 def train(
     *,
     world: _World,
-    steps: int,
-    seed: int = 0,
-    out: _Path | None = None,
-    config: _Path | None = None,
-    **options: Any,
+    out: _Path | bool | None = None,
+    overwrite: bool = False,
+    config: _Path | dict[str, Any] | None = None,
+    **keywords: Any,
 ) -> dict[str, Any]:
-    """Train with the Rust loop (GIL released); the run's summary as a dict.
+    """Train with the Rust loop (GIL released); the run's ``summary.json`` as a dict.
 
-    ``config`` is a TOML run config used as the base; keywords (n_clusters, eta, alpha, gamma,
-    lam, policy, epsilon, temperature, watkins_cut, bootstrap_on_failure, window,
-    trajectory_steps, range_min, range_max, record, and the simulator keywords of ``Env``)
-    override it. ``learner="grid"`` (tabular Q(lambda) over ``bins`` per sonar) or
-    ``learner="linear"`` (linear Q(lambda) over tile coding: ``tilings``, ``tiles``, ``pairs``,
-    ``traces="replacing"|"accumulating"``) picks a baseline instead of the paper's Kohonen agent
-    (``"kohonen"``); ``learner="grow"`` grows Kohonen clusters on demand (``max_clusters``,
-    ``threshold``). With ``out``, every output file is written there; ``agent.json`` then holds
-    that learner's checkpoint.
+    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    (``steps``, ``seed``, ``learner``, ``window``, ``agent={...}``, ``env={...}``,
+    ``record={"every": 0}``, ...) and win key by key. With ``out``, every output file is written
+    there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
+    fresh ``runs/<world>-<seed>-<time>`` folder). The flat keywords of earlier versions
+    (``n_clusters``, ``bins``, ``record="off"``, ...) still work and warn.
     """
+
+def config(
+    *, config: _Path | dict[str, Any] | None = None, validate: bool = True, **keywords: Any
+) -> dict[str, Any]:
+    """The effective configuration as a dict (what ``train --print-config`` prints)."""

@@ -185,9 +185,18 @@ def test_vec_env_matches_single_envs(box: sonarq.World) -> None:
     pose=st.tuples(*[st.floats(allow_nan=True, allow_infinity=True, width=32)] * 3),
     kwargs=st.dictionaries(
         st.sampled_from(
-            ["rays", "beam_width_deg", "max_range_m", "range_noise_const_m", "dropout_prob", "angle_noise_deg"]
+            [
+                "rays",
+                "beam_width_deg",
+                "max_range_m",
+                "range_noise_const_m",
+                "dropout_prob",
+                "angle_noise_deg",
+            ]
         ),
-        st.one_of(st.integers(-3, 100), st.integers(2**62, 2**70), st.floats(allow_nan=True, allow_infinity=True)),
+        st.one_of(
+            st.integers(-3, 100), st.integers(2**62, 2**70), st.floats(allow_nan=True, allow_infinity=True)
+        ),
         max_size=2,
     ),
 )
@@ -211,7 +220,7 @@ def test_the_flat_keywords_of_earlier_versions_still_work_and_warn(box: sonarq.W
     rng = np.random.default_rng(3)
     for a in rng.integers(0, 3, 200):
         r_old, _, f_old, _ = old.step(int(a))
-        r_new, _, f_new, _ = new.step(int(a))
+        r_new, _, _, _ = new.step(int(a))
         np.testing.assert_array_equal(r_old, r_new)
         if f_old:
             np.testing.assert_array_equal(old.recover(), new.recover())

@@ -10,7 +10,9 @@ import sonarq
 
 def test_train_returns_the_cli_summary_and_writes_outputs(tmp_path) -> None:
     out = tmp_path / "run"
-    summary = sonarq.train(world="corridor", steps=2000, seed=1, out=out, agent={"n_clusters": 20}, window=500)
+    summary = sonarq.train(
+        world="corridor", steps=2000, seed=1, out=out, agent={"n_clusters": 20}, window=500
+    )
     assert summary["steps"] == 2000 and summary["clusters"] == 20 and summary["seed"] == 1
     for f in ["agent.json", "metrics.csv", "summary.json", "trajectory.png", "learning.png", "run.mcap"]:
         assert (out / f).stat().st_size > 0, f
@@ -49,7 +51,10 @@ def test_train_passes_the_learner_and_its_keywords_through(tmp_path) -> None:
         2,
     )
     lin = sonarq.train(
-        world="corridor", steps=500, learner="linear", linear={"tilings": 2, "tiles": 3, "traces": "accumulating"}
+        world="corridor",
+        steps=500,
+        learner="linear",
+        linear={"tilings": 2, "tiles": 3, "traces": "accumulating"},
     )
     assert lin["learner"] == "linear" and lin["states"] == 8 * 2 * 4 + 7 * 2 * 16
     assert sonarq.train(world="corridor", steps=500)["learner"] == "kohonen"

@@ -48,7 +48,9 @@ def exit_or_hit(ox: float, oy: float, dx: float, dy: float, pillar: tuple[float,
 def test_env_reads_each_format_like_its_geometry(name: str) -> None:
     world = sonarq.World.load(DATA / name)
     assert world.segments.shape[1] == 4
-    env = sonarq.Env(DATA / name, env={"robot": {"preset": "disc"}, "sonar": {"rays": 1, "reduction": "single"}})
+    env = sonarq.Env(
+        DATA / name, env={"robot": {"preset": "disc"}, "sonar": {"rays": 1, "reduction": "single"}}
+    )
     for x, y in ((1.0, 2.0), (3.0, 1.0), (2.5, 3.0)):
         ranges = env.set_pose(x, y, 0.0)
         for (mx, my, heading), r in zip(env.sonar_poses(), ranges, strict=True):

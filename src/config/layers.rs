@@ -11,21 +11,10 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use super::RunConfig;
-use crate::error::{Error, Result};
+use crate::error::{Error, KeyProblem, Result};
 
 /// Largest config file read, bytes.
 pub const MAX_CONFIG_BYTES: u64 = 4 * 1024 * 1024;
-
-/// What is wrong with a key set by a layer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum KeyProblem {
-    /// No such key.
-    Unknown,
-    /// The value has the wrong type.
-    Type,
-    /// The value has the right type but is not allowed (e.g. an unknown enum name).
-    Value,
-}
 
 /// Layers of configuration, merged in the order they were added.
 #[derive(Debug, Clone, Default, PartialEq)]

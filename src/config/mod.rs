@@ -44,7 +44,8 @@ use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
 
-pub use layers::{ConfigLayers, KeyProblem};
+pub use crate::error::KeyProblem;
+pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
 
 /// Everything a training or evaluation run needs besides the world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,7 +111,7 @@ impl RunConfig {
         layers.build()
     }
 
-    /// Reads a TOML config file (at most [`layers::MAX_CONFIG_BYTES`]).
+    /// Reads a TOML config file (at most [`MAX_CONFIG_BYTES`]).
     pub fn from_file(path: &Path) -> Result<Self> {
         let mut layers = ConfigLayers::new();
         layers.add_file(path)?;
@@ -131,13 +132,7 @@ impl RunConfig {
         if self.window == 0 {
             return Err(Error::invalid("window", 0, "must be at least 1"));
         }
-        self.agent.validate().map_err(|e| learn_field("agent", e))?;
-        match self.learner {
-            LearnerKind::Kohonen => Ok(()),
-            LearnerKind::Grid => self.grid.validate(&self.agent).map_err(|e| learn_field("grid", e)),
-            LearnerKind::Linear => self.linear.validate(&self.agent).map_err(|e| learn_field("linear", e)),
-            LearnerKind::Grow => self.grow.validate(&self.agent).map_err(|e| learn_field("grow", e)),
-        }?;
+        self.validate_learner()?;
         CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)
             .map_err(|e| learn_field("coding", e))?;
         self.env.validate().map_err(|e| sim_field("env", e))?;
@@ -167,6 +162,20 @@ pub fn parse_record_every(value: &str) -> Option<u64> {
         "off" => Some(0),
         "every" => Some(1),
         k => k.parse().ok(),
+    }
+}
+
+impl RunConfig {
+    /// Checks the learner's part alone (`[agent]` and the chosen learner's table), as a learner
+    /// built outside a run needs: part of [`RunConfig::validate`].
+    pub fn validate_learner(&self) -> Result<()> {
+        self.agent.validate().map_err(|e| learn_field("agent", e))?;
+        match self.learner {
+            LearnerKind::Kohonen => Ok(()),
+            LearnerKind::Grid => self.grid.validate(&self.agent).map_err(|e| learn_field("grid", e)),
+            LearnerKind::Linear => self.linear.validate(&self.agent).map_err(|e| learn_field("linear", e)),
+            LearnerKind::Grow => self.grow.validate(&self.agent).map_err(|e| learn_field("grow", e)),
+        }
     }
 }
 

@@ -90,8 +90,12 @@ pub struct RunArgs {
     /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Output folder [default: runs/<world>-<seed>-<UTC time>/].
-    #[arg(long, value_name = "DIR")]
+    /// Output folder (default: a fresh `runs/WORLD-SEED-UTCTIME` folder).
+    #[arg(
+        long,
+        value_name = "DIR",
+        help = "Output folder [default: a fresh runs/<world>-<seed>-<UTC time>/]"
+    )]
     pub out: Option<PathBuf>,
     /// Replace the files of an earlier run in --out (otherwise a non-empty folder is refused).
     #[arg(long)]

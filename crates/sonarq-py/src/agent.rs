@@ -1,23 +1,37 @@
-//! `sonarq.Agent`: the learning core from Python.
+//! `sonarq.Agent`: every learner of the learning core from Python, behind one class.
+//!
+//! `Agent(learner="kohonen" | "grid" | "linear" | "grow", ...)` builds any learner from the one
+//! config schema (its keywords are the config file's `[agent]` keys, plus `learner`, `seed` and
+//! the learner's own table: `grid={"bins": 4}`, `linear={...}`, `grow={...}`); `Agent.load`
+//! reads any checkpoint. Every learner steps, acts, fails, saves and shows its state the same
+//! way; what one learner does not have (a grid has no weights, a linear learner no Q-table) is a
+//! `ValueError` that says so.
 
 use std::path::PathBuf;
 
-use numpy::PyArray2;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use sonarq::learn::{Agent, AgentConfig, PolicyKind};
+use pyo3::types::PyDict;
+use sonarq::job::fresh_learner;
+use sonarq::learn::{AnyLearner, Learner};
 
 use crate::arrays::{matrix, rows_to_array, vector};
-use crate::error::{BindError, BindResult};
+use crate::config::{Keywords, layers};
+use crate::error::{BindError, BindResult, from_facade};
 
-/// A Kohonen winner-take-all layer feeding a Q-table with replacing traces.
+/// Any learner: the paper's Kohonen agent, or a grid, linear or growing one.
 #[pyclass(name = "Agent", module = "sonarq._sonarq")]
 pub struct PyAgent {
-    pub(crate) inner: Agent,
+    pub(crate) inner: AnyLearner,
 }
 
 impl PyAgent {
     fn input(&self, x: &Bound<'_, PyAny>) -> BindResult<Vec<f64>> {
-        vector(x, "x", self.inner.config().n_inputs)
+        vector(x, "x", self.inner.agent_config().n_inputs)
+    }
+
+    fn lacks(&self, what: &str) -> BindError {
+        BindError::Value(format!("the {} learner has no {what}", self.inner.kind().name()))
     }
 }
 
@@ -29,45 +43,24 @@ fn finite_reward(reward: f64) -> BindResult<f64> {
     }
 }
 
+fn to_py<T: serde::Serialize>(py: Python<'_>, value: &T) -> BindResult<Py<PyAny>> {
+    pythonize::pythonize(py, value).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))
+}
+
 #[pymethods]
 impl PyAgent {
+    /// `Agent(*, config=None, **keywords)`: keywords are `[agent]` keys (`n_clusters`, `eta`,
+    /// `alpha`, `gamma`, `lam`, `policy`, ...), `learner`, `seed`, and the learner's table.
     #[new]
-    #[pyo3(signature = (
-        *, n_clusters = 30, n_inputs = 8, n_actions = 3, eta = 0.01, alpha = 0.05, gamma = 0.99,
-        lam = 0.05, seed = 0, bootstrap_on_failure = false, policy = "greedy", epsilon = 0.1,
-        temperature = 1.0, watkins_cut = false
-    ))]
-    #[expect(clippy::too_many_arguments, reason = "mirrors the keyword-only Python constructor")]
+    #[pyo3(signature = (*, config = None, **keywords))]
     fn new(
-        n_clusters: usize,
-        n_inputs: usize,
-        n_actions: usize,
-        eta: f64,
-        alpha: f64,
-        gamma: f64,
-        lam: f64,
-        seed: u64,
-        bootstrap_on_failure: bool,
-        policy: &str,
-        epsilon: f64,
-        temperature: f64,
-        watkins_cut: bool,
+        py: Python<'_>,
+        config: Option<&Bound<'_, PyAny>>,
+        keywords: Option<&Bound<'_, PyDict>>,
     ) -> BindResult<Self> {
-        let config = AgentConfig {
-            n_clusters,
-            n_inputs,
-            n_actions,
-            eta,
-            alpha,
-            gamma,
-            lam,
-            bootstrap_on_failure,
-            policy: PolicyKind::from_name(policy)?,
-            epsilon,
-            temperature,
-            watkins_cut,
-        };
-        Ok(Self { inner: Agent::new(config, seed)? })
+        let config = layers(py, config, keywords, Keywords::Agent)?.build().map_err(from_facade)?;
+        config.validate_learner().map_err(from_facade)?;
+        Ok(Self { inner: fresh_learner(&config).map_err(from_facade)? })
     }
 
     /// One learning step on coded input `x` with the reward of the previous action; the action.
@@ -92,79 +85,157 @@ impl PyAgent {
     /// The greedy action for `x`, without learning.
     fn act(&mut self, x: &Bound<'_, PyAny>) -> BindResult<usize> {
         let x = self.input(x)?;
-        Ok(self.inner.act(&x)?)
+        Ok(self.inner.act(&x)?.action)
     }
 
-    /// The winning cluster for `x`, without learning.
-    fn winner(&mut self, x: &Bound<'_, PyAny>) -> BindResult<usize> {
+    /// The discrete state `act(x)` uses, without learning: the winning cluster (kohonen, grow),
+    /// the grid cell (grid), or the 3-bin grid cell a linear learner logs.
+    fn state(&mut self, x: &Bound<'_, PyAny>) -> BindResult<usize> {
         let x = self.input(x)?;
-        Ok(self.inner.winner(&x)?)
+        Ok(self.inner.act(&x)?.cluster)
     }
 
-    /// Writes a checkpoint atomically.
+    /// The winning Kohonen cluster for `x` (the same as `state(x)`).
+    fn winner(&mut self, x: &Bound<'_, PyAny>) -> BindResult<usize> {
+        self.state(x)
+    }
+
+    /// The action values for `x`, shape (M,), without learning.
+    fn q_values<'py>(
+        &mut self,
+        py: Python<'py>,
+        x: &Bound<'_, PyAny>,
+    ) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        let x = self.input(x)?;
+        let values = match &mut self.inner {
+            AnyLearner::Linear(l) => l.q_values(&x)?,
+            other => {
+                let state = other.act(&x)?.cluster;
+                other.q_row(state).to_vec()
+            }
+        };
+        Ok(PyArray1::from_vec(py, values))
+    }
+
+    /// Writes a checkpoint atomically (a directory, device or FIFO there is refused; a symlink
+    /// is written through).
     #[expect(clippy::needless_pass_by_value, reason = "pyo3 extracts arguments as owned values")]
     fn save(&self, path: PathBuf) -> BindResult<()> {
-        Ok(self.inner.save(&path)?)
+        Ok(self.inner.save_checkpoint(&path)?)
     }
 
-    /// Reads a checkpoint written by `save`.
+    /// Reads a checkpoint of any learner written by `save` or `train`.
     #[staticmethod]
     #[expect(clippy::needless_pass_by_value, reason = "pyo3 extracts arguments as owned values")]
     fn load(path: PathBuf) -> BindResult<Self> {
-        Ok(Self { inner: Agent::load(&path)? })
+        Ok(Self { inner: AnyLearner::load(&path)? })
     }
 
-    /// Kohonen weights, shape (N, L) (a copy).
+    /// The learner: `kohonen`, `grid`, `linear` or `grow`.
+    #[getter]
+    fn learner(&self) -> &'static str {
+        self.inner.kind().name()
+    }
+
+    /// Discrete states (clusters, grid cells) or, for a linear learner, features.
+    #[getter]
+    fn n_states(&self) -> usize {
+        self.inner.size()
+    }
+
+    /// Weights: Kohonen clusters, shape (N, L) (kohonen, grow), or the linear weights, shape
+    /// (M, F). A copy; the kohonen learner's can be set.
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, &self.inner.weights())
+        let rows = match &self.inner {
+            AnyLearner::Kohonen(a) => a.weights(),
+            AnyLearner::Grow(g) => g.weights(),
+            AnyLearner::Linear(l) => l.weights(),
+            AnyLearner::Grid(_) => return Err(self.lacks("weights")),
+        };
+        rows_to_array(py, &rows)
     }
 
     #[setter]
     fn set_weights(&mut self, value: &Bound<'_, PyAny>) -> BindResult<()> {
-        let c = self.inner.config();
+        let AnyLearner::Kohonen(agent) = &mut self.inner else {
+            return Err(BindError::Value("only the kohonen learner's weights can be set".into()));
+        };
+        let c = agent.config();
         let rows = matrix(value, "weights", c.n_clusters, c.n_inputs)?;
-        Ok(self.inner.set_weights(&rows)?)
+        Ok(agent.set_weights(&rows)?)
     }
 
-    /// Q values, shape (N, M) (a copy).
+    /// The Q-table, shape (states, M) (kohonen, grid, grow). A copy; the kohonen learner's can
+    /// be set.
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, &self.inner.q())
+        let rows = match &self.inner {
+            AnyLearner::Kohonen(a) => a.q(),
+            AnyLearner::Grid(g) => g.table().q_rows(),
+            AnyLearner::Grow(g) => g.table().q_rows(),
+            AnyLearner::Linear(_) => return Err(self.lacks("Q-table (use q_values(x))")),
+        };
+        rows_to_array(py, &rows)
     }
 
     #[setter]
     fn set_q(&mut self, value: &Bound<'_, PyAny>) -> BindResult<()> {
-        let c = self.inner.config();
+        let AnyLearner::Kohonen(agent) = &mut self.inner else {
+            return Err(BindError::Value("only the kohonen learner's Q-table can be set".into()));
+        };
+        let c = agent.config();
         let rows = matrix(value, "q", c.n_clusters, c.n_actions)?;
-        Ok(self.inner.set_q(&rows)?)
+        Ok(agent.set_q(&rows)?)
     }
 
-    /// Eligibility traces, shape (N, M) (a copy).
+    /// Eligibility traces: shape (states, M), or (M, F) for a linear learner (a copy).
     #[getter]
     fn traces<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
-        rows_to_array(py, &self.inner.traces())
+        let rows = match &self.inner {
+            AnyLearner::Kohonen(a) => a.traces(),
+            AnyLearner::Grid(g) => g.table().trace_rows(),
+            AnyLearner::Grow(g) => g.table().trace_rows(),
+            AnyLearner::Linear(l) => l.traces(),
+        };
+        rows_to_array(py, &rows)
     }
 
-    /// The configuration as a dict.
+    /// The `[agent]` parameters as a dict (the config file's keys).
     #[getter]
-    fn config(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        pythonize::pythonize(py, self.inner.config())
-            .map(Bound::unbind)
-            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))
+    fn config(&self, py: Python<'_>) -> BindResult<Py<PyAny>> {
+        to_py(py, self.inner.agent_config())
     }
 
-    /// The previous (cluster, action) of the current trial, or None.
+    /// The learner's own table (`grid`, `linear` or `grow` keys) as a dict; None for kohonen.
     #[getter]
-    fn previous(&self) -> Option<(usize, usize)> {
-        self.inner.previous()
+    fn learner_config(&self, py: Python<'_>) -> BindResult<Option<Py<PyAny>>> {
+        Ok(match &self.inner {
+            AnyLearner::Kohonen(_) => None,
+            AnyLearner::Grid(g) => Some(to_py(py, g.grid())?),
+            AnyLearner::Linear(l) => Some(to_py(py, l.linear())?),
+            AnyLearner::Grow(g) => Some(to_py(py, g.grow())?),
+        })
+    }
+
+    /// The previous (state, action) of the current trial, or None (kohonen, grid, grow; a
+    /// linear learner's previous step is a set of features, not a state).
+    #[getter]
+    fn previous(&self) -> BindResult<Option<(usize, usize)>> {
+        match &self.inner {
+            AnyLearner::Kohonen(a) => Ok(a.previous()),
+            AnyLearner::Grid(g) => Ok(g.previous()),
+            AnyLearner::Grow(g) => Ok(g.previous()),
+            AnyLearner::Linear(_) => Err(self.lacks("previous state (its state is a set of features)")),
+        }
     }
 
     fn __repr__(&self) -> String {
-        let c = self.inner.config();
+        let c = self.inner.agent_config();
         format!(
-            "Agent(n_clusters={}, n_inputs={}, n_actions={}, policy={:?})",
-            c.n_clusters,
+            "Agent(learner={:?}, n_states={}, n_inputs={}, n_actions={}, policy={:?})",
+            self.inner.kind().name(),
+            self.inner.size(),
             c.n_inputs,
             c.n_actions,
             c.policy.name()

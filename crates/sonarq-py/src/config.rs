@@ -127,14 +127,29 @@ pub fn valid_config(
 /// A Python value as the layers' JSON-like tree; integers beyond 64 bits and values with no
 /// config meaning (None, objects) are errors naming the key.
 pub fn to_value(value: &Bound<'_, PyAny>, key: &str) -> BindResult<Value> {
-    pythonize::depythonize::<Value>(value).map_err(|e| {
-        let reason = e.to_string();
-        if value.is_instance_of::<pyo3::types::PyInt>() {
-            BindError::Value(format!("`{key}` = {value}: out of range (at most 2**64 - 1)"))
-        } else {
-            BindError::Type(format!("`{key}` has a value with no config meaning ({reason})"))
+    check_integers(value, key)?;
+    pythonize::depythonize::<Value>(value)
+        .map_err(|e| BindError::Type(format!("`{key}` has a value with no config meaning ({e})")))
+}
+
+/// Fails on the first integer (in nested dicts and lists too) beyond 64 bits, naming its key.
+fn check_integers(value: &Bound<'_, PyAny>, key: &str) -> BindResult<()> {
+    if value.is_instance_of::<pyo3::types::PyInt>() {
+        if value.extract::<i64>().is_err() && value.extract::<u64>().is_err() {
+            return Err(BindError::Value(format!(
+                "`{key}` = {value}: out of range (a config integer is at most 2**64 - 1)"
+            )));
         }
-    })
+    } else if let Ok(dict) = value.cast::<PyDict>() {
+        for (k, v) in dict.iter() {
+            check_integers(&v, &format!("{key}.{k}"))?;
+        }
+    } else if let Ok(list) = value.cast::<pyo3::types::PyList>() {
+        for (i, v) in list.iter().enumerate() {
+            check_integers(&v, &format!("{key}[{i}]"))?;
+        }
+    }
+    Ok(())
 }
 
 fn type_error(key: &str) -> BindError {

@@ -1,6 +1,6 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
-//! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`]
+//! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`](mod@env)
 //! (`Env`, `VecEnv`), [`train`] (`train`, `config`), [`config`] (keywords → the one config
 //! schema), [`arrays`] (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 

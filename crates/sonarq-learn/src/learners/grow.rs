@@ -142,6 +142,11 @@ impl GrowQ {
         &self.table
     }
 
+    /// The previous (cluster, action) of the current trial, if any.
+    pub fn previous(&self) -> Option<(usize, usize)> {
+        self.previous
+    }
+
     fn load_input(&mut self, x: &[f64]) -> Result<()> {
         check_length(x, self.config.n_inputs)?;
         normalize_into(x, &mut self.x_hat)
