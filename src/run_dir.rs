@@ -35,11 +35,19 @@ impl RunDir {
         let mut outputs = Vec::new();
         let mut others = Vec::new();
         for entry in std::fs::read_dir(dir).map_err(io)? {
-            let name = entry.map_err(io)?.file_name().to_string_lossy().into_owned();
+            let entry = entry.map_err(io)?;
+            let name = entry.file_name().to_string_lossy().into_owned();
             if name == LOCK_FILE {
                 continue;
             }
-            if files::ALL.contains(&name.as_str()) { outputs.push(name) } else { others.push(name) }
+            // Only a regular file of an output's name is a run's; a FIFO or a folder named
+            // summary.json is the user's and is never removed.
+            let regular = entry.file_type().is_ok_and(|t| t.is_file());
+            if regular && files::ALL.contains(&name.as_str()) {
+                outputs.push(name);
+            } else {
+                others.push(name);
+            }
         }
         outputs.sort();
         others.sort();

@@ -155,3 +155,15 @@ def test_stable_baselines3s_own_checker_when_installed() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sb3_checker.check_env(gymnasium.make("sonarq/Corridor-v0").unwrapped, warn=True)
+
+
+def test_a_bad_reset_seed_is_a_value_error() -> None:
+    env = gymnasium.make("sonarq/Corridor-v0")
+    with pytest.raises(ValueError, match="seed"):
+        env.reset(seed=-1)
+    with pytest.raises(ValueError, match="seed"):
+        sonarq.Env("corridor").reset(seed=-1)
+    with pytest.raises(ValueError, match="seed"):
+        sonarq.Env("corridor").reset(seed=2**64)
+    with pytest.raises(TypeError, match="seed"):
+        sonarq.Env("corridor").reset(seed="x")  # type: ignore[arg-type]

@@ -47,6 +47,22 @@ fn action_arg(action: &Bound<'_, PyAny>, count: usize) -> BindResult<usize> {
         .ok_or_else(|| BindError::Value(format!("`action` must be in 0..{count}, got {a}")))
 }
 
+/// Reads a seed: an integer in `0..2**64` (NumPy integers too); anything else is a `ValueError`
+/// (a negative or huge integer) or a `TypeError`.
+pub fn seed_arg(seed: &Bound<'_, PyAny>) -> BindResult<u64> {
+    if seed.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(BindError::Type("`seed` must be an integer, got bool".into()));
+    }
+    if let Ok(s) = seed.extract::<u64>() {
+        return Ok(s);
+    }
+    if seed.extract::<i128>().is_ok() || seed.is_instance_of::<pyo3::types::PyInt>() {
+        return Err(BindError::Value(format!("`seed` must be an integer in 0..2**64, got {seed}")));
+    }
+    let type_name = seed.get_type().name().map_or_else(|_| "?".to_owned(), |n| n.to_string());
+    Err(BindError::Type(format!("`seed` must be an integer, got {type_name}")))
+}
+
 /// `Env.step`'s `(ranges, reward, failure, info)`.
 type StepResult<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, Bound<'py, PyDict>);
 
@@ -79,8 +95,12 @@ impl PyEnv {
 
     /// Back to the start pose (or a seeded random free pose); `seed` first reseeds the RNG.
     #[pyo3(signature = (*, seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> BindResult<Bound<'py, PyArray1<f64>>> {
-        if let Some(seed) = seed {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<&Bound<'py, PyAny>>,
+    ) -> BindResult<Bound<'py, PyArray1<f64>>> {
+        if let Some(seed) = seed.filter(|s| !s.is_none()).map(seed_arg).transpose()? {
             self.seed = seed;
             self.inner.reseed(seed);
         }

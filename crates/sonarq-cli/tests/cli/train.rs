@@ -169,6 +169,13 @@ fn bad_input_gives_one_clear_line_and_a_failing_exit_code() {
 }
 
 #[test]
+fn os_errors_are_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = one_error_line(&eval(&["--agent", &out_arg(dir.path()), "--steps", "5"]));
+    assert_eq!(err.matches("directory").count(), 1, "{err}");
+}
+
+#[test]
 fn eval_of_a_missing_or_broken_agent_is_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let err = one_error_line(&eval(&["--agent", "/no/agent.json", "--steps", "5"]));
