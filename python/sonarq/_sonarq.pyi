@@ -7,7 +7,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "coarse_code", "config", "train"]
+__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "cli", "coarse_code", "config", "train"]
 __version__: str
 
 _Path = str | PathLike[str]
@@ -224,3 +224,6 @@ def config(
     *, config: _Path | dict[str, Any] | None = None, validate: bool = True, **keywords: Any
 ) -> dict[str, Any]:
     """The effective configuration as a dict (what ``train --print-config`` prints)."""
+
+def cli(argv: list[str]) -> int:
+    """Run the command line (``argv[1]`` is ``train``, ``eval`` or ``convert``); its exit code."""

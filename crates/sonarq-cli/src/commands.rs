@@ -2,7 +2,6 @@
 
 use std::ffi::OsString;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use anyhow::bail;
 use clap::Parser;
@@ -43,28 +42,28 @@ pub struct EvalCli {
     untrained: bool,
 }
 
-/// The `train` command; `args` starts with the program name.
-pub fn train_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+/// The `train` command; `args` starts with the program name; the exit code.
+pub fn train(args: impl IntoIterator<Item = OsString>) -> u8 {
     match parse::<TrainCli>(args) {
-        Ok(cli) => report(train(&cli)),
+        Ok(cli) => report(run_train(&cli)),
         Err(code) => code,
     }
 }
 
-/// The `eval` command; `args` starts with the program name.
-pub fn eval_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+/// The `eval` command; `args` starts with the program name; the exit code.
+pub fn eval(args: impl IntoIterator<Item = OsString>) -> u8 {
     match parse::<EvalCli>(args) {
-        Ok(cli) => report(eval(&cli)),
+        Ok(cli) => report(run_eval(&cli)),
         Err(code) => code,
     }
 }
 
-fn train(cli: &TrainCli) -> anyhow::Result<()> {
+fn run_train(cli: &TrainCli) -> anyhow::Result<()> {
     let config = cli.run.layers()?.build()?.validate()?;
     run_job(&cli.run, config, Mode::Train, None)
 }
 
-fn eval(cli: &EvalCli) -> anyhow::Result<()> {
+fn run_eval(cli: &EvalCli) -> anyhow::Result<()> {
     let layers = cli.run.layers()?;
     let mut config = layers.build()?;
     let agent = match (&cli.agent, cli.untrained) {

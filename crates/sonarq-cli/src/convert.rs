@@ -5,7 +5,6 @@
 
 use std::ffi::OsString;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use clap::Parser;
@@ -33,15 +32,15 @@ pub struct ConvertCli {
     quiet: bool,
 }
 
-/// The `convert` command; `args` starts with the program name.
-pub fn convert_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+/// The `convert` command; `args` starts with the program name; the exit code.
+pub fn convert(args: impl IntoIterator<Item = OsString>) -> u8 {
     match parse::<ConvertCli>(args) {
-        Ok(cli) => report(convert(&cli)),
+        Ok(cli) => report(run_convert(&cli)),
         Err(code) => code,
     }
 }
 
-fn convert(cli: &ConvertCli) -> anyhow::Result<()> {
+fn run_convert(cli: &ConvertCli) -> anyhow::Result<()> {
     if !cli.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
         bail!("{}: the output must be a .toml file", cli.output.display());
     }

@@ -1,8 +1,9 @@
 //! sonarq's command line: `train`, `eval` and `convert`.
 //!
-//! Each command is a function from arguments to an exit code, so the same code runs as the
-//! binaries (`cargo run --release --bin train`) and as the Python wheel's console scripts
-//! (`sonarq train ...`). Exit codes: 0 success (an interrupted run too), 1 a failed run or bad
+//! Each command is a function from arguments to an exit code ([`train`](commands::train),
+//! [`eval`](commands::eval), [`convert`](convert::convert), or [`sonarq`] for all three), so the
+//! same code runs as the binaries (`cargo run --release --bin train`) and as the Python wheel's
+//! console scripts (`sonarq train ...`). Exit codes: 0 success (an interrupted run too), 1 a failed run or bad
 //! input (a file, a config value), 2 a usage error (an unknown flag or key, a malformed value).
 //!
 //! Modules: [`args`] (the shared flags and the config keys they set), [`commands`] (train and
@@ -14,16 +15,18 @@ pub mod convert;
 pub mod progress;
 
 use std::ffi::OsString;
-use std::process::ExitCode;
 
 use clap::Parser;
 
 /// The usage-error exit code (clap's own).
 pub const EXIT_USAGE: u8 = 2;
 
+/// The failure exit code.
+pub const EXIT_FAILURE: u8 = 1;
+
 /// Parses `args` (the first is the program name) as `C`, or prints clap's message and returns
 /// its exit code (0 for `--help` and `--version`, 2 for usage errors).
-pub(crate) fn parse<C: Parser>(args: impl IntoIterator<Item = OsString>) -> Result<C, ExitCode> {
+pub(crate) fn parse<C: Parser>(args: impl IntoIterator<Item = OsString>) -> Result<C, u8> {
     C::try_parse_from(args).map_err(|e| {
         if e.use_stderr() {
             // One line, as for every other error: clap's first line names the flag and the value.
@@ -32,21 +35,21 @@ pub(crate) fn parse<C: Parser>(args: impl IntoIterator<Item = OsString>) -> Resu
         } else {
             let _ = e.print();
         }
-        ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(EXIT_USAGE))
+        u8::try_from(e.exit_code()).unwrap_or(EXIT_USAGE)
     })
 }
 
 /// Prints an error as one line (with its causes) and returns its exit code: 2 when a flag or a
 /// `--set` key is unknown or malformed, 1 otherwise.
-pub(crate) fn report(result: anyhow::Result<()>) -> ExitCode {
+pub(crate) fn report(result: anyhow::Result<()>) -> u8 {
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => 0,
         Err(err) => {
             eprintln!("error: {}", one_line(&err));
             let usage = err.chain().any(|cause| {
                 matches!(cause.downcast_ref::<sonarq::Error>(), Some(sonarq::Error::Key { origin, .. }) if origin.starts_with("--"))
             });
-            if usage { ExitCode::from(EXIT_USAGE) } else { ExitCode::FAILURE }
+            if usage { EXIT_USAGE } else { EXIT_FAILURE }
         }
     }
 }
@@ -67,30 +70,37 @@ pub fn one_line(err: &anyhow::Error) -> String {
     line
 }
 
-/// `sonarq <command> ...`: the Python wheel's `sonarq` console script.
-pub fn sonarq_main(args: impl IntoIterator<Item = OsString>) -> ExitCode {
+/// `sonarq <command> ...` (the Python wheel's `sonarq` console script): `args[1]` picks the
+/// command, which then reads `args[2..]` and is named `sonarq <command>` in its messages.
+pub fn sonarq(args: impl IntoIterator<Item = OsString>) -> u8 {
     let mut args: Vec<OsString> = args.into_iter().collect();
     let usage = "usage: sonarq <train|eval|convert> [OPTIONS] (sonarq <command> --help for each)";
     if args.len() < 2 {
         eprintln!("{usage}");
-        return ExitCode::from(EXIT_USAGE);
+        return EXIT_USAGE;
     }
     let command = args.remove(1);
+    let name = |c: &str| OsString::from(format!("sonarq {c}"));
     match command.to_str() {
-        Some("train") => commands::train_main(args),
-        Some("eval") => commands::eval_main(args),
-        Some("convert") => convert::convert_main(args),
+        Some(c @ ("train" | "eval" | "convert")) => {
+            args[0] = name(c);
+            match c {
+                "train" => commands::train(args),
+                "eval" => commands::eval(args),
+                _ => convert::convert(args),
+            }
+        }
         Some("-h" | "--help") => {
             println!("{usage}");
-            ExitCode::SUCCESS
+            0
         }
         Some("-V" | "--version") => {
             println!("sonarq {}", sonarq::VERSION);
-            ExitCode::SUCCESS
+            0
         }
         _ => {
             eprintln!("error: unknown command `{}`\n{usage}", command.display());
-            ExitCode::from(EXIT_USAGE)
+            EXIT_USAGE
         }
     }
 }

@@ -66,3 +66,10 @@ pub fn config(
     let built = if validate { built.validate().map_err(from_facade)?.into_inner() } else { built };
     pythonize::pythonize(py, &built).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))
 }
+
+/// Runs the command line (`argv[0]` the program, `argv[1]` the command: `train`, `eval` or
+/// `convert`) with the GIL released; its exit code. What the `sonarq` console script calls.
+#[pyfunction]
+pub fn cli(py: Python<'_>, argv: Vec<std::ffi::OsString>) -> u8 {
+    py.detach(|| sonarq_cli::sonarq(argv))
+}

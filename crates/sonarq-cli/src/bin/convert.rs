@@ -3,5 +3,5 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    sonarq_cli::convert::convert_main(std::env::args_os())
+    ExitCode::from(sonarq_cli::convert::convert(std::env::args_os()))
 }

@@ -3,5 +3,5 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    sonarq_cli::commands::train_main(std::env::args_os())
+    ExitCode::from(sonarq_cli::commands::train(std::env::args_os()))
 }
