@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 use sonarq_learn::{Agent, Learner};
-use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord, WindowMetrics};
+use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord};
 use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
 
 use crate::config::RunConfig;
@@ -127,6 +127,7 @@ pub fn run<L: Learner>(
     let mut loop_state = LoopState::new(world, config);
     let mut x = coder.code(env.readings())?;
     let mut rays = Vec::new();
+    let mut sensed = Vec::new();
     let started = Instant::now();
     let mut interrupted = false;
     for step in 0..config.steps {
@@ -139,13 +140,18 @@ pub fn run<L: Learner>(
             Mode::Eval => agent.act(&x)?,
         };
         let (action, cluster, td_error) = (d.action, d.cluster, d.td_error);
+        let recorded = recorder.as_ref().is_some_and(|rec| rec.config().records(step));
+        // `/agent` carries the readings this step's action was chosen from.
+        sensed.clear();
+        if recorded {
+            sensed.extend_from_slice(env.readings());
+        }
         let outcome = env.step(action)?;
         let pose = env.pose();
         loop_state.record_step(step, &outcome, pose);
-        coder.code_into(env.readings(), &mut x)?;
         if let Some(rec) = recorder.as_mut() {
             // Every step feeds `/robot/path`; only recorded steps carry the sonar rays.
-            if rec.config().records(step) {
+            if recorded {
                 ray_ranges(&env, &mut rays);
             } else {
                 rays.clear();
@@ -154,6 +160,8 @@ pub fn run<L: Learner>(
                 step,
                 pose: [pose.x, pose.y, pose.theta],
                 ray_ranges: &rays,
+                readings_m: &sensed,
+                x: if recorded { &x } else { &[] },
                 cluster,
                 action,
                 td_error,
@@ -161,6 +169,7 @@ pub fn run<L: Learner>(
                 reward: outcome.reward,
             })?;
         }
+        coder.code_into(env.readings(), &mut x)?;
         if outcome.failure {
             if mode == Mode::Train {
                 agent.fail(&x, outcome.reward)?;
@@ -169,6 +178,9 @@ pub fn run<L: Learner>(
             loop_state.record_recovery(&recovery, env.pose());
             coder.code_into(env.readings(), &mut x)?;
             if let Some(rec) = recorder.as_mut() {
+                // The simulator reports only where the recovery left the robot.
+                let p = env.pose();
+                rec.record_recovery(step, &[[p.x, p.y, p.theta]])?;
                 for event in failure_events(step, &outcome, &recovery) {
                     rec.record_event(&event)?;
                 }
@@ -176,14 +188,14 @@ pub fn run<L: Learner>(
         }
         if let Some(row) = loop_state.end_of_step(step) {
             if let Some(rec) = recorder.as_mut() {
-                rec.record_metrics(&window_metrics(&row))?;
+                rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
             }
             progress(&loop_state.progress(step + 1, &row));
         }
     }
     if let Some(row) = loop_state.flush_partial_window() {
         if let Some(rec) = recorder.as_mut() {
-            rec.record_metrics(&window_metrics(&row))?;
+            rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
         }
         progress(&loop_state.progress(loop_state.total.summary().steps, &row));
     }
@@ -191,48 +203,27 @@ pub fn run<L: Learner>(
     Ok(loop_state.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
 }
 
-/// The recorder's events for one failure and the recovery after it.
+/// The recorder's events for one failure and the recovery after it (the recorder writes the
+/// step and what each kind means).
 fn failure_events(
     step: u64,
     outcome: &sonarq_sim::StepOutcome,
     recovery: &sonarq_sim::RecoveryOutcome,
-) -> Vec<Event> {
-    let cause = if outcome.bumped { "bumper" } else { "danger zone" };
-    let mut events = vec![Event {
-        step,
-        kind: EventKind::Failure { bumped: outcome.bumped, danger: outcome.danger },
-        message: format!("failure at step {step} ({cause})"),
-    }];
-    if recovery.external_reset {
-        events.push(Event {
-            step,
-            kind: EventKind::ExternalReset,
-            message: format!("recovery gave up after {} moves: placed at a random free pose", recovery.moves),
-        });
+) -> [Event; 2] {
+    let moves = u32::try_from(recovery.moves).unwrap_or(u32::MAX);
+    let after = if recovery.external_reset {
+        EventKind::ExternalReset { moves }
     } else {
-        events.push(Event {
+        EventKind::Recovery { moves }
+    };
+    [
+        Event {
             step,
-            kind: EventKind::Recovery { moves: u32::try_from(recovery.moves).unwrap_or(u32::MAX) },
-            message: format!("recovered in {} moves", recovery.moves),
-        });
-    }
-    events
-}
-
-fn window_metrics(row: &WindowRow) -> WindowMetrics {
-    let f = &row.figures;
-    WindowMetrics {
-        window: row.window,
-        end_step: row.end_step,
-        steps: f.steps,
-        distance_m: f.distance_m,
-        failures: f.failures,
-        collisions: f.collisions,
-        danger_zone: f.danger_zone,
-        external_resets: f.external_resets,
-        mean_distance_between_failures_m: f.mean_distance_between_failures_m,
-        coverage: f.coverage,
-    }
+            kind: EventKind::Failure { bumped: outcome.bumped, danger: outcome.danger },
+            detail: String::new(),
+        },
+        Event { step, kind: after, detail: String::new() },
+    ]
 }
 
 /// `100 · failures / distance`, 0 when nothing was driven.

@@ -21,6 +21,9 @@ pub enum RecordError {
     /// A message could not be encoded as JSON.
     #[error("JSON encoding: {0}")]
     Json(#[from] serde_json::Error),
+    /// A Foxglove message could not be encoded as protobuf.
+    #[error("protobuf encoding: {0}")]
+    Protobuf(#[from] prost::EncodeError),
     /// A configuration field is out of range.
     #[error("invalid {field} = {value}: {reason}")]
     InvalidConfig {
@@ -31,7 +34,8 @@ pub enum RecordError {
         /// What it must be.
         reason: &'static str,
     },
-    /// An input value cannot be recorded (non-finite geometry, a slice of the wrong length).
+    /// An input value cannot be recorded (non-finite geometry, a slice of the wrong length, a
+    /// metrics row that is not a JSON object or changes its fields).
     #[error("invalid {field}: {reason}")]
     InvalidInput {
         /// The input, e.g. `StepRecord::ray_ranges[3]`.

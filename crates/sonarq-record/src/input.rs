@@ -1,4 +1,5 @@
-//! The plain data the recorder takes: the scene once, then steps, events and window metrics.
+//! The plain data the recorder takes: the scene once, then steps and events. (Recovery poses are
+//! `[x, y, theta]` arrays; window metrics are any serde row.)
 //!
 //! Nothing here knows the simulator or the agent: the caller (the `sonarq` facade) copies its
 //! state into these structs. SI units throughout: metres, radians, world frame x right, y up,
@@ -19,7 +20,7 @@ pub struct SonarInfo {
     pub beam_width_rad: f64,
     /// Rays sampling the cone (≥ 1).
     pub rays: usize,
-    /// Maximum range, metres (a ray with no echo reads this).
+    /// Maximum range, metres (a sonar whose rays all have no echo is drawn as a grey cone to it).
     pub max_range_m: f64,
 }
 
@@ -43,10 +44,18 @@ pub struct StepRecord<'a> {
     pub step: u64,
     /// Robot pose after the step: `[x, y, theta]`, metres and radians.
     pub pose: [f64; 3],
-    /// Every sonar's ray ranges, metres: sonar 0's rays first, then sonar 1's, … Within a sonar,
-    /// ray `j` of `n` lies at bearing `−beam/2 + j·beam/(n−1)` from the sonar's axis, i.e. from the
-    /// clockwise (right) edge of the cone to the counter-clockwise (left) edge.
+    /// Every sonar's ray ranges at the pose after the step, metres: sonar 0's rays first, then
+    /// sonar 1's, … Within a sonar, ray `j` of `n` lies at bearing `−beam/2 + j·beam/(n−1)` from
+    /// the sonar's axis, i.e. from the clockwise (right) edge of the cone to the
+    /// counter-clockwise (left) edge. A ray with no echo is `f64::INFINITY` (logged as NaN, which
+    /// Foxglove does not draw); NaN, −∞ and negative ranges are errors.
     pub ray_ranges: &'a [f64],
+    /// The raw readings the agent coded to choose this step's action, metres (sensed at the pose
+    /// before the step; one per sonar in the paper's agent). Logged on `/agent` as `readings_m`.
+    pub readings_m: &'a [f64],
+    /// The coded input vector the agent acted on (coded from `readings_m`). Logged on `/agent`
+    /// as `x`, exactly.
+    pub x: &'a [f64],
     /// Winning Kohonen cluster.
     pub cluster: usize,
     /// Action taken.
@@ -75,41 +84,24 @@ pub enum EventKind {
         moves: u32,
     },
     /// The recovery rules gave up and the robot was placed at a random free pose.
-    ExternalReset,
+    ExternalReset {
+        /// Recovery moves tried before giving up.
+        moves: u32,
+    },
 }
 
 /// A run event, logged on `/events` as a `foxglove.Log`.
+///
+/// The logged text says each thing once: `step <step>: <what kind says>`, then `; <detail>` when
+/// a detail is given — e.g. `step 140: failure: bumper`, `step 140: recovered after 3 moves`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Event {
     /// Policy step the event belongs to (sets its log time).
     pub step: u64,
-    /// What happened (sets the log level: failure WARNING, recovery INFO, external reset ERROR).
+    /// What happened (sets the log level and the text: failure WARNING, recovery INFO, external
+    /// reset ERROR).
     pub kind: EventKind,
-    /// Free text; empty gives a default description of `kind`.
-    pub message: String,
-}
-
-/// Training metrics over one window of steps (DESIGN.md, "Training runs").
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct WindowMetrics {
-    /// Window index, from 0.
-    pub window: u64,
-    /// Last policy step the window covers (sets the log time).
-    pub end_step: u64,
-    /// Policy steps in the window.
-    pub steps: u64,
-    /// Path length driven by policy actions, metres.
-    pub distance_m: f64,
-    /// Failures (bumper + danger zone).
-    pub failures: u64,
-    /// Bumper hits among the failures.
-    pub collisions: u64,
-    /// Danger-zone failures among the failures.
-    pub danger_zone: u64,
-    /// Times the robot was placed at a random free pose.
-    pub external_resets: u64,
-    /// `distance_m / max(failures, 1)`.
-    pub mean_distance_between_failures_m: f64,
-    /// Fraction of the world's free 0.5 m cells that the robot's centre visited.
-    pub coverage: f64,
+    /// Anything the kind does not already say; empty for none. Do not repeat the step or the
+    /// kind here: the recorder writes them.
+    pub detail: String,
 }

@@ -5,7 +5,7 @@ pub mod common;
 
 use common::{assert_strictly_increasing_per_topic, counts, read_messages, scene, step};
 use proptest::prelude::*;
-use sonarq_record::{Event, EventKind, RecordConfig, Recorder, WindowMetrics};
+use sonarq_record::{Event, EventKind, RecordConfig, Recorder};
 
 /// One thing the caller may do.
 #[derive(Debug, Clone)]
@@ -13,6 +13,7 @@ enum Op {
     Step { step: u64, pose: [f64; 3], bad_range: Option<(usize, f64)>, q: f64 },
     Event { step: u64, kind: u8 },
     Metrics { end_step: u64, value: f64 },
+    Recovery { step: u64, poses: Vec<[f64; 3]> },
     Flush,
 }
 
@@ -32,6 +33,8 @@ fn op() -> impl Strategy<Value = Op> {
             .prop_map(|(step, pose, bad_range, q)| Op::Step { step, pose, bad_range, q }),
         2 => (0..500u64, 0..3u8).prop_map(|(step, kind)| Op::Event { step, kind }),
         1 => (0..500u64, any_f64()).prop_map(|(end_step, value)| Op::Metrics { end_step, value }),
+        1 => (0..500u64, proptest::collection::vec([any_f64(), any_f64(), any_f64()], 0..4))
+            .prop_map(|(step, poses)| Op::Recovery { step, poses }),
         1 => Just(Op::Flush),
     ]
 }
@@ -65,13 +68,17 @@ proptest! {
                     let kind = match kind {
                         0 => EventKind::Failure { bumped: true, danger: true },
                         1 => EventKind::Recovery { moves: 2 },
-                        _ => EventKind::ExternalReset,
+                        _ => EventKind::ExternalReset { moves: 40 },
                     };
-                    rec.record_event(&Event { step, kind, message: String::new() }).expect("events always record");
+                    rec.record_event(&Event { step, kind, detail: String::new() }).expect("events always record");
                 }
                 Op::Metrics { end_step, value } => {
-                    let m = WindowMetrics { end_step, distance_m: value, coverage: value, ..WindowMetrics::default() };
-                    rec.record_metrics(&m).expect("metrics always record");
+                    let row = serde_json::json!({ "end_step": end_step, "distance_m": value, "coverage": value });
+                    rec.record_metrics(end_step, &row).expect("a row of the same fields always records");
+                }
+                Op::Recovery { step, poses } => {
+                    // Errors are allowed (non-finite poses); panics are not.
+                    let _ = rec.record_recovery(step, &poses);
                 }
                 Op::Flush => rec.flush().expect("flush"),
             }

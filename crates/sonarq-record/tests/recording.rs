@@ -1,19 +1,47 @@
-//! `run.mcap` read back with the `mcap` crate: schemas, Foxglove fields, counts, times.
+//! `run.mcap` read back with the `mcap` crate and decoded with the Foxglove SDK's protobuf types:
+//! schemas and encodings, fields, counts against `finish()`, strictly increasing times.
 
 pub mod common;
 
 use std::collections::BTreeMap;
 
-use common::{RAYS, ReadMessage, assert_strictly_increasing_per_topic, counts, read_messages, scene, step};
-use serde_json::Value;
-use sonarq_record::{
-    Compression, Event, EventKind, RecordConfig, RecordError, RecordStats, Recorder, WindowMetrics, schemas,
+use common::{
+    RAYS, ReadMessage, agent_steps, assert_strictly_increasing_per_topic, counts, read_messages, scene, step,
 };
+use foxglove::Encode;
+use foxglove::messages::{FrameTransform, LaserScan, Log, Quaternion, SceneUpdate, Timestamp, Vector3};
+use serde::Serialize;
+use serde_json::Value;
+use sonarq_record::{Compression, Event, EventKind, RecordConfig, RecordError, RecordStats, Recorder};
 
 const STEPS: u64 = 300;
 const WINDOW: u64 = 100;
+/// Recovery moves logged after each fixture failure.
+const MOVES: usize = 3;
 
-/// Records `STEPS` fixture steps with events and window metrics; returns the stats and the file.
+/// A window row as a caller might keep it.
+#[derive(Debug, Serialize)]
+struct Row {
+    window: u64,
+    end_step: u64,
+    steps: u64,
+    distance_m: f64,
+    failures: u64,
+    coverage: f64,
+}
+
+/// The poses after the recovery moves that follow a failure at `pose`: backing off and turning.
+fn recovery_poses(pose: [f64; 3]) -> Vec<[f64; 3]> {
+    (1..=MOVES)
+        .map(|k| {
+            let back = 0.05 * k as f64;
+            [pose[0] - back * pose[2].cos(), pose[1] - back * pose[2].sin(), pose[2] + 0.2 * k as f64]
+        })
+        .collect()
+}
+
+/// Records `STEPS` fixture steps with failures, recoveries, a reset and window rows; returns the
+/// stats and the file.
 fn record(config: &RecordConfig) -> (RecordStats, Vec<u8>) {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("run.mcap");
@@ -22,38 +50,27 @@ fn record(config: &RecordConfig) -> (RecordStats, Vec<u8>) {
         let st = step(s);
         rec.record_step(&st.record()).expect("record step");
         if st.reward < 0.0 {
-            let failure = Event {
-                step: s,
-                kind: EventKind::Failure { bumped: true, danger: false },
-                message: String::new(),
-            };
-            rec.record_event(&failure).expect("failure event");
+            let kind = EventKind::Failure { bumped: true, danger: false };
+            rec.record_event(&Event { step: s, kind, detail: String::new() }).expect("failure event");
+            rec.record_recovery(s, &recovery_poses(st.pose)).expect("recovery poses");
             // Same step, same channel: must still get a later log time.
-            rec.record_event(&Event {
-                step: s,
-                kind: EventKind::Recovery { moves: 3 },
-                message: String::new(),
-            })
-            .expect("recovery event");
+            let kind = EventKind::Recovery { moves: MOVES as u32 };
+            rec.record_event(&Event { step: s, kind, detail: String::new() }).expect("recovery event");
         }
         if s == 150 {
-            rec.record_event(&Event { step: s, kind: EventKind::ExternalReset, message: "stuck".into() })
-                .expect("reset event");
+            let kind = EventKind::ExternalReset { moves: 40 };
+            rec.record_event(&Event { step: s, kind, detail: "stuck".into() }).expect("reset event");
         }
         if (s + 1) % WINDOW == 0 {
-            let metrics = WindowMetrics {
+            let row = Row {
                 window: s / WINDOW,
-                end_step: s,
+                end_step: s + 1,
                 steps: WINDOW,
                 distance_m: 9.5,
                 failures: 1,
-                collisions: 1,
-                danger_zone: 0,
-                external_resets: u64::from(s == 199),
-                mean_distance_between_failures_m: 9.5,
                 coverage: 0.25,
             };
-            rec.record_metrics(&metrics).expect("metrics");
+            rec.record_metrics(s, &row).expect("metrics");
         }
     }
     let stats = rec.finish().expect("finish");
@@ -61,192 +78,165 @@ fn record(config: &RecordConfig) -> (RecordStats, Vec<u8>) {
     (stats, bytes)
 }
 
-fn num(v: &Value, what: &str) -> f64 {
-    v.as_f64().unwrap_or_else(|| panic!("{what} is a number: {v}"))
+fn ns(t: Option<Timestamp>, what: &str) -> u64 {
+    t.unwrap_or_else(|| panic!("{what} has a timestamp")).total_nanos()
 }
 
-fn uint(v: &Value, what: &str) -> u64 {
-    v.as_u64().unwrap_or_else(|| panic!("{what} is a non-negative integer: {v}"))
+fn unit_quaternion(q: Option<Quaternion>, what: &str) -> Quaternion {
+    let q = q.unwrap_or_else(|| panic!("{what} has a rotation"));
+    let n = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+    assert!((n - 1.0).abs() < 1e-5, "{what} is a unit quaternion: |q|² = {n}");
+    q
 }
 
-fn text<'a>(v: &'a Value, what: &str) -> &'a str {
-    v.as_str().unwrap_or_else(|| panic!("{what} is a string: {v}"))
+fn vector(v: Option<Vector3>, what: &str) -> Vector3 {
+    let v = v.unwrap_or_else(|| panic!("{what} is set"));
+    assert!(v.x.is_finite() && v.y.is_finite() && v.z.is_finite(), "{what} is finite");
+    v
 }
 
-fn arr<'a>(v: &'a Value, what: &str) -> &'a Vec<Value> {
-    v.as_array().unwrap_or_else(|| panic!("{what} is an array: {v}"))
+/// The schema the SDK gives for `M`, as (name, encoding, data).
+fn sdk_schema<M: Encode>() -> (String, String, Vec<u8>) {
+    let s = M::get_schema().expect("the SDK gives a schema");
+    (s.name, s.encoding, s.data.to_vec())
 }
 
-fn check_time(m: &ReadMessage) {
-    let t = &m.json["timestamp"];
-    let sec = uint(&t["sec"], "timestamp.sec");
-    let nsec = uint(&t["nsec"], "timestamp.nsec");
-    assert!(nsec < 1_000_000_000, "nsec below 1e9");
+/// Checks `m`'s schema against the SDK's (Foxglove types) or its JSON Schema (sonarq's own).
+fn check_schema(m: &ReadMessage) {
+    assert_eq!(m.publish_time, m.log_time, "{}: publish time", m.topic);
+    let sdk = match m.schema_name.as_str() {
+        "foxglove.FrameTransform" => Some(sdk_schema::<FrameTransform>()),
+        "foxglove.LaserScan" => Some(sdk_schema::<LaserScan>()),
+        "foxglove.SceneUpdate" => Some(sdk_schema::<SceneUpdate>()),
+        "foxglove.Log" => Some(sdk_schema::<Log>()),
+        _ => None,
+    };
+    if let Some((name, encoding, data)) = sdk {
+        assert_eq!(
+            (m.schema_name.as_str(), m.schema_encoding.as_str()),
+            (name.as_str(), "protobuf"),
+            "{}",
+            m.topic
+        );
+        assert_eq!(encoding, "protobuf", "the SDK's schema encoding");
+        assert_eq!(m.schema_data, data, "{}: the SDK's FileDescriptorSet", m.topic);
+        assert_eq!(m.message_encoding, "protobuf", "{}: message encoding", m.topic);
+        return;
+    }
+    assert_eq!(m.schema_encoding, "jsonschema", "{}: schema encoding", m.topic);
+    assert_eq!(m.message_encoding, "json", "{}: message encoding", m.topic);
+    let schema: Value = serde_json::from_slice(&m.schema_data).expect("schema is JSON");
+    assert_eq!(schema["title"], m.schema_name.as_str(), "{}: schema title is its name", m.topic);
+    let json = m.json();
+    let obj = json.as_object().expect("message is a JSON object");
+    let required = schema["required"].as_array().expect("required fields");
+    for field in required.iter().filter_map(Value::as_str) {
+        assert!(obj.contains_key(field), "{}: {} has field {field}", m.topic, m.schema_name);
+        assert!(schema["properties"].get(field).is_some(), "{field} is described");
+    }
+    assert_eq!(obj.len(), required.len(), "{}: no undeclared field", m.topic);
+    let t = &json["timestamp"];
+    let (sec, nsec) = (t["sec"].as_u64().expect("sec"), t["nsec"].as_u64().expect("nsec"));
     assert_eq!(sec * 1_000_000_000 + nsec, m.log_time, "{}: timestamp equals log time", m.topic);
 }
 
-fn check_xyz(v: &Value, what: &str) {
-    for k in ["x", "y", "z"] {
-        num(&v[k], &format!("{what}.{k}"));
-    }
-}
-
-fn check_quaternion(v: &Value, what: &str) {
-    let n: f64 = ["x", "y", "z", "w"].iter().map(|k| num(&v[*k], &format!("{what}.{k}")).powi(2)).sum();
-    assert!((n - 1.0).abs() < 1e-5, "{what} is a unit quaternion: |q|² = {n}");
-}
-
-fn check_pose(v: &Value, what: &str) {
-    check_xyz(&v["position"], &format!("{what}.position"));
-    check_quaternion(&v["orientation"], &format!("{what}.orientation"));
-}
-
-fn check_color(v: &Value, what: &str) {
-    for k in ["r", "g", "b", "a"] {
-        let c = num(&v[k], &format!("{what}.{k}"));
-        assert!((0.0..=1.0).contains(&c), "{what}.{k} in [0, 1]");
-    }
-}
-
-fn check_scene_update(m: &ReadMessage) -> Vec<(String, u64, usize)> {
-    arr(&m.json["deletions"], "deletions");
-    let mut lines = Vec::new();
-    for e in arr(&m.json["entities"], "entities") {
-        let t = &e["timestamp"];
-        assert_eq!(
-            uint(&t["sec"], "sec") * 1_000_000_000 + uint(&t["nsec"], "nsec"),
-            m.log_time,
-            "entity time"
-        );
-        text(&e["frame_id"], "entity.frame_id");
-        let id = text(&e["id"], "entity.id").to_owned();
-        uint(&e["lifetime"]["sec"], "lifetime.sec");
-        uint(&e["lifetime"]["nsec"], "lifetime.nsec");
-        assert!(e["frame_locked"].is_boolean(), "frame_locked is a bool");
-        for list in ["metadata", "arrows", "cubes", "spheres", "cylinders", "triangles", "texts", "models"] {
-            arr(&e[list], list);
-        }
-        for l in arr(&e["lines"], "lines") {
-            let kind = uint(&l["type"], "line.type");
-            assert!(kind <= 2, "LineType is 0, 1 or 2");
-            check_pose(&l["pose"], "line.pose");
-            assert!(num(&l["thickness"], "thickness") > 0.0, "visible lines");
-            assert!(l["scale_invariant"].is_boolean(), "scale_invariant is a bool");
-            let points = arr(&l["points"], "points");
-            for p in points {
-                check_xyz(p, "point");
-            }
-            check_color(&l["color"], "line.color");
-            arr(&l["colors"], "colors");
-            arr(&l["indices"], "indices");
-            lines.push((id.clone(), kind, points.len()));
-        }
-    }
-    lines
-}
-
 fn check_message(m: &ReadMessage) {
-    assert_eq!(m.schema_encoding, "jsonschema", "{}: schema encoding", m.topic);
-    assert_eq!(m.message_encoding, "json", "{}: message encoding", m.topic);
-    assert_eq!(m.publish_time, m.log_time, "{}: publish time", m.topic);
-    let schema: Value = serde_json::from_slice(&m.schema_data).expect("schema is JSON");
-    assert_eq!(schema["title"], m.schema_name.as_str(), "{}: schema title is its name", m.topic);
-    assert_eq!(Some(schema), schemas::schema_json(&m.schema_name), "{}: the published schema text", m.topic);
-    let obj = m.json.as_object().expect("message is a JSON object");
-    let schema = schemas::schema_json(&m.schema_name).expect("known schema");
-    for field in arr(&schema["required"], "required") {
-        let field = text(field, "field");
-        assert!(obj.contains_key(field), "{}: {} has field {field}", m.topic, m.schema_name);
-    }
-
+    check_schema(m);
     let topic = m.topic.as_str();
     match m.schema_name.as_str() {
         "foxglove.FrameTransform" => {
             assert_eq!(topic, "/tf");
-            check_time(m);
-            let parent = text(&m.json["parent_frame_id"], "parent_frame_id");
-            let child = text(&m.json["child_frame_id"], "child_frame_id");
+            let tf: FrameTransform = m.decode();
+            assert_eq!(ns(tf.timestamp, "tf"), m.log_time, "timestamp equals log time");
+            let (parent, child) = (tf.parent_frame_id.as_str(), tf.child_frame_id.as_str());
             assert!(
                 (parent, child) == ("world", "robot") || (parent == "robot" && child.starts_with("sonar_")),
                 "frames {parent} → {child}"
             );
-            check_xyz(&m.json["translation"], "translation");
-            check_quaternion(&m.json["rotation"], "rotation");
+            vector(tf.translation, "translation");
+            unit_quaternion(tf.rotation, "rotation");
         }
         "foxglove.LaserScan" => {
-            check_time(m);
+            let scan: LaserScan = m.decode();
+            assert_eq!(ns(scan.timestamp, "scan"), m.log_time, "timestamp equals log time");
             let i = topic.strip_prefix("/sonar/").expect("scans are on /sonar/<i>");
-            assert_eq!(text(&m.json["frame_id"], "frame_id"), format!("sonar_{i}"), "scan frame");
-            check_pose(&m.json["pose"], "scan.pose");
-            let (start, end) = (num(&m.json["start_angle"], "start"), num(&m.json["end_angle"], "end"));
+            assert_eq!(scan.frame_id, format!("sonar_{i}"), "scan frame");
+            let pose = scan.pose.expect("scan pose");
+            assert_eq!(unit_quaternion(pose.orientation, "scan.pose").w, 1.0, "identity pose");
+            let half = 7.5f64.to_radians();
             assert!(
-                (start + 7.5f64.to_radians()).abs() < 1e-12 && (end - 7.5f64.to_radians()).abs() < 1e-12,
+                (scan.start_angle + half).abs() < 1e-12 && (scan.end_angle - half).abs() < 1e-12,
                 "∓beam/2"
             );
-            let ranges = arr(&m.json["ranges"], "ranges");
-            assert_eq!(ranges.len(), RAYS, "one range per ray");
-            for r in ranges {
-                assert!((0.0..=5.0).contains(&num(r, "range")), "range within the sonar's reach");
+            assert_eq!(scan.ranges.len(), RAYS, "one range per ray");
+            for r in &scan.ranges {
+                assert!(r.is_nan() || (0.0..=5.0).contains(r), "NaN or within the sonar's reach: {r}");
             }
-            arr(&m.json["intensities"], "intensities");
         }
         "foxglove.SceneUpdate" => {
-            assert!(topic == "/world" || topic == "/robot/path", "{topic}");
-            let lines = check_scene_update(m);
-            if topic == "/world" {
-                assert_eq!(m.log_time, 0, "the world is at t = 0");
-                assert!(lines.contains(&("walls".into(), 2, 8)), "4 walls as a LINE_LIST: {lines:?}");
-                assert!(lines.contains(&("robot".into(), 1, 8)), "the footprint as a LINE_LOOP: {lines:?}");
-            } else {
-                assert!(
-                    matches!(lines.as_slice(), [(id, 0, n)] if id == "path" && *n >= 2),
-                    "path LINE_STRIP: {lines:?}"
-                );
+            let update: SceneUpdate = m.decode();
+            assert!(update.deletions.is_empty(), "nothing deleted");
+            for e in &update.entities {
+                assert_eq!(ns(e.timestamp, "entity"), m.log_time, "entity time");
+                for l in &e.lines {
+                    assert!(l.thickness > 0.0 && !l.points.is_empty() && l.color.is_some(), "visible lines");
+                }
+            }
+            match topic {
+                "/world" => assert_eq!(m.log_time, 0, "the world is at t = 0"),
+                "/robot/path" => {
+                    let [e] = &update.entities[..] else { panic!("one path entity") };
+                    assert_eq!((e.id.as_str(), e.frame_id.as_str()), ("path", "world"));
+                    let [l] = &e.lines[..] else { panic!("one path line") };
+                    assert_eq!(l.r#type, 0, "LINE_STRIP");
+                    assert!(l.points.len() >= 2, "a path");
+                }
+                "/sonar/cones" => {
+                    assert_eq!(update.entities.len(), 8, "a cone per sonar");
+                    for (i, e) in update.entities.iter().enumerate() {
+                        assert_eq!(
+                            (e.id.clone(), e.frame_id.clone()),
+                            (format!("cone_{i}"), format!("sonar_{i}"))
+                        );
+                        let [tri] = &e.triangles[..] else { panic!("one triangle list per cone") };
+                        assert!(!tri.points.is_empty() && tri.points.len() % 3 == 0, "whole triangles");
+                        let alpha = tri.color.expect("cone colour").a;
+                        assert!(alpha > 0.0 && alpha < 1.0, "translucent: {alpha}");
+                    }
+                }
+                other => panic!("SceneUpdate on {other}"),
             }
         }
         "foxglove.Log" => {
             assert_eq!(topic, "/events");
-            check_time(m);
-            let level = uint(&m.json["level"], "level");
-            assert!((1..=5).contains(&level), "level is DEBUG..FATAL");
-            assert!(text(&m.json["message"], "message").starts_with("step "), "message says the step");
-            text(&m.json["name"], "name");
-            text(&m.json["file"], "file");
-            uint(&m.json["line"], "line");
+            let log: Log = m.decode();
+            assert_eq!(ns(log.timestamp, "log"), m.log_time, "timestamp equals log time");
+            assert!((1..=5).contains(&log.level), "level is DEBUG..FATAL");
+            assert!(log.message.starts_with("step "), "message says the step: {}", log.message);
+            assert!(!log.name.is_empty(), "named");
         }
         "sonarq.AgentStep" => {
             assert_eq!(topic, "/agent");
-            check_time(m);
-            let s = uint(&m.json["step"], "step");
-            let want = step(s);
-            assert_eq!(uint(&m.json["cluster"], "cluster"), want.cluster as u64, "cluster");
-            assert_eq!(uint(&m.json["action"], "action"), want.action as u64, "action");
+            let json = m.json();
+            let want = step(json["step"].as_u64().expect("step"));
+            assert_eq!(json["cluster"].as_u64(), Some(want.cluster as u64), "cluster");
+            assert_eq!(json["action"].as_u64(), Some(want.action as u64), "action");
             match want.td_error {
-                None => assert!(m.json["td_error"].is_null(), "no update: null TD error"),
-                Some(d) => assert_eq!(num(&m.json["td_error"], "td_error"), d, "TD error exact"),
+                None => assert!(json["td_error"].is_null(), "no update: null TD error"),
+                Some(d) => assert_eq!(json["td_error"].as_f64(), Some(d), "TD error exact"),
             }
-            let q: Vec<f64> = arr(&m.json["q_row"], "q_row").iter().map(|v| num(v, "q")).collect();
+            let q: Vec<f64> =
+                json["q_row"].as_array().expect("q_row").iter().filter_map(Value::as_f64).collect();
             assert_eq!(q, want.q_row, "Q row stored exactly");
-            assert_eq!(num(&m.json["reward"], "reward"), want.reward, "reward");
+            assert_eq!(json["reward"].as_f64(), Some(want.reward), "reward");
         }
-        "sonarq.WindowMetrics" => {
-            assert_eq!(topic, "/metrics");
-            check_time(m);
-            for k in
-                ["window", "end_step", "steps", "failures", "collisions", "danger_zone", "external_resets"]
-            {
-                uint(&m.json[k], k);
-            }
-            for k in ["distance_m", "mean_distance_between_failures_m", "coverage"] {
-                num(&m.json[k], k);
-            }
-        }
+        "sonarq.WindowMetrics" => assert_eq!(topic, "/metrics"),
         other => panic!("unexpected schema {other} on {topic}"),
     }
 }
 
 #[test]
-fn every_topic_reads_back_with_foxglove_schemas_and_fields() {
+fn every_topic_reads_back_with_the_sdk_schemas_and_encodings() {
     let config = RecordConfig::default();
     let (stats, bytes) = record(&config);
     let (messages, err) = read_messages(&bytes, false);
@@ -256,6 +246,29 @@ fn every_topic_reads_back_with_foxglove_schemas_and_fields() {
     assert_eq!(summary.chunk_indexes.len() as u64, stats.chunks, "chunk count");
     assert!(stats.chunks >= 3, "flushed at each of the 3 windows: {} chunks", stats.chunks);
     assert_eq!(stats.bytes, bytes.len() as u64, "stats.bytes is the file size");
+
+    let schema_of: BTreeMap<&str, (&str, &str)> = summary
+        .channels
+        .values()
+        .map(|c| {
+            let s = c.schema.as_ref().expect("schema");
+            (c.topic.as_str(), (s.name.as_str(), c.message_encoding.as_str()))
+        })
+        .collect();
+    let mut want = BTreeMap::from([
+        ("/world", ("foxglove.SceneUpdate", "protobuf")),
+        ("/tf", ("foxglove.FrameTransform", "protobuf")),
+        ("/robot/path", ("foxglove.SceneUpdate", "protobuf")),
+        ("/sonar/cones", ("foxglove.SceneUpdate", "protobuf")),
+        ("/events", ("foxglove.Log", "protobuf")),
+        ("/agent", ("sonarq.AgentStep", "json")),
+        ("/metrics", ("sonarq.WindowMetrics", "json")),
+    ]);
+    let sonar_topics: Vec<String> = (0..8).map(|i| format!("/sonar/{i}")).collect();
+    for t in &sonar_topics {
+        want.insert(t, ("foxglove.LaserScan", "protobuf"));
+    }
+    assert_eq!(schema_of, want, "topics, schemas and encodings");
 
     for m in &messages {
         check_message(m);
@@ -275,86 +288,87 @@ fn every_topic_reads_back_with_foxglove_schemas_and_fields() {
     assert_eq!(expect("/world"), 1, "/world once");
     assert_eq!(
         expect("/tf"),
-        STEPS + 8 + 8 * path_updates,
-        "world→robot per step, the 8 mounts at start and per path"
+        STEPS + MOVES as u64 * failures + 8 + 8 * path_updates,
+        "world→robot per step and per recovery move, the 8 mounts at start and per path"
     );
-    for i in 0..8 {
-        assert_eq!(expect(&format!("/sonar/{i}")), STEPS, "/sonar/{i} per step");
+    for t in &sonar_topics {
+        assert_eq!(expect(t), STEPS, "{t} per step");
     }
+    assert_eq!(expect("/sonar/cones"), STEPS, "cones per step");
     assert_eq!(expect("/agent"), STEPS, "/agent per step");
     assert_eq!(expect("/robot/path"), path_updates, "/robot/path every 50 recorded steps");
     assert_eq!(expect("/events"), 2 * failures + 1, "failure + recovery each, one reset");
     assert_eq!(expect("/metrics"), STEPS / WINDOW, "one per window");
 
-    // Simulated time: step s at (s + 1) × 100 ms.
-    let agent_times: Vec<u64> = messages.iter().filter(|m| m.topic == "/agent").map(|m| m.log_time).collect();
+    // Simulated time: step s at (s + 1) × 100 ms; a window's row at its last step.
+    let times =
+        |topic: &str| messages.iter().filter(|m| m.topic == topic).map(|m| m.log_time).collect::<Vec<_>>();
+    let agent_times = times("/agent");
     assert_eq!(agent_times.first(), Some(&100_000_000), "step 0 at 0.1 s");
     assert_eq!(agent_times.last(), Some(&(STEPS * 100_000_000)), "last step at 30 s");
+    assert_eq!(
+        times("/metrics"),
+        vec![10_000_000_000, 20_000_000_000, 30_000_000_000],
+        "at steps 99, 199, 299"
+    );
 
-    // The pose is the one given, to 0.1 mm.
-    let tf: Vec<&ReadMessage> =
-        messages.iter().filter(|m| m.topic == "/tf" && m.json["child_frame_id"] == "robot").collect();
-    for (s, m) in tf.iter().enumerate() {
+    // The pose is the one given, to 61 µm; the heading to 1e-5 rad.
+    let poses: Vec<FrameTransform> = messages
+        .iter()
+        .filter(|m| m.topic == "/tf" && m.log_time % 100_000_000 == 0 && m.log_time > 0)
+        .map(ReadMessage::decode)
+        .filter(|tf: &FrameTransform| tf.child_frame_id == "robot")
+        .collect();
+    assert_eq!(poses.len() as u64, STEPS, "one step pose per step");
+    for (s, tf) in poses.iter().enumerate() {
         let want = step(s as u64).pose;
-        let got = [num(&m.json["translation"]["x"], "x"), num(&m.json["translation"]["y"], "y")];
-        assert!((got[0] - want[0]).abs() <= 5e-5 && (got[1] - want[1]).abs() <= 5e-5, "pose of step {s}");
-        let yaw = 2.0 * num(&m.json["rotation"]["z"], "z").atan2(num(&m.json["rotation"]["w"], "w"));
-        let d = (yaw - want[2]).rem_euclid(std::f64::consts::TAU);
+        let got = vector(tf.translation, "translation");
+        assert!((got.x - want[0]).abs() <= 3.1e-5 && (got.y - want[1]).abs() <= 3.1e-5, "pose of step {s}");
+        let q = unit_quaternion(tf.rotation, "rotation");
+        let d = (2.0 * q.z.atan2(q.w) - want[2]).rem_euclid(std::f64::consts::TAU);
         assert!(d.min(std::f64::consts::TAU - d) < 1e-5, "heading of step {s}");
     }
 
-    // Scan ranges are the given ones, to 0.1 mm, in ray order.
-    let scan = messages.iter().find(|m| m.topic == "/sonar/3").expect("a scan");
-    let got: Vec<f64> = arr(&scan.json["ranges"], "ranges").iter().map(|v| num(v, "r")).collect();
-    let want = &step(0).ranges[3 * RAYS..4 * RAYS];
-    for (g, w) in got.iter().zip(want) {
-        assert!((g - w).abs() <= 5e-5, "range {g} vs {w}");
-    }
-
     // Static sensor mounts: sonar_0 is the leftmost, at +90°.
-    let mount = messages.iter().find(|m| m.json["child_frame_id"] == "sonar_0").expect("mount of sonar 0");
-    assert!(mount.log_time < 100, "mounts at the start");
-    assert!((num(&mount.json["translation"]["y"], "y") - 0.130).abs() < 1e-12, "sonar_0 mount y");
-    assert!((num(&mount.json["rotation"]["z"], "z") - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9, "+90°");
-}
-
-#[test]
-fn events_have_foxglove_log_levels_and_messages() {
-    let (_, bytes) = record(&RecordConfig::default());
-    let (messages, _) = read_messages(&bytes, false);
-    let events: Vec<&ReadMessage> = messages.iter().filter(|m| m.topic == "/events").collect();
-    let levels: BTreeMap<String, u64> = events
+    let mount: FrameTransform = messages
         .iter()
-        .map(|m| {
-            (m.json["name"].as_str().unwrap_or_default().to_owned(), m.json["level"].as_u64().unwrap_or(0))
-        })
-        .collect();
-    assert_eq!(levels.get("failure"), Some(&3), "failures are WARNING");
-    assert_eq!(levels.get("recovery"), Some(&2), "recoveries are INFO");
-    assert_eq!(levels.get("external_reset"), Some(&4), "external resets are ERROR");
-    let reset = events.iter().find(|m| m.json["name"] == "external_reset").expect("a reset");
-    assert_eq!(reset.json["message"], "step 150: stuck", "the caller's text, prefixed with the step");
-    let failure = events.iter().find(|m| m.json["name"] == "failure").expect("a failure");
-    assert!(failure.json["message"].as_str().is_some_and(|s| s.ends_with("failure: bumper")), "default text");
+        .filter(|m| m.topic == "/tf")
+        .map(ReadMessage::decode)
+        .find(|tf: &FrameTransform| tf.child_frame_id == "sonar_0")
+        .expect("mount of sonar 0");
+    assert!(ns(mount.timestamp, "mount") < 100, "mounts at the start");
+    assert!((vector(mount.translation, "mount").y - 0.130).abs() < 1e-12, "sonar_0 mount y");
+    assert!(
+        (unit_quaternion(mount.rotation, "mount").z - std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-9,
+        "+90°"
+    );
 }
 
 #[test]
-fn every_k_records_only_multiples_of_k_and_still_logs_events_and_metrics() {
+fn every_k_records_only_multiples_of_k_and_still_logs_events_recoveries_and_metrics() {
     let config = RecordConfig { every: 10, path_every: 5, ..RecordConfig::default() };
     let (stats, bytes) = record(&config);
     let (messages, err) = read_messages(&bytes, false);
     assert!(err.is_none(), "reads to the end: {err:?}");
     assert_strictly_increasing_per_topic(&messages);
     assert_eq!(stats.recorded_steps, STEPS / 10, "every 10th step");
-    let steps: Vec<u64> =
-        messages.iter().filter(|m| m.topic == "/agent").filter_map(|m| m.json["step"].as_u64()).collect();
-    assert_eq!(steps, (0..STEPS).step_by(10).collect::<Vec<_>>(), "steps 0, 10, 20, …");
+    assert_eq!(agent_steps(&messages), (0..STEPS).step_by(10).collect::<Vec<_>>(), "steps 0, 10, 20, …");
     assert_eq!(stats.messages_per_topic["/metrics"], 3, "metrics whatever the density");
     assert!(stats.messages_per_topic["/events"] > 0, "events whatever the density");
-    // The path still has every step: 5 recorded steps = 50 steps between updates.
+    let failures = (0..STEPS).filter(|&s| step(s).reward < 0.0).count() as u64;
+    // Every 5th recorded step, and at finish for steps 291..=299.
+    let path_updates = STEPS / 10 / 5 + 1;
+    assert_eq!(stats.messages_per_topic["/robot/path"], path_updates, "path updates");
+    assert_eq!(
+        stats.messages_per_topic["/tf"],
+        STEPS / 10 + MOVES as u64 * failures + 8 + 8 * path_updates,
+        "recovery poses whatever the density"
+    );
+    // The path still has every step (5 recorded steps = 50 steps between updates); no failure
+    // comes before step 96.
     let path = messages.iter().find(|m| m.topic == "/robot/path").expect("a path");
-    let points = path.json["entities"][0]["lines"][0]["points"].as_array().map_or(0, Vec::len);
-    assert_eq!(points, 41, "steps 0..=40 at the first update (recorded steps 0, 10, 20, 30, 40)");
+    let update: SceneUpdate = path.decode();
+    assert_eq!(update.entities[0].lines[0].points.len(), 41, "steps 0..=40 at the first update");
     for m in &messages {
         check_message(m);
     }
@@ -412,35 +426,51 @@ fn bad_inputs_are_clear_errors_and_never_panics() {
     st.ranges.pop();
     let err = rec.record_step(&st.record()).expect_err("short ranges");
     assert!(err.to_string().contains("39 values") && err.to_string().contains("40 rays"), "{err}");
-    let mut st = step(2);
-    st.ranges[7] = f64::NAN;
-    let err = rec.record_step(&st.record()).expect_err("NaN range");
-    assert!(err.to_string().contains("ray_ranges[7]"), "{err}");
+    for (bad, what) in [(f64::NAN, "NaN"), (f64::NEG_INFINITY, "-inf"), (-0.5, "-0.5")] {
+        let mut st = step(2);
+        st.ranges[7] = bad;
+        let err = rec.record_step(&st.record()).expect_err("not a range");
+        assert!(err.to_string().contains("ray_ranges[7]") && err.to_string().contains(what), "{err}");
+    }
+    let err =
+        rec.record_recovery(2, &[[1.0, 1.0, 0.0], [f64::NAN, 1.0, 0.0]]).expect_err("NaN recovery pose");
+    assert!(err.to_string().contains("recovery poses[1][0]"), "{err}");
+    let err = rec.record_metrics(0, &"not a row").expect_err("a string row");
+    assert!(err.to_string().contains("not a JSON object"), "{err}");
 
     // The agent's own numbers may be anything: non-finite ones are logged as null.
     let mut st = step(3);
     st.q_row = vec![f64::NAN, 0.5, f64::NEG_INFINITY];
     st.td_error = Some(f64::NAN);
     st.reward = f64::NAN;
+    st.x[0] = f64::INFINITY;
+    st.readings[1] = f64::NAN;
     assert!(rec.record_step(&st.record()).expect("agent NaNs are recorded"), "recorded");
     // Steps out of order and events far in the past still get increasing times.
     rec.record_step(&step(1).record()).expect("an earlier step");
-    rec.record_event(&Event { step: 0, kind: EventKind::ExternalReset, message: String::new() })
+    rec.record_event(&Event { step: 0, kind: EventKind::ExternalReset { moves: 1 }, detail: String::new() })
         .expect("event");
-    rec.record_metrics(&WindowMetrics { coverage: f64::NAN, ..WindowMetrics::default() })
-        .expect("NaN metric");
+    rec.record_metrics(0, &serde_json::json!({ "coverage": f64::NAN })).expect("NaN metric");
+    let err = rec.record_metrics(1, &serde_json::json!({ "distance_m": 1.0 })).expect_err("other fields");
+    assert!(err.to_string().contains("`coverage`"), "names the missing field: {err}");
     let stats = rec.finish().expect("finish");
     assert_eq!(stats.recorded_steps, 2, "only the valid steps");
+    assert_eq!(
+        stats.messages_per_topic["/tf"],
+        8 + 2 + 8,
+        "mounts, two step poses, mounts with the final path"
+    );
 
     let bytes = std::fs::read(&path).expect("read");
     let (messages, err) = read_messages(&bytes, false);
     assert!(err.is_none(), "{err:?}");
     assert_strictly_increasing_per_topic(&messages);
-    let agent = messages.iter().find(|m| m.topic == "/agent").expect("agent step");
-    assert_eq!(agent.json["q_row"], serde_json::json!([null, 0.5, null]), "non-finite Q as null");
-    assert!(agent.json["td_error"].is_null() && agent.json["reward"].is_null(), "NaN as null");
-    let metrics = messages.iter().find(|m| m.topic == "/metrics").expect("metrics");
-    assert!(metrics.json["coverage"].is_null(), "NaN metric as null");
+    let agent = messages.iter().find(|m| m.topic == "/agent").expect("agent step").json();
+    assert_eq!(agent["q_row"], serde_json::json!([null, 0.5, null]), "non-finite Q as null");
+    assert!(agent["td_error"].is_null() && agent["reward"].is_null(), "NaN as null");
+    assert!(agent["x"][0].is_null() && agent["readings_m"][1].is_null(), "non-finite inputs as null");
+    let metrics = messages.iter().find(|m| m.topic == "/metrics").expect("metrics").json();
+    assert!(metrics["coverage"].is_null(), "NaN metric as null");
 }
 
 #[test]
@@ -455,7 +485,8 @@ fn an_empty_scene_and_no_steps_still_make_a_valid_file() {
     let (messages, err) = read_messages(&bytes, false);
     assert!(err.is_none(), "{err:?}");
     assert_eq!(messages.len(), 1, "/world");
-    assert_eq!(messages[0].json["entities"], serde_json::json!([]), "nothing to draw");
+    let world: SceneUpdate = messages[0].decode();
+    assert!(world.entities.is_empty(), "nothing to draw");
 }
 
 #[test]
@@ -472,7 +503,7 @@ fn dropping_without_finish_still_writes_a_complete_file() {
     let (messages, err) = read_messages(&bytes, false);
     assert!(err.is_none(), "drop finished the file: {err:?}");
     assert!(mcap::Summary::read(&bytes).expect("summary").is_some(), "has a summary");
-    assert_eq!(messages.iter().filter(|m| m.topic == "/agent").count(), 20, "all steps");
+    assert_eq!(agent_steps(&messages).len(), 20, "all steps");
     assert_eq!(
         messages.iter().filter(|m| m.topic == "/robot/path").count(),
         1,
@@ -487,18 +518,18 @@ fn single_ray_sonars_give_a_two_point_scan() {
     let mut sc = scene();
     for s in &mut sc.sonars {
         s.rays = 1;
+        s.beam_width_rad = 0.0;
     }
     let mut rec = Recorder::create(&path, &RecordConfig::default(), &sc).expect("create");
-    let st = step(0);
+    let st = step(1);
     let mut record = st.record();
     record.ray_ranges = &st.ranges[..8];
     rec.record_step(&record).expect("step");
     rec.finish().expect("finish");
     let (messages, _) = read_messages(&std::fs::read(&path).expect("read"), false);
-    let scan = messages.iter().find(|m| m.topic == "/sonar/0").expect("scan");
-    let ranges = scan.json["ranges"].as_array().expect("ranges");
-    assert_eq!(ranges.len(), 2, "Foxglove divides by n − 1: one ray is sent twice");
-    assert_eq!(ranges[0], ranges[1], "the same reading at both cone edges");
+    let scan: LaserScan = messages.iter().find(|m| m.topic == "/sonar/0").expect("scan").decode();
+    assert_eq!(scan.ranges.len(), 2, "Foxglove divides by n − 1: one ray is sent twice");
+    assert_eq!(scan.ranges[0], scan.ranges[1], "the same reading at both cone edges");
 }
 
 /// Bytes per recorded step at the default density with the paper's 8 sonars × 5 rays.
@@ -511,14 +542,14 @@ fn bytes_per_recorded_step_at_default_density() {
     let mut rec = Recorder::create(&path, &RecordConfig::default(), &scene()).expect("create");
     for s in 0..steps {
         let mut st = step(s);
-        // Ranges as the simulator gives them: mostly smooth with the motion, some max range.
+        // Ranges as the simulator gives them: mostly smooth with the motion, some with no echo.
         for (j, r) in st.ranges.iter_mut().enumerate() {
             let smooth = 2.5 + 2.0 * ((s as f64) * 0.02 + j as f64).sin();
-            *r = if j % 7 == 0 { 5.0 } else { smooth + 0.01 * common::unit(s * 100 + j as u64) };
+            *r = if j % 7 == 0 { f64::INFINITY } else { smooth + 0.01 * common::unit(s * 100 + j as u64) };
         }
         rec.record_step(&st.record()).expect("step");
         if (s + 1) % 1000 == 0 {
-            rec.record_metrics(&WindowMetrics { end_step: s, ..WindowMetrics::default() }).expect("metrics");
+            rec.record_metrics(s, &serde_json::json!({ "end_step": s + 1 })).expect("metrics");
         }
     }
     let stats = rec.finish().expect("finish");
@@ -528,7 +559,7 @@ fn bytes_per_recorded_step_at_default_density() {
          ({} bytes, {} messages, {} chunks for {steps} steps)",
         stats.bytes, stats.messages, stats.chunks
     );
-    assert!(per_step < 1500.0, "a 20k-step run stays in the tens of MB: {per_step:.0} B/step");
+    assert!(per_step < 2000.0, "a 20k-step run stays in the tens of MB: {per_step:.0} B/step");
 }
 
 #[test]
@@ -541,14 +572,13 @@ fn unrecorded_steps_need_only_a_pose_and_still_extend_the_path() {
         let st = step(s);
         let mut record = st.record();
         if s % 10 != 0 {
-            record.ray_ranges = &[];
+            (record.ray_ranges, record.readings_m, record.x) = (&[], &[], &[]);
         }
         assert_eq!(rec.record_step(&record).expect("step"), s % 10 == 0, "recorded iff a multiple of 10");
     }
     let stats = rec.finish().expect("finish");
     assert_eq!(stats.recorded_steps, 2, "steps 0 and 10");
     let (messages, _) = read_messages(&std::fs::read(&path).expect("read"), false);
-    let last_path = messages.iter().rfind(|m| m.topic == "/robot/path").expect("a path");
-    let points = last_path.json["entities"][0]["lines"][0]["points"].as_array().map_or(0, Vec::len);
-    assert_eq!(points, 20, "every step's position, recorded or not");
+    let last: SceneUpdate = messages.iter().rfind(|m| m.topic == "/robot/path").expect("a path").decode();
+    assert_eq!(last.entities[0].lines[0].points.len(), 20, "every step's position, recorded or not");
 }

@@ -7,15 +7,11 @@ use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{assert_strictly_increasing_per_topic, read_messages, scene, step};
+use common::{agent_steps, assert_strictly_increasing_per_topic, read_messages, scene, step};
 use sonarq_record::{RecordConfig, Recorder};
 
 const FLUSHED: u64 = 200;
 const UNFLUSHED: u64 = 150;
-
-fn agent_steps(messages: &[common::ReadMessage]) -> Vec<u64> {
-    messages.iter().filter(|m| m.topic == "/agent").filter_map(|m| m.json["step"].as_u64()).collect()
-}
 
 /// Writes `FLUSHED` steps and flushes; returns the recorder and how many messages were flushed.
 fn flushed_recorder(path: &std::path::Path, config: &RecordConfig) -> (Recorder, u64) {

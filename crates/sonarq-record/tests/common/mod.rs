@@ -1,5 +1,5 @@
 //! Shared fixtures: a Pioneer-like robot with the paper's 8 sonars (5-ray cones) in a 10 m box,
-//! driving a deterministic loop, plus helpers to read an MCAP file back.
+//! driving a deterministic loop, plus helpers to read an MCAP file back and decode its messages.
 
 use std::collections::BTreeMap;
 
@@ -61,6 +61,10 @@ pub struct OwnedStep {
     pub pose: [f64; 3],
     /// See [`StepRecord::ray_ranges`].
     pub ranges: Vec<f64>,
+    /// See [`StepRecord::readings_m`].
+    pub readings: Vec<f64>,
+    /// See [`StepRecord::x`].
+    pub x: Vec<f64>,
     /// See [`StepRecord::cluster`].
     pub cluster: usize,
     /// See [`StepRecord::action`].
@@ -80,6 +84,8 @@ impl OwnedStep {
             step: self.step,
             pose: self.pose,
             ray_ranges: &self.ranges,
+            readings_m: &self.readings,
+            x: &self.x,
             cluster: self.cluster,
             action: self.action,
             td_error: self.td_error,
@@ -99,16 +105,29 @@ pub fn unit(seed: u64) -> f64 {
 }
 
 /// Step `step` of a robot driving a 3 m circle round the box's centre, with full-precision
-/// ranges as a simulator would give them.
+/// ranges as a simulator would give them; every 11th ray has no echo (`f64::INFINITY`), and
+/// sonar 7 has none at all on every 5th step.
 pub fn step(step: u64) -> OwnedStep {
     let a = step as f64 * 0.03;
     let pose = [5.0 + 3.0 * a.cos(), 5.0 + 3.0 * a.sin(), a + std::f64::consts::FRAC_PI_2];
-    let ranges = (0..8 * RAYS as u64).map(|j| 0.2 + 4.8 * unit(step * 1000 + j)).collect();
+    let ranges: Vec<f64> = (0..8 * RAYS as u64)
+        .map(|j| {
+            let blind = j % 11 == 3 || (step.is_multiple_of(5) && j >= 7 * RAYS as u64);
+            if blind { f64::INFINITY } else { 0.2 + 4.8 * unit(step * 1000 + j) }
+        })
+        .collect();
+    let readings: Vec<f64> = ranges
+        .chunks(RAYS)
+        .map(|c| c.iter().copied().filter(|r| r.is_finite()).fold(5.0, f64::min))
+        .collect();
+    let x = readings.iter().map(|r| (5.0 - r) / 4.8 + unit(step ^ 0x77) * 1e-9).collect();
     let cluster = (unit(step ^ 0xABCD) * 30.0) as usize;
     OwnedStep {
         step,
         pose,
         ranges,
+        readings,
+        x,
         cluster,
         action: (step % 3) as usize,
         td_error: if step.is_multiple_of(17) { None } else { Some(unit(step ^ 0x4D) * 0.2 - 0.1) },
@@ -126,7 +145,7 @@ pub struct ReadMessage {
     pub schema_name: String,
     /// Schema encoding.
     pub schema_encoding: String,
-    /// Schema text.
+    /// Schema data.
     pub schema_data: Vec<u8>,
     /// Channel message encoding.
     pub message_encoding: String,
@@ -136,15 +155,37 @@ pub struct ReadMessage {
     pub publish_time: u64,
     /// Per-channel sequence number.
     pub sequence: u32,
-    /// The message, parsed.
-    pub json: serde_json::Value,
+    /// The encoded message.
+    pub data: Vec<u8>,
+}
+
+impl ReadMessage {
+    /// The message parsed as JSON.
+    ///
+    /// # Panics
+    /// If it is not JSON.
+    pub fn json(&self) -> serde_json::Value {
+        assert_eq!(self.message_encoding, "json", "{} is JSON", self.topic);
+        serde_json::from_slice(&self.data)
+            .unwrap_or_else(|e| panic!("message on {} is not JSON: {e}", self.topic))
+    }
+
+    /// The message decoded as the SDK's protobuf type `M`.
+    ///
+    /// # Panics
+    /// If it is not protobuf, or does not decode as `M`.
+    pub fn decode<M: prost::Message + Default>(&self) -> M {
+        assert_eq!(self.message_encoding, "protobuf", "{} is protobuf", self.topic);
+        M::decode(self.data.as_slice())
+            .unwrap_or_else(|e| panic!("message on {} does not decode: {e}", self.topic))
+    }
 }
 
 /// Every message of `bytes` (an MCAP file) in file order, and the error that ended the stream
 /// early, if any. With `tolerate_truncation` the end magic is not required.
 ///
 /// # Panics
-/// If a channel has no schema or a message is not JSON.
+/// If a channel has no schema.
 pub fn read_messages(bytes: &[u8], tolerate_truncation: bool) -> (Vec<ReadMessage>, Option<mcap::McapError>) {
     let stream = if tolerate_truncation {
         mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
@@ -162,13 +203,6 @@ pub fn read_messages(bytes: &[u8], tolerate_truncation: bool) -> (Vec<ReadMessag
             Err(e) => return (out, Some(e)),
         };
         let schema = message.channel.schema.as_ref().expect("every channel has a schema");
-        let json = serde_json::from_slice(&message.data).unwrap_or_else(|e| {
-            panic!(
-                "message on {} is not JSON: {e}: {}",
-                message.channel.topic,
-                String::from_utf8_lossy(&message.data)
-            )
-        });
         out.push(ReadMessage {
             topic: message.channel.topic.clone(),
             schema_name: schema.name.clone(),
@@ -178,10 +212,15 @@ pub fn read_messages(bytes: &[u8], tolerate_truncation: bool) -> (Vec<ReadMessag
             log_time: message.log_time,
             publish_time: message.publish_time,
             sequence: message.sequence,
-            json,
+            data: message.data.to_vec(),
         });
     }
     (out, None)
+}
+
+/// The policy steps on `/agent`, in file order.
+pub fn agent_steps(messages: &[ReadMessage]) -> Vec<u64> {
+    messages.iter().filter(|m| m.topic == "/agent").filter_map(|m| m.json()["step"].as_u64()).collect()
 }
 
 /// Messages per topic.

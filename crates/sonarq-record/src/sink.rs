@@ -1,0 +1,53 @@
+//! Where encoded messages go: the [`Sink`] trait and the channel and message descriptions it
+//! receives.
+//!
+//! The message builder ([`crate::topics::Topics`]) declares its channels and publishes each
+//! message through a `Sink`; the MCAP file ([`crate::mcap_sink::McapSink`]) is one
+//! implementation, and a live Foxglove WebSocket view can be another, publishing the same topics
+//! from the same code.
+
+use std::collections::BTreeMap;
+
+use crate::error::Result;
+
+/// A channel's number, given by the message builder in declaration order (from 0).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ChannelId(pub u16);
+
+/// Everything a sink needs to declare one channel.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChannelSpec {
+    /// The builder's number for the channel; [`OutMessage::channel`] refers to it.
+    pub id: ChannelId,
+    /// Topic, e.g. `/sonar/0`.
+    pub topic: String,
+    /// Schema name, encoding (`protobuf` or `jsonschema`) and data (a serialised
+    /// `FileDescriptorSet`, or JSON Schema text).
+    pub schema: foxglove::Schema,
+    /// Message encoding: `protobuf` or `json`.
+    pub message_encoding: String,
+    /// Channel metadata (e.g. a sonar's ray count).
+    pub metadata: BTreeMap<String, String>,
+}
+
+/// One encoded message on a declared channel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutMessage<'a> {
+    /// The channel, as declared with [`Sink::add_channel`].
+    pub channel: ChannelId,
+    /// The message's number on its channel, from 0.
+    pub sequence: u32,
+    /// Simulated log time, ns (strictly increasing per channel); also the message's `timestamp`.
+    pub log_time_ns: u64,
+    /// The encoded message.
+    pub data: &'a [u8],
+}
+
+/// A destination for the log's channels and messages.
+pub trait Sink {
+    /// Declares a channel; called once per channel, before its first message.
+    fn add_channel(&mut self, channel: &ChannelSpec) -> Result<()>;
+
+    /// Takes one message on a declared channel.
+    fn write(&mut self, message: &OutMessage<'_>) -> Result<()>;
+}
