@@ -1,14 +1,21 @@
-"""run.mcap read back with the mcap package: topics, Foxglove schemas, counts, crash safety."""
+"""run.mcap read back with the mcap package: topics, schemas, decoded messages, counts, crash safety.
+
+The Foxglove channels carry the Foxglove SDK's protobuf messages (decoded here with
+mcap-protobuf-support from the FileDescriptorSet in the file); sonarq's own two are JSON with
+a JSON Schema.
+"""
 
 from __future__ import annotations
 
 import json
+import math
 import signal
 import subprocess
 import sys
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import pytest
 import sonarq
@@ -16,13 +23,20 @@ from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from mcap.records import Channel, Message, Schema
 from mcap.stream_reader import StreamReader
+from mcap_protobuf.decoder import DecoderFactory
 
 JSON_TYPES = {"object": dict, "array": list, "string": str, "boolean": bool, "integer": int}
-
-
-def is_bool_as_int(kind: str, value: object) -> bool:
-    """JSON booleans are Python ints: never accept one where an integer is required."""
-    return kind == "integer" and isinstance(value, bool)
+STEPS = 1200
+EXPECTED_SCHEMAS = {
+    "/world": "foxglove.SceneUpdate",
+    "/tf": "foxglove.FrameTransform",
+    "/robot/path": "foxglove.SceneUpdate",
+    "/sonar/cones": "foxglove.SceneUpdate",
+    "/events": "foxglove.Log",
+    "/agent": "sonarq.AgentStep",
+    "/metrics": "sonarq.WindowMetrics",
+    **{f"/sonar/{i}": "foxglove.LaserScan" for i in range(8)},
+}
 
 
 def check_against_schema(value: object, schema: dict, path: str = "$") -> None:
@@ -52,49 +66,105 @@ def check_against_schema(value: object, schema: dict, path: str = "$") -> None:
             check_against_schema(item, schema["items"], f"{path}[{i}]")
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("rec") / "run"
-    sonarq.train(world="corridor", steps=1200, seed=2, out=out, record="every", window=400)
+def decoded_messages(path: Path) -> list[tuple[str, int, Any]]:
+    """(topic, log time, message) for every message: protobuf decoded, JSON parsed and checked."""
+    factory = DecoderFactory()
+    out = []
+    with open(path, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            assert schema is not None, f"{channel.topic} has a schema"
+            if channel.message_encoding == "protobuf":
+                decode = factory.decoder_for(channel.message_encoding, schema)
+                assert decode is not None, f"{channel.topic}: no decoder for {schema.name}"
+                value = decode(message.data)
+            else:
+                value = json.loads(message.data)
+                check_against_schema(value, json.loads(schema.data), channel.topic)
+            out.append((channel.topic, message.log_time, value))
     return out
 
 
-def test_every_topic_is_there_with_foxglove_schemas(run_dir: Path) -> None:
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("rec") / "run"
+    sonarq.train(world="corridor", steps=STEPS, seed=2, out=out, record="every", window=400)
+    return out
+
+
+@pytest.fixture(scope="module")
+def messages(run_dir: Path) -> list[tuple[str, int, Any]]:
+    return decoded_messages(run_dir / "run.mcap")
+
+
+def test_every_topic_is_there_with_sdk_and_json_schemas(run_dir: Path) -> None:
     with open(run_dir / "run.mcap", "rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
-        assert summary is not None
-        topics = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
-        expected = {
-            "/world": "foxglove.SceneUpdate",
-            "/tf": "foxglove.FrameTransform",
-            "/robot/path": "foxglove.SceneUpdate",
-            "/events": "foxglove.Log",
-            "/agent": "sonarq.AgentStep",
-            "/metrics": "sonarq.WindowMetrics",
-            **{f"/sonar/{i}": "foxglove.LaserScan" for i in range(8)},
-        }
-        assert {t: s.name for t, s in topics.items()} == expected
-        for channel in summary.channels.values():
-            assert channel.message_encoding == "json"
-        for schema in summary.schemas.values():
-            assert schema.encoding == "jsonschema"
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    topics = {c.topic: (summary.schemas[c.schema_id], c) for c in summary.channels.values()}
+    assert {t: s.name for t, (s, _) in topics.items()} == EXPECTED_SCHEMAS
+    for topic, (schema, channel) in topics.items():
+        if schema.name.startswith("foxglove."):
+            assert (schema.encoding, channel.message_encoding) == ("protobuf", "protobuf"), topic
+        else:
+            assert (schema.encoding, channel.message_encoding) == ("jsonschema", "json"), topic
 
 
-def test_messages_validate_and_counts_agree_with_summary_json(run_dir: Path) -> None:
+def test_messages_decode_and_counts_agree_with_summary_json(
+    run_dir: Path, messages: list[tuple[str, int, Any]]
+) -> None:
     counts: Counter[str] = Counter()
     last_time: dict[str, int] = {}
-    with open(run_dir / "run.mcap", "rb") as f:
-        for schema, channel, message in make_reader(f).iter_messages():
-            counts[channel.topic] += 1
-            check_against_schema(json.loads(message.data), json.loads(schema.data), channel.topic)
-            assert message.log_time > last_time.get(channel.topic, -1), f"{channel.topic}: time must increase"
-            last_time[channel.topic] = message.log_time
+    for topic, log_time, _ in messages:
+        counts[topic] += 1
+        assert log_time > last_time.get(topic, -1), f"{topic}: time must increase"
+        last_time[topic] = log_time
     summary = json.loads((run_dir / "summary.json").read_text())
-    assert dict(counts) == summary["record"]["messages_per_topic"]
-    assert counts["/agent"] == 1200, "every step recorded"
+    stated = {t: n for t, n in summary["record"]["messages_per_topic"].items() if n > 0}
+    assert dict(counts) == stated
+    failures = summary["failures"]
+    assert counts["/agent"] == STEPS, "every step recorded"
+    assert counts["/sonar/cones"] == STEPS, "a cone update every step"
     assert counts["/metrics"] == 3
-    assert counts["/events"] == 2 * summary["failures"], "a failure and its recovery each"
+    assert counts["/events"] == 2 * failures, "a failure and its recovery each"
+    assert counts["/tf"] >= STEPS + failures, "a pose every step and after every recovery"
+
+
+def test_no_echo_is_nan_and_never_a_phantom_wall_at_max_range(messages: list[tuple[str, int, Any]]) -> None:
+    ranges = [
+        r for topic, _, m in messages if topic.startswith("/sonar/") and topic[7:].isdigit() for r in m.ranges
+    ]
+    assert len(ranges) == STEPS * 8 * 5, "5 rays per sonar per step"
+    no_echo = sum(math.isnan(r) for r in ranges)
+    assert no_echo > 0, "the corridor's long straights leave rays with no echo"
+    assert all(math.isnan(r) or 0.0 <= r < 5.0 for r in ranges), "no range at the 5 m maximum"
+
+
+def test_cones_frames_and_recovery_poses(messages: list[tuple[str, int, Any]]) -> None:
+    cones = [m for topic, _, m in messages if topic == "/sonar/cones"]
+    for update in cones[:50]:
+        assert [e.frame_id for e in update.entities] == [f"sonar_{i}" for i in range(8)]
+        for e in update.entities:
+            (tri,) = e.triangles
+            assert len(tri.points) % 3 == 0 and 0.0 < tri.color.a < 1.0, "translucent triangles"
+    step_ns = 100_000_000
+    robot = [t for topic, t, m in messages if topic == "/tf" and m.child_frame_id == "robot"]
+    between = [t for t in robot if t % step_ns != 0]
+    assert between, "recovery poses between steps"
+
+
+def test_agent_carries_its_readings_and_coded_input(messages: list[tuple[str, int, Any]]) -> None:
+    agent = [m for topic, _, m in messages if topic == "/agent"]
+    assert [m["step"] for m in agent] == list(range(STEPS))
+    for m in agent[:100]:
+        assert len(m["readings_m"]) == 8 and len(m["x"]) == 8, "one reading and one input per sonar"
+        assert all(0.0 <= r <= 5.0 for r in m["readings_m"]), "readings in metres"
+    events = [m for topic, _, m in messages if topic == "/events"]
+    assert events, "the run failed at least once"
+    for log in events:
+        assert log.message.startswith("step ") and log.message.count("step") == 1, (
+            f"the step once: {log.message}"
+        )
+        assert log.message.count(log.name.split("_")[0]) <= 1, f"the kind once: {log.message}"
 
 
 def test_a_killed_run_keeps_its_completed_chunks(tmp_path: Path) -> None:

@@ -46,9 +46,14 @@ pub(crate) struct Channels {
 }
 
 impl Channels {
+    /// The id the next [`Self::push`] gives.
+    pub(crate) fn next_id(&self) -> ChannelId {
+        ChannelId(u16::try_from(self.channels.len()).unwrap_or(u16::MAX))
+    }
+
     /// Adds a channel (not yet declared to any sink) and returns its id.
     pub(crate) fn push(&mut self, mut spec: ChannelSpec) -> ChannelId {
-        let id = ChannelId(u16::try_from(self.channels.len()).unwrap_or(u16::MAX));
+        let id = self.next_id();
         spec.id = id;
         self.channels.push(Channel { spec, declared: false, last_time: None, sequence: 0, count: 0 });
         id

@@ -115,7 +115,7 @@ impl Topics {
         let events = channels.push(protobuf_spec::<Log>(TOPIC_EVENTS.into(), none()));
         let agent = channels.push(json_spec(TOPIC_AGENT, AGENT_STEP, &agent_step_schema()));
         let cones = channels.push(protobuf_spec::<SceneUpdate>(TOPIC_CONES.into(), none()));
-        let sonar0 = u16::try_from(channels.counts().len()).unwrap_or(u16::MAX);
+        let sonar0 = channels.next_id().0;
         for (i, s) in scene.sonars.iter().enumerate() {
             let meta = BTreeMap::from([
                 ("rays".to_owned(), s.rays.to_string()),
