@@ -1,8 +1,8 @@
 //! Where encoded messages go: the [`Sink`] trait and the channel and message descriptions it
 //! receives.
 //!
-//! The message builder ([`crate::topics::Topics`]) declares its channels and publishes each
-//! message through a `Sink`; the MCAP file ([`crate::mcap_sink::McapSink`]) is one
+//! The message builder ([`Topics`](crate::Topics)) declares its channels and publishes each
+//! message through a `Sink`; the MCAP file ([`McapSink`](crate::McapSink)) is one
 //! implementation, and a live Foxglove WebSocket view can be another, publishing the same topics
 //! from the same code.
 
