@@ -52,9 +52,15 @@ class RunSpec:
     options: dict[str, Any] = field(default_factory=dict)
 
 
-def parser(description: str) -> argparse.ArgumentParser:
-    """The command line every script shares: ``--budget``, ``--out``, the runner's options."""
-    p = argparse.ArgumentParser(description=description)
+def parser(doc: str | None) -> argparse.ArgumentParser:
+    """The command line every script shares: ``--budget``, ``--out``, the runner's options; the
+    script's docstring gives the description (its first paragraph, whole) and the epilog."""
+    first, _, rest = (doc or "").strip().partition("\n\n")
+    p = argparse.ArgumentParser(
+        description=" ".join(first.split()),
+        epilog=rest.strip() or None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--budget", choices=sorted(BUDGETS), default="full", help="tiny (seconds) or full")
     p.add_argument("--out", type=Path, required=True, help="folder for the figures and tables")
     p.add_argument("--runs", type=Path, default=None, help="folder for the run folders [default: OUT/runs]")
@@ -105,10 +111,16 @@ def _ray_available() -> bool:
 
 
 def run_all(specs: list[RunSpec], args: argparse.Namespace) -> list[dict[str, Any]]:
-    """Runs every spec on Ray or a process pool (see the module doc); results in spec order."""
+    """Runs every spec on Ray or a process pool (see the module doc); results in spec order.
+
+    Everything the script will need afterwards is checked first (matplotlib for the figures, a
+    reachable Ray cluster), so a missing piece fails at once, not after the sweep."""
+    pyplot()
     want_ray = args.runner == "ray" or args.address is not None
     if want_ray and not _ray_available():
         sys.exit('error: Ray is not installed; pip install "sonarq[sweep]" (or use --runner pool)')
+    if args.address is not None:
+        check_reachable(args.address)
     if args.runner == "auto" and args.address is None and not _ray_available():
         print(
             f'Ray is not installed (pip install "sonarq[sweep]" for Ray); running {len(specs)} runs '
@@ -119,6 +131,24 @@ def run_all(specs: list[RunSpec], args: argparse.Namespace) -> list[dict[str, An
         return _run_on_ray(specs, args.address)
     with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
         return list(pool.map(run_one, specs))
+
+
+def check_reachable(address: str, timeout_s: float = 5.0) -> None:
+    """Exits with a clear message unless a TCP connection to ``HOST:PORT`` opens within
+    ``timeout_s`` (Ray's own connect retries for minutes)."""
+    import socket
+
+    host, _, port = address.rpartition(":")
+    if not host or not port.isdigit():
+        sys.exit(f"error: --address must be HOST:PORT, got {address!r}")
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout_s):
+            pass
+    except OSError as e:
+        sys.exit(
+            f"error: no Ray cluster answers at {address} ({e}); "
+            "start one with `ray start --head` or drop --address"
+        )
 
 
 def _run_on_ray(specs: list[RunSpec], address: str | None) -> list[dict[str, Any]]:

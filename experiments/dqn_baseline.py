@@ -77,7 +77,7 @@ def train_one(seed: int, steps: int, window: int) -> list[dict[str, float]]:
 
 
 def main() -> None:
-    p = parser(__doc__.splitlines()[0])
+    p = parser(__doc__)
     args = p.parse_args()
     try:
         import stable_baselines3  # noqa: F401

@@ -39,11 +39,11 @@ WORLD = "corridor"
 # (label, sonarq.train keywords)
 LEARNERS: list[tuple[str, dict[str, Any]]] = [
     ("kohonen N=30 greedy", {}),
-    ("grid 3^8 greedy", {"learner": "grid", "bins": 3}),
+    ("grid 3^8 greedy", {"learner": "grid", "grid": {"bins": 3}}),
     ("linear tiles greedy", {"learner": "linear"}),
-    ("kohonen N=30 eps-greedy 0.05", {"policy": "epsilon_greedy", "epsilon": 0.05}),
-    ("kohonen N=30 softmax T=0.05", {"policy": "softmax", "temperature": 0.05}),
-    ("grow N<=60 d>0.3 greedy", {"learner": "grow", "max_clusters": 60, "threshold": 0.3}),
+    ("kohonen N=30 eps-greedy 0.05", {"agent": {"policy": "epsilon_greedy", "epsilon": 0.05}}),
+    ("kohonen N=30 softmax T=0.05", {"agent": {"policy": "softmax", "temperature": 0.05}}),
+    ("grow N<=60 d>0.3 greedy", {"learner": "grow", "grow": {"max_clusters": 60, "threshold": 0.3}}),
 ]
 CURVES = [
     ("failures_per_100m", "failures per 100 m"),
@@ -145,7 +145,7 @@ def table(results: list[dict[str, Any]]) -> str:
 
 
 def main() -> None:
-    args = parser(__doc__.splitlines()[0]).parse_args()
+    args = parser(__doc__).parse_args()
     budget = BUDGETS[args.budget]
     run_root = runs_dir(args, "learning_curves")
     specs = [
@@ -163,7 +163,6 @@ def main() -> None:
     done = run_all(specs, args)
     results = [summarise(label, [r for r in done if r["label"] == label]) for label, _ in LEARNERS]
     args.out.mkdir(parents=True, exist_ok=True)
-    plot(results, args.out / "learning_curves.png")
     write_json(
         args.out / "learning_curves.json",
         {
@@ -180,6 +179,7 @@ def main() -> None:
         },
     )
     (args.out / "learning_curves.md").write_text(table(results))
+    plot(results, args.out / "learning_curves.png")
     print(table(results))
     assert not any(math.isnan(r["total_failures"][0]) for r in results)
 

@@ -249,7 +249,7 @@ READING = """How to read this (true whatever the numbers above):
 
 
 def main() -> None:
-    p = parser(__doc__.splitlines()[0])
+    p = parser(__doc__)
     p.set_defaults(out=REPO / "docs" / "results")
     for action in p._actions:
         if action.dest == "out":

@@ -35,7 +35,7 @@ def figure_name(world: str, n: int) -> str:
 
 
 def main() -> None:
-    args = parser(__doc__.splitlines()[0]).parse_args()
+    args = parser(__doc__).parse_args()
     budget = BUDGETS[args.budget]
     run_root = runs_dir(args, "paper_setting")
     specs = [
@@ -45,7 +45,7 @@ def main() -> None:
             seed,
             budget.steps,
             str(run_root / f"{world}-N{n}" / f"seed-{seed}"),
-            {"n_clusters": n, "window": budget.window, "trajectory_steps": 3000},
+            {"agent": {"n_clusters": n}, "window": budget.window, "trajectory_steps": 3000},
         )
         for world in WORLDS
         for n in CLUSTERS

@@ -34,7 +34,7 @@ LOG_X = {"n_clusters", "eta", "alpha"}
 
 
 def main() -> None:
-    args = parser(__doc__.splitlines()[0]).parse_args()
+    args = parser(__doc__).parse_args()
     budget = BUDGETS[args.budget]
     run_root = runs_dir(args, "sensitivity")
     specs = [
@@ -44,7 +44,7 @@ def main() -> None:
             seed,
             budget.steps,
             str(run_root / f"{name}-{value}" / f"seed-{seed}"),
-            {"window": budget.window, name: value},
+            {"window": budget.window, "agent": {name: value}},
         )
         for name, values in SWEEPS.items()
         for value in values
@@ -76,7 +76,6 @@ def main() -> None:
                 ]
             )
     args.out.mkdir(parents=True, exist_ok=True)
-    plot(results, args)
     header = ["parameter", "failures/100 m (whole run)", "failures/100 m (last 10 %)", "coverage (last 10 %)"]
     text = markdown_table(header, rows)
     write_json(
@@ -90,6 +89,7 @@ def main() -> None:
         },
     )
     (args.out / "sensitivity.md").write_text(text)
+    plot(results, args)
     print(text)
 
 

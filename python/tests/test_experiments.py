@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -89,3 +91,45 @@ def test_mean_ci_is_the_t_interval() -> None:
     # sd = 1, t(2) = 4.303, n = 3
     assert m == 2.0 and abs(h - 4.303 / 3**0.5) < 1e-9
     assert common.mean_ci([5.0]) == (5.0, 0.0)
+
+
+def test_help_gives_the_whole_description_and_the_example() -> None:
+    done = subprocess.run(
+        [sys.executable, str(EXPERIMENTS / "learning_curves.py"), "--help"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert "metres per failure and coverage against policy steps" in " ".join(done.stdout.split()), (
+        done.stdout
+    )
+    assert "python experiments/learning_curves.py --budget full" in done.stdout
+
+
+def test_a_missing_figure_library_fails_before_the_sweep(tmp_path: Path) -> None:
+    script = EXPERIMENTS / "learning_curves.py"
+    code = (
+        "import runpy, sys; sys.modules['matplotlib'] = None; "
+        f"sys.argv = [{str(script)!r}, '--budget', 'tiny', '--runner', 'pool', '--out', {str(tmp_path)!r}]; "
+        f"sys.path.insert(0, {str(EXPERIMENTS)!r}); runpy.run_path({str(script)!r}, run_name='__main__')"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert done.returncode != 0 and "matplotlib" in done.stderr, done.stderr
+    assert not (tmp_path / "runs").exists(), "nothing ran"
+
+
+def test_an_unreachable_ray_address_fails_fast() -> None:
+    sys.path.insert(0, str(EXPERIMENTS))
+    import common
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    started = time.monotonic()
+    with pytest.raises(SystemExit, match="no Ray cluster answers"):
+        common.check_reachable(f"127.0.0.1:{port}", timeout_s=2.0)
+    assert time.monotonic() - started < 10
+    with pytest.raises(SystemExit, match="HOST:PORT"):
+        common.check_reachable("nowhere")
