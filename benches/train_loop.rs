@@ -35,7 +35,9 @@ fn train(world: &Arc<World>, config: &mut RunConfig, agent: Agent, steps: u64) -
     config.seed += 1;
     let stop = AtomicBool::new(false);
     let valid = config.clone().validate().expect("the default config is valid");
-    run(world, &valid, agent, Mode::Train, None, &stop, &mut |_| {}).expect("the default run is valid").agent
+    run(std::slice::from_ref(world), &valid, agent, Mode::Train, None, &stop, &mut |_| {})
+        .expect("the default run is valid")
+        .agent
 }
 
 fn train_loop(c: &mut Criterion) {

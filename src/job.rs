@@ -19,8 +19,8 @@ use crate::worlds::LoadedWorld;
 /// What a job is asked to do, with learner type `L` (the paper's Kohonen [`Agent`] by default).
 #[derive(Debug)]
 pub struct Job<L = Agent> {
-    /// The world, loaded, and where it came from.
-    pub world: LoadedWorld,
+    /// The worlds (at least one), loaded, and where each came from.
+    pub worlds: Vec<LoadedWorld>,
     /// Every run parameter, validated.
     pub config: ValidConfig,
     /// Train a fresh agent, or evaluate one.
@@ -86,7 +86,7 @@ impl<L: RunLearner> Job<L> {
     ///
     /// A fresh learner needs `config.learner` to be `L`'s kind; a given one sets it.
     pub fn execute(self, stop: &AtomicBool, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult<L>> {
-        let LoadedWorld { world, source } = &self.world;
+        let worlds: Vec<_> = self.worlds.iter().map(|w| std::sync::Arc::clone(&w.world)).collect();
         let agent = match self.agent {
             Some(agent) => {
                 check_agent_fits(&agent, &self.config)?;
@@ -102,10 +102,10 @@ impl<L: RunLearner> Job<L> {
             }
         };
         let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
-        let outcome = run(world, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
+        let outcome = run(&worlds, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
         let summary = match &self.out {
-            Some(dir) => write_outputs(dir.path(), &outcome, &self.config, world, source, self.mode)?,
-            None => Summary::new(&outcome, &self.config, world, source, self.mode),
+            Some(dir) => write_outputs(dir.path(), &outcome, &self.config, &self.worlds, self.mode)?,
+            None => Summary::new(&outcome, &self.config, &self.worlds, self.mode),
         };
         Ok(JobResult { summary, outcome })
     }
@@ -115,8 +115,8 @@ impl<L: RunLearner> Job<L> {
 /// kind), else from `config.learner`.
 #[derive(Debug)]
 pub struct AnyJob {
-    /// The world, loaded, and where it came from.
-    pub world: LoadedWorld,
+    /// The worlds (at least one), loaded, and where each came from.
+    pub worlds: Vec<LoadedWorld>,
     /// Every run parameter, validated.
     pub config: ValidConfig,
     /// Train, or evaluate.
@@ -134,31 +134,31 @@ impl AnyJob {
         stop: &AtomicBool,
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<JobResult<AnyLearner>> {
-        let AnyJob { world, config, mode, agent, out } = self;
+        let AnyJob { worlds, config, mode, agent, out } = self;
         match (agent, config.learner) {
             (Some(AnyLearner::Kohonen(a)), _) => {
-                typed(Job { world, config, mode, agent: Some(a), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(a), out }, stop, progress)
             }
             (Some(AnyLearner::Grid(g)), _) => {
-                typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(g), out }, stop, progress)
             }
             (Some(AnyLearner::Grow(g)), _) => {
-                typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(g), out }, stop, progress)
             }
             (Some(AnyLearner::Linear(l)), _) => {
-                typed(Job { world, config, mode, agent: Some(l), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(l), out }, stop, progress)
             }
             (None, LearnerKind::Kohonen) => {
-                typed(Job::<Agent> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<Agent> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Grid) => {
-                typed(Job::<GridQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<GridQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Grow) => {
-                typed(Job::<GrowQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<GrowQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Linear) => {
-                typed(Job::<LinearQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<LinearQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
         }
     }

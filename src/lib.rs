@@ -24,6 +24,8 @@ pub mod outputs;
 pub mod run;
 pub mod run_dir;
 pub mod scene;
+mod step_log;
+mod tally;
 pub mod worlds;
 
 pub use sonarq_io as io;

@@ -8,12 +8,13 @@ use serde::Serialize;
 use sonarq_io::write_atomic;
 use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
-use sonarq_sim::{MetricsSummary, World};
+use sonarq_sim::MetricsSummary;
 
 use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
 use crate::run::{Mode, RunOutcome, WindowRow};
+use crate::worlds::LoadedWorld;
 
 /// File names inside a run folder.
 pub mod files {
@@ -42,9 +43,10 @@ pub struct Summary {
     pub sonarq_version: &'static str,
     /// `train` or `eval`.
     pub mode: Mode,
-    /// The world's name.
+    /// The world's name (several joined by ` + `).
     pub world: String,
-    /// Where the world came from (file path or shipped name).
+    /// Where the world came from: `shipped:<name>`, a file's canonical path, a generator's
+    /// `gen:<kind>:<seed>`, or a caller's label (several joined by ` + `).
     pub world_source: String,
     /// The run's seed.
     pub seed: u64,
@@ -77,23 +79,41 @@ pub struct Summary {
     pub interrupted: bool,
     /// What `run.mcap` holds, if recording was on.
     pub record: Option<RecordStats>,
+    /// Each world's name, source and whole-run figures (one entry for a one-world run).
+    pub worlds: Vec<WorldFigures>,
+}
+
+/// One world's part of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WorldFigures {
+    /// The world's name.
+    pub name: String,
+    /// Where it came from.
+    pub source: String,
+    /// Its figures.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+    /// What the robot did there.
+    pub behaviour: Behaviour,
 }
 
 impl Summary {
-    /// The summary of `outcome`, a run of `config` in `world` loaded from `world_source`.
+    /// The summary of `outcome`, a run of `config` in `worlds`.
     pub fn new<L: Learner>(
         outcome: &RunOutcome<L>,
         config: &RunConfig,
-        world: &World,
-        world_source: &str,
+        worlds: &[LoadedWorld],
         mode: Mode,
     ) -> Self {
         let steps = outcome.total.steps;
+        let joined = |f: &dyn Fn(&LoadedWorld) -> String, sep: &str| {
+            worlds.iter().map(f).collect::<Vec<_>>().join(sep)
+        };
         Self {
             sonarq_version: crate::VERSION,
             mode,
-            world: world.name().to_owned(),
-            world_source: world_source.to_owned(),
+            world: joined(&|w| w.world.name().to_owned(), " + "),
+            world_source: joined(&|w| w.source.clone(), " + "),
             seed: config.seed,
             learner: outcome.agent.kind().name(),
             clusters: (outcome.agent.kind() == LearnerKind::Kohonen)
@@ -112,6 +132,16 @@ impl Summary {
             wall_time_s: outcome.wall_time_s,
             interrupted: outcome.interrupted,
             record: outcome.record_stats.clone(),
+            worlds: worlds
+                .iter()
+                .zip(&outcome.per_world)
+                .map(|(w, f)| WorldFigures {
+                    name: w.world.name().to_owned(),
+                    source: w.source.clone(),
+                    figures: *f,
+                    behaviour: Behaviour::of(f, None),
+                })
+                .collect(),
         }
     }
 
@@ -185,11 +215,16 @@ pub fn write_outputs<L: Learner>(
     dir: &Path,
     outcome: &RunOutcome<L>,
     config: &RunConfig,
-    world: &World,
-    world_source: &str,
+    worlds: &[LoadedWorld],
     mode: Mode,
 ) -> Result<Summary> {
-    let summary = Summary::new(outcome, config, world, world_source, mode);
+    let summary = Summary::new(outcome, config, worlds, mode);
+    // The figures show the world the run ended in.
+    let world = &*worlds
+        .get(outcome.last_world)
+        .or(worlds.first())
+        .ok_or_else(|| Error::invalid("worlds", 0, "a run needs at least one world"))?
+        .world;
     if mode == Mode::Train {
         outcome.agent.save_checkpoint(&dir.join(files::AGENT))?;
     }

@@ -1,7 +1,6 @@
 //! The training and evaluation loop of DESIGN.md: policy steps, and after each failure the
 //! agent's failure update followed by the simulator's recovery (no external restart).
 
-use std::collections::VecDeque;
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -9,12 +8,13 @@ use std::time::Instant;
 
 use serde::Serialize;
 use sonarq_learn::{Agent, Learner};
-use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord};
-use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
+use sonarq_record::RecordStats;
+use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, World, env_rng};
 
-use crate::config::{RunConfig, ValidConfig};
-use crate::error::Result;
-use crate::scene::{ray_ranges, scene_info};
+use crate::config::ValidConfig;
+use crate::error::{Error, Result};
+use crate::step_log::StepLog;
+use crate::tally::Tally;
 
 /// Whether the agent learns (`train`) or acts greedily without learning (`eval`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -64,9 +64,13 @@ pub struct RunOutcome<L = Agent> {
     pub total: MetricsSummary,
     /// Figures of the final 10 % of the planned steps (`None` if the run stopped before them).
     pub last_window: Option<MetricsSummary>,
+    /// Whole-run figures of each world, in the order given.
+    pub per_world: Vec<MetricsSummary>,
+    /// The world the run ended in (its index).
+    pub last_world: usize,
     /// One row per completed (or final partial) window.
     pub windows: Vec<WindowRow>,
-    /// The robot centre over the last `trajectory_steps` steps.
+    /// The robot centre over the last `trajectory_steps` steps (those in the last world).
     pub trajectory: Vec<[f64; 2]>,
     /// Where failures happened within those steps.
     pub failure_points: Vec<[f64; 2]>,
@@ -85,6 +89,8 @@ impl<L> RunOutcome<L> {
             agent: f(self.agent),
             total: self.total,
             last_window: self.last_window,
+            per_world: self.per_world,
+            last_world: self.last_world,
             windows: self.windows,
             trajectory: self.trajectory,
             failure_points: self.failure_points,
@@ -95,19 +101,22 @@ impl<L> RunOutcome<L> {
     }
 }
 
-/// The simulator's RNG for a run with `seed`: stream 1 of the seed, so that it never shares
-/// numbers with the agent's stream 0.
-pub fn sim_rng(seed: u64) -> ChaCha8Rng {
-    env_rng(seed, 1)
+/// The simulator's RNG for world `index` of a run with `seed`: stream `1 + index` of the seed,
+/// so that it never shares numbers with the agent's stream 0 (nor with another world's).
+pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    env_rng(seed, index.saturating_add(1))
 }
 
-/// Runs `config.steps` policy steps of `agent` (any [`Learner`]) in `world`.
+/// Runs `config.steps` policy steps of `agent` (any [`Learner`]) in `worlds` (at least one).
 ///
+/// With several worlds the robot starts in the first and moves on to the next, at its start
+/// pose, every `worlds.switch_every` steps and after every external reset (the trial ends:
+/// traces cleared, no terminal update); `run.mcap` then follows the first world only.
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
 /// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
 /// `progress` is called after every window.
 pub fn run<L: Learner>(
-    world: &Arc<World>,
+    worlds: &[Arc<World>],
     config: &ValidConfig,
     mut agent: L,
     mode: Mode,
@@ -115,18 +124,22 @@ pub fn run<L: Learner>(
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunOutcome<L>> {
-    let mut env = Env::with_rng(Arc::clone(world), config.env.clone(), sim_rng(config.seed))?;
+    if worlds.is_empty() {
+        return Err(Error::invalid("worlds", 0, "a run needs at least one world"));
+    }
+    let mut envs = worlds
+        .iter()
+        .enumerate()
+        .map(|(i, w)| Env::with_rng(Arc::clone(w), config.env.clone(), sim_rng(config.seed, i)))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let mut current = 0;
+    let switch_every = config.worlds.switch_every;
     let coder = config.coding;
-    let mut recorder = match mcap_path {
-        Some(path) => Recorder::create_if_enabled(path, &config.record, &scene_info(&env))?,
-        None => None,
-    };
-    let mut loop_state = LoopState::new(world, config);
-    let mut x = coder.code(env.readings())?;
+    let mut log = StepLog::open(mcap_path, &config.record, &envs[0])?;
+    let mut tally = Tally::new(worlds, config);
+    let mut x = coder.code(envs[0].readings())?;
     // The reward of the previous action, which `step` learns from (0 after a failure's update).
     let mut reward = 0.0;
-    let mut rays = Vec::new();
-    let mut sensed = Vec::new();
     let started = Instant::now();
     let mut interrupted = false;
     for step in 0..config.steps {
@@ -138,197 +151,59 @@ pub fn run<L: Learner>(
             Mode::Train => agent.step(&x, reward)?,
             Mode::Eval => agent.act(&x)?,
         };
-        let (action, cluster, td_error) = (d.action, d.cluster, d.td_error);
-        let recorded = recorder.as_ref().is_some_and(|rec| rec.config().records(step));
-        // `/agent` carries the readings this step's action was chosen from.
-        sensed.clear();
-        if recorded {
-            sensed.extend_from_slice(env.readings());
-        }
-        let outcome = env.step(action)?;
-        let pose = env.pose();
-        loop_state.record_step(step, &outcome, pose);
-        if let Some(rec) = recorder.as_mut() {
-            // Every step feeds `/robot/path`; only recorded steps carry the sonar rays.
-            if recorded {
-                ray_ranges(&env, &mut rays);
-            } else {
-                rays.clear();
-            }
-            rec.record_step(&StepRecord {
-                step,
-                pose: [pose.x, pose.y, pose.theta],
-                ray_ranges: &rays,
-                readings_m: &sensed,
-                x: if recorded { &x } else { &[] },
-                cluster,
-                action,
-                td_error,
-                q_row: agent.q_row(cluster),
-                reward: outcome.reward,
-            })?;
+        let env = &mut envs[current];
+        let logged = log.before_step(step, current, env);
+        let outcome = env.step(d.action)?;
+        tally.record_step(step, &outcome, env.pose());
+        if logged {
+            log.after_step(step, env, &d, agent.q_row(d.cluster), &outcome, &x)?;
         }
         reward = outcome.reward;
         coder.code_into(env.readings(), &mut x)?;
+        let mut reset = false;
         if outcome.failure {
             if mode == Mode::Train {
                 agent.fail(&x, outcome.reward)?;
             }
             reward = 0.0;
             let recovery = env.recover()?;
-            loop_state.record_recovery(&recovery, env.pose());
+            tally.record_recovery(&recovery, env.pose());
             coder.code_into(env.readings(), &mut x)?;
-            if let Some(rec) = recorder.as_mut() {
-                // The simulator reports only where the recovery left the robot.
-                let p = env.pose();
-                rec.record_recovery(step, &[[p.x, p.y, p.theta]])?;
-                for event in failure_events(step, &outcome, &recovery) {
-                    rec.record_event(&event)?;
-                }
+            if logged {
+                log.after_recovery(step, env, &outcome, &recovery)?;
             }
+            reset = recovery.external_reset;
         }
-        if let Some(row) = loop_state.end_of_step(step) {
-            if let Some(rec) = recorder.as_mut() {
-                rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
-            }
-            progress(&loop_state.progress(step + 1, &row));
+        let due = switch_every > 0 && (step + 1).is_multiple_of(switch_every);
+        if worlds.len() > 1 && (reset || due) {
+            current = next_world(&mut envs, current, &mut agent, &mut tally)?;
+            coder.code_into(envs[current].readings(), &mut x)?;
+            reward = 0.0;
+        }
+        if let Some(row) = tally.end_of_step(step) {
+            log.window(&row)?;
+            progress(&tally.progress(step + 1, &row));
         }
     }
-    if let Some(row) = loop_state.flush_partial_window() {
-        if let Some(rec) = recorder.as_mut() {
-            rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
-        }
-        progress(&loop_state.progress(loop_state.total.summary().steps, &row));
+    if let Some(row) = tally.flush_partial_window() {
+        log.window(&row)?;
+        progress(&tally.progress(tally.steps(), &row));
     }
-    let record_stats = recorder.map(Recorder::finish).transpose()?;
-    Ok(loop_state.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
+    let record_stats = log.finish()?;
+    Ok(tally.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
 }
 
-/// The recorder's events for one failure and the recovery after it (the recorder writes the
-/// step and what each kind means).
-fn failure_events(
-    step: u64,
-    outcome: &sonarq_sim::StepOutcome,
-    recovery: &sonarq_sim::RecoveryOutcome,
-) -> [Event; 2] {
-    let moves = u32::try_from(recovery.moves).unwrap_or(u32::MAX);
-    let after = if recovery.external_reset {
-        EventKind::ExternalReset { moves }
-    } else {
-        EventKind::Recovery { moves }
-    };
-    [
-        Event {
-            step,
-            kind: EventKind::Failure { bumped: outcome.bumped, danger: outcome.danger },
-            detail: String::new(),
-        },
-        Event { step, kind: after, detail: String::new() },
-    ]
-}
-
-/// The loop's bookkeeping: whole-run, window and tail metrics and the trajectory tail.
-struct LoopState {
-    planned: u64,
-    window_len: u64,
-    tail_start: u64,
-    trajectory_len: usize,
-    total: RunMetrics,
-    window: RunMetrics,
-    tail: RunMetrics,
-    windows: Vec<WindowRow>,
-    trajectory: VecDeque<([f64; 2], bool)>,
-}
-
-impl LoopState {
-    fn new(world: &Arc<World>, config: &RunConfig) -> Self {
-        let trajectory_len = match config.trajectory_steps {
-            0 => config.steps,
-            n => n.min(config.steps),
-        };
-        Self {
-            planned: config.steps,
-            window_len: config.window,
-            tail_start: config.steps - config.steps / 10,
-            trajectory_len: usize::try_from(trajectory_len).unwrap_or(usize::MAX),
-            total: RunMetrics::new(Arc::clone(world)),
-            window: RunMetrics::new(Arc::clone(world)),
-            tail: RunMetrics::new(Arc::clone(world)),
-            windows: Vec::new(),
-            trajectory: VecDeque::new(),
-        }
-    }
-
-    fn record_step(&mut self, step: u64, outcome: &sonarq_sim::StepOutcome, pose: sonarq_sim::Pose) {
-        self.total.record_step(outcome, pose);
-        self.window.record_step(outcome, pose);
-        if step >= self.tail_start {
-            self.tail.record_step(outcome, pose);
-        }
-        if self.trajectory.len() == self.trajectory_len {
-            self.trajectory.pop_front();
-        }
-        self.trajectory.push_back(([pose.x, pose.y], outcome.failure));
-    }
-
-    fn record_recovery(&mut self, recovery: &sonarq_sim::RecoveryOutcome, pose: sonarq_sim::Pose) {
-        self.total.record_recovery(recovery, pose);
-        self.window.record_recovery(recovery, pose);
-        if self.tail.summary().steps > 0 {
-            self.tail.record_recovery(recovery, pose);
-        }
-    }
-
-    /// Closes the window if `step` was its last step.
-    fn end_of_step(&mut self, step: u64) -> Option<WindowRow> {
-        (step + 1).is_multiple_of(self.window_len).then(|| self.close_window(step + 1))
-    }
-
-    fn flush_partial_window(&mut self) -> Option<WindowRow> {
-        let steps = self.window.summary().steps;
-        (steps > 0).then(|| self.close_window(self.total.summary().steps))
-    }
-
-    fn close_window(&mut self, end_step: u64) -> WindowRow {
-        let figures = self.window.summary();
-        self.window.clear();
-        let row = WindowRow {
-            window: self.windows.len() as u64,
-            end_step,
-            cumulative_distance_m: self.total.summary().distance_m,
-            figures,
-        };
-        self.windows.push(row);
-        row
-    }
-
-    fn progress(&self, step: u64, row: &WindowRow) -> Progress {
-        Progress {
-            step,
-            total: self.planned,
-            failures: self.total.summary().failures,
-            window_m_per_failure: row.figures.mean_distance_between_failures_m,
-        }
-    }
-
-    fn finish<L>(
-        self,
-        agent: L,
-        wall_time_s: f64,
-        interrupted: bool,
-        record_stats: Option<RecordStats>,
-    ) -> RunOutcome<L> {
-        let tail = self.tail.summary();
-        RunOutcome {
-            agent,
-            total: self.total.summary(),
-            last_window: (tail.steps > 0).then_some(tail),
-            windows: self.windows,
-            trajectory: self.trajectory.iter().map(|(p, _)| *p).collect(),
-            failure_points: self.trajectory.iter().filter(|(_, f)| *f).map(|(p, _)| *p).collect(),
-            wall_time_s,
-            interrupted,
-            record_stats,
-        }
-    }
+/// Moves the robot on to the world after `current`, at its start pose (or a seeded random free
+/// pose when it has none), and ends the learner's trial there; the new world's index.
+fn next_world(
+    envs: &mut [Env],
+    current: usize,
+    agent: &mut impl Learner,
+    tally: &mut Tally,
+) -> Result<usize> {
+    let next = (current + 1) % envs.len();
+    envs[next].reset()?;
+    agent.reset_traces();
+    tally.select(next);
+    Ok(next)
 }

@@ -25,7 +25,7 @@ fn any_job(mode: Mode, config: RunConfig, agent: Option<AnyLearner>) -> sonarq::
         adopt_learner(&mut config, agent);
     }
     let config = config.validate().expect("a valid config");
-    let job = AnyJob { world: corridor(), config, mode, agent, out: None };
+    let job = AnyJob { worlds: vec![corridor()], config, mode, agent, out: None };
     job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
 }
 
@@ -46,7 +46,7 @@ fn every_learner_is_bit_deterministic_and_seeded() {
 #[test]
 fn the_kohonen_any_job_is_the_typed_job_bit_for_bit() {
     let typed = Job {
-        world: corridor(),
+        worlds: vec![corridor()],
         config: config(LearnerKind::Kohonen, 2, 3000).validate().unwrap(),
         mode: Mode::Train,
         agent: None,
@@ -63,7 +63,7 @@ fn the_kohonen_any_job_is_the_typed_job_bit_for_bit() {
 #[test]
 fn a_typed_job_refuses_a_config_for_another_learner() {
     let job: Job<GridQ> = Job {
-        world: corridor(),
+        worlds: vec![corridor()],
         config: config(LearnerKind::Linear, 0, 10).validate().unwrap(),
         mode: Mode::Train,
         agent: None,

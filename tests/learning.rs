@@ -13,7 +13,7 @@ fn job(mode: Mode, seed: u64, steps: u64, agent: Option<sonarq::learn::Agent>) -
     config.record.every = 0;
     let config = config.validate().expect("a valid config");
     let world = sonarq::LoadedWorld::resolve("corridor").expect("the shipped corridor");
-    let job = Job { world, config, mode, agent, out: None };
+    let job = Job { worlds: vec![world], config, mode, agent, out: None };
     job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
 }
 

@@ -94,3 +94,12 @@ def test_config_shows_the_effective_keys_and_flat_keywords_warn() -> None:
     assert summary["clusters"] == 12
     with pytest.raises(ValueError, match=r"agent\.n_clusters"):
         sonarq.train(world="corridor", steps=10, agent={"n_clusters": 2**70})
+
+
+def test_train_over_several_worlds_given_as_values_and_names(repo) -> None:
+    ring = sonarq.World.load(repo / "worlds" / "ring.toml")
+    summary = sonarq.train(world=["corridor", ring], steps=2000, worlds={"switch_every": 400})
+    assert [w["steps"] for w in summary["worlds"]] == [1200, 800]
+    assert summary["worlds"][1]["source"] == ring.source
+    with pytest.raises(ValueError, match="empty"):
+        sonarq.train(world=[], steps=10)

@@ -76,6 +76,23 @@ pub struct RunConfig {
     pub env: EnvConfig,
     /// The MCAP log.
     pub record: RecordConfig,
+    /// How a run over several worlds moves between them.
+    pub worlds: WorldsConfig,
+}
+
+/// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldsConfig {
+    /// Move on to the next world (at its start pose) every this many policy steps; 0 = only
+    /// after an external reset (which also moves on). Default 10 000.
+    pub switch_every: u64,
+}
+
+impl Default for WorldsConfig {
+    fn default() -> Self {
+        Self { switch_every: 10_000 }
+    }
 }
 
 /// Default number of policy steps: about 10 km of driving, enough for the paper's agent to learn.
@@ -99,6 +116,7 @@ impl Default for RunConfig {
             coding: CoarseCoder::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
+            worlds: WorldsConfig::default(),
         }
     }
 }

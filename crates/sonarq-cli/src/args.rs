@@ -29,15 +29,16 @@ pub const FLAG_KEYS: [(&str, &str); 9] = [
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
 #[derive(Debug, Clone, Args)]
 pub struct RunArgs {
-    /// The world to run in.
+    /// The worlds to run in (repeatable).
     #[arg(
         long,
         default_value = DEFAULT_WORLD,
         value_name = "PATH|NAME",
         help = "World: a file (.toml, .wld, .map, ROS .yaml) or a shipped world's name \
-                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag)"
+                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag); repeat it \
+                to train over several worlds in turn ([worlds] switch_every)"
     )]
-    pub world: String,
+    pub world: Vec<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,

@@ -117,15 +117,23 @@ fn run_job(args: &RunArgs, config: ValidConfig, mode: Mode, agent: Option<AnyLea
         print!("{}", config.to_toml_string()?);
         return Ok(());
     }
-    let world = LoadedWorld::resolve(&args.world)?;
+    let worlds = args.world.iter().map(|w| LoadedWorld::resolve(w)).collect::<Result<Vec<_>, _>>()?;
+    let stem = match worlds.as_slice() {
+        [one] => one.stem(),
+        many => format!(
+            "{}-and-{}-more",
+            many.first().map_or_else(String::new, LoadedWorld::stem),
+            many.len() - 1
+        ),
+    };
     let out = match &args.out {
         Some(dir) => RunDir::prepare(dir, args.overwrite)?,
-        None => RunDir::fresh(&default_out_base(&world.stem(), config.seed))?,
+        None => RunDir::fresh(&default_out_base(&stem, config.seed))?,
     };
     let out_path = out.path().to_owned();
     let stop = install_stop_flag()?;
     let mut reporter = Reporter::new(args.quiet, config.steps);
-    let job = AnyJob { world, config, mode, agent, out: Some(out) };
+    let job = AnyJob { worlds, config, mode, agent, out: Some(out) };
     let result = job.execute(&stop, &mut |p| reporter.update(p));
     reporter.finish();
     print_summary(&result?.summary, &out_path, args.quiet);

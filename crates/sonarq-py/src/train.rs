@@ -15,6 +15,9 @@ use crate::world::world_arg;
 
 /// Trains an agent with the Rust loop (GIL released) and returns `summary.json` as a dict.
 ///
+/// `world` is a `World`, a path or a shipped name, or a list of them (trained over in turn,
+/// `worlds={"switch_every": K}`).
+///
 /// `config` (a TOML file's path, or a dict shaped like one) is the base; keywords are the config
 /// file's top-level keys (`steps`, `seed`, `learner`, `agent={...}`, `env={...}`, ...) and win
 /// key by key. With `out`, every output is written there (a folder holding an earlier run's
@@ -29,13 +32,20 @@ pub fn train(
     config: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
-    let world = world_arg(world)?;
+    let worlds = if let Ok(list) = world.cast::<pyo3::types::PyList>() {
+        list.iter().map(|w| world_arg(&w)).collect::<BindResult<Vec<_>>>()?
+    } else {
+        vec![world_arg(world)?]
+    };
+    let Some(first) = worlds.first() else {
+        return Err(BindError::Value("`world` is an empty list: give at least one world".into()));
+    };
     let config = valid_config(py, config, keywords, Keywords::Run)?;
     let out = match out.filter(|o| !o.is_none()) {
         None => None,
         Some(o) if o.is_instance_of::<pyo3::types::PyBool>() => match o.extract::<bool>() {
             Ok(true) => {
-                Some(RunDir::fresh(&default_out_base(&world.stem(), config.seed)).map_err(from_facade)?)
+                Some(RunDir::fresh(&default_out_base(&first.stem(), config.seed)).map_err(from_facade)?)
             }
             _ => None,
         },
@@ -46,7 +56,7 @@ pub fn train(
             Some(RunDir::prepare(&dir, overwrite).map_err(from_facade)?)
         }
     };
-    let job = AnyJob { world, config, mode: Mode::Train, agent: None, out };
+    let job = AnyJob { worlds, config, mode: Mode::Train, agent: None, out };
     let stop = AtomicBool::new(false);
     let result = py.detach(|| job.execute(&stop, &mut |_| {})).map_err(from_facade)?;
     pythonize::pythonize(py, &result.summary).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))

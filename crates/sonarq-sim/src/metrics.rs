@@ -102,6 +102,10 @@ pub struct MetricsSummary {
 
 /// An accumulator of [`MetricsSummary`] figures; keep one for the whole run and one per
 /// window (call [`RunMetrics::clear`] at each window's end).
+///
+/// A run over several worlds keeps one coverage grid per world ([`RunMetrics::over`]); steps
+/// count towards the world [`RunMetrics::select`]ed last, and the summary's cells are summed
+/// over every world.
 #[derive(Debug, Clone)]
 pub struct RunMetrics {
     steps: u64,
@@ -111,12 +115,18 @@ pub struct RunMetrics {
     danger_zone: u64,
     external_resets: u64,
     recovery_moves: u64,
-    coverage: Coverage,
+    coverage: Vec<Coverage>,
+    current: usize,
 }
 
 impl RunMetrics {
     /// An empty accumulator over `world`.
     pub fn new(world: Arc<World>) -> Self {
+        Self::over(&[world])
+    }
+
+    /// An empty accumulator over several worlds (the first selected).
+    pub fn over(worlds: &[Arc<World>]) -> Self {
         Self {
             steps: 0,
             distance_m: 0.0,
@@ -125,7 +135,22 @@ impl RunMetrics {
             danger_zone: 0,
             external_resets: 0,
             recovery_moves: 0,
-            coverage: Coverage::new(world),
+            coverage: worlds.iter().map(|w| Coverage::new(Arc::clone(w))).collect(),
+            current: 0,
+        }
+    }
+
+    /// Counts what follows towards world `index` (of those given to [`RunMetrics::over`];
+    /// ignored if out of range).
+    pub fn select(&mut self, index: usize) {
+        if index < self.coverage.len() {
+            self.current = index;
+        }
+    }
+
+    fn visit(&mut self, pose: Pose) {
+        if let Some(c) = self.coverage.get_mut(self.current) {
+            c.visit(pose.x, pose.y);
         }
     }
 
@@ -141,7 +166,7 @@ impl RunMetrics {
                 self.danger_zone += 1;
             }
         }
-        self.coverage.visit(pose.x, pose.y);
+        self.visit(pose);
     }
 
     /// Adds one recovery that ended at `pose`.
@@ -150,7 +175,7 @@ impl RunMetrics {
         if outcome.external_reset {
             self.external_resets += 1;
         }
-        self.coverage.visit(pose.x, pose.y);
+        self.visit(pose);
     }
 
     /// `distance_m / max(failures, 1)`.
@@ -158,13 +183,15 @@ impl RunMetrics {
         self.distance_m / self.failures.max(1) as f64
     }
 
-    /// The coverage tracker.
-    pub fn coverage(&self) -> &Coverage {
-        &self.coverage
+    /// The coverage tracker of the selected world (`None` for an accumulator over no world).
+    pub fn coverage(&self) -> Option<&Coverage> {
+        self.coverage.get(self.current)
     }
 
     /// The figures so far.
     pub fn summary(&self) -> MetricsSummary {
+        let visited: usize = self.coverage.iter().map(Coverage::visited_cells).sum();
+        let free: usize = self.coverage.iter().map(Coverage::free_cells).sum();
         MetricsSummary {
             steps: self.steps,
             distance_m: self.distance_m,
@@ -174,9 +201,9 @@ impl RunMetrics {
             external_resets: self.external_resets,
             recovery_moves: self.recovery_moves,
             mean_distance_between_failures_m: self.mean_distance_between_failures_m(),
-            coverage: self.coverage.fraction(),
-            visited_cells: self.coverage.visited_cells(),
-            free_cells: self.coverage.free_cells(),
+            coverage: if free == 0 { 0.0 } else { visited as f64 / free as f64 },
+            visited_cells: visited,
+            free_cells: free,
             failures_per_100m: rate(self.failures, self.distance_m / 100.0),
             failures_per_1000_steps: rate(self.failures, self.steps as f64 / 1000.0),
         }
@@ -191,7 +218,7 @@ impl RunMetrics {
         self.danger_zone = 0;
         self.external_resets = 0;
         self.recovery_moves = 0;
-        self.coverage.clear();
+        self.coverage.iter_mut().for_each(Coverage::clear);
     }
 }
 
@@ -233,6 +260,30 @@ mod tests {
         assert_eq!(c.visited_cells(), 2, "off-grid and NaN visits are ignored");
         c.clear();
         assert_eq!(c.visited_cells(), 0);
+    }
+
+    #[test]
+    fn several_worlds_sum_their_cells_and_count_steps_where_selected() {
+        let (a, b) = (world(), world());
+        let mut m = RunMetrics::over(&[a, b]);
+        let ok = StepOutcome { distance_m: 0.1, ..StepOutcome::default() };
+        m.record_step(&ok, Pose::new(0.5, 0.5, 0.0));
+        m.select(1);
+        m.record_step(&ok, Pose::new(0.5, 0.5, 0.0));
+        m.record_step(&ok, Pose::new(1.5, 0.5, 0.0));
+        let s = m.summary();
+        assert_eq!(
+            (s.steps, s.visited_cells, s.free_cells),
+            (3, 3, 16),
+            "the same cell of two worlds is two cells"
+        );
+        assert!((s.coverage - 3.0 / 16.0).abs() < 1e-12);
+        m.select(7);
+        assert_eq!(
+            m.coverage().map(Coverage::visited_cells),
+            Some(2),
+            "an unknown index keeps the selection"
+        );
     }
 
     #[test]

@@ -336,3 +336,41 @@ fn eval_of_an_agent_refuses_flags_that_would_change_it_and_reports_its_greedy_po
     assert_eq!(summary(&out)["policy"], "greedy", "eval acts greedily");
     assert_eq!(summary(&out)["trained_policy"], "epsilon_greedy");
 }
+
+#[test]
+fn several_worlds_are_trained_in_turn_and_reported_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&[
+        "--world",
+        "corridor",
+        "--world",
+        "ring",
+        "--steps",
+        "3000",
+        "--set",
+        "worlds.switch_every=500",
+        "--record",
+        "off",
+        "--quiet",
+        "--out",
+        &out_arg(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let worlds = s["worlds"].as_array().unwrap();
+    assert_eq!(worlds.len(), 2);
+    assert_eq!(
+        (worlds[0]["source"].as_str(), worlds[1]["source"].as_str()),
+        (Some("shipped:corridor"), Some("shipped:ring"))
+    );
+    assert_eq!(
+        (worlds[0]["steps"].as_u64(), worlds[1]["steps"].as_u64()),
+        (Some(1500), Some(1500)),
+        "500 steps in turn"
+    );
+    let sum = |key: &str| worlds.iter().map(|w| w[key].as_f64().unwrap()).sum::<f64>();
+    assert_eq!(sum("failures"), s["failures"].as_f64().unwrap());
+    assert_eq!(sum("free_cells"), s["free_cells"].as_f64().unwrap(), "cells of both worlds");
+    assert_eq!(s["world"], "corridor loop + ring");
+}
