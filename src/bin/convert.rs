@@ -9,7 +9,7 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::Parser;
 use sonarq::io::write_atomic;
-use sonarq::sim::{ImportOptions, World, toml_format};
+use sonarq::sim::{ImportOptions, World};
 
 /// Convert a world file (.toml, .wld, .map, ROS .yaml) to sonarq's native TOML format.
 #[derive(Debug, Parser)]
@@ -46,7 +46,7 @@ fn convert(cli: &Cli) -> anyhow::Result<()> {
     }
     let options = ImportOptions { unknown_is_obstacle: !cli.unknown_free };
     let world = World::load_with(&cli.input, options)?;
-    let text = toml_format::write(&world);
+    let text = world.to_toml();
     // The written text must read back as the same world: check before replacing anything.
     let label = cli.output.display().to_string();
     let again = World::from_toml_str(&text, &label).context("the converted world does not read back")?;

@@ -7,8 +7,8 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
-use crate::motion::{self, Action, Motion};
+use crate::error::{Lower, Result, SimError, check_within};
+use crate::motion::{self, Action, AfterStoppedTurn, TurnThenDrive};
 use crate::pose::Pose;
 use crate::recovery::{Bump, RecoveryMove, RecoveryOutcome, RecoveryRules, RecoveryState};
 use crate::robot::{Robot, RobotConfig};
@@ -18,6 +18,19 @@ use crate::world::World;
 /// Clearance (metres) a random start or reset pose keeps from every obstacle, on top of the
 /// safe-zone condition on its readings.
 const RANDOM_POSE_CLEARANCE_M: f64 = 0.05;
+
+/// Largest accepted `danger_zone_m`, `safe_margin_m` and `front_clearance_m`, in metres (each
+/// must also keep the safe zone under the sonar's range).
+pub const MAX_ZONE_M: f64 = 10.0;
+
+/// Largest accepted `recovery_back_off_m` (one recovery move's drive), in metres.
+pub const MAX_RECOVERY_BACK_OFF_M: f64 = 1.0;
+
+/// Largest accepted `recovery_turn_deg` (one recovery move's turn), in degrees.
+pub const MAX_RECOVERY_TURN_DEG: f64 = 180.0;
+
+/// Most rule moves one recovery may take (`max_recovery_moves`).
+pub const MAX_RECOVERY_MOVES: usize = 100_000;
 
 /// Everything configurable about an [`Env`]; `Default` gives the DESIGN.md defaults.
 ///
@@ -82,27 +95,14 @@ impl EnvConfig {
         self.danger_zone_m + self.safe_margin_m
     }
 
-    /// Checks every field, naming the first bad one and its value.
+    /// Checks every field, naming the first bad one, its value and the limit it breaks.
     pub fn validate(&self) -> Result<()> {
         self.robot.validate()?;
         self.sonar.validate()?;
         motion::validate_actions(&self.actions)?;
         let max = self.sonar.max_range_m;
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(SimError::config(field, v, "must be a positive finite number"))
-            }
-        };
-        positive("danger_zone_m", self.danger_zone_m)?;
-        if !(self.safe_margin_m.is_finite() && self.safe_margin_m >= 0.0) {
-            return Err(SimError::config(
-                "safe_margin_m",
-                self.safe_margin_m,
-                "must be a non-negative finite number",
-            ));
-        }
+        check_within("danger_zone_m", self.danger_zone_m, (0.0, Lower::Open), MAX_ZONE_M)?;
+        check_within("safe_margin_m", self.safe_margin_m, (0.0, Lower::Closed), MAX_ZONE_M)?;
         if self.safe_zone_m() >= max {
             return Err(SimError::config(
                 "safe_margin_m",
@@ -113,31 +113,28 @@ impl EnvConfig {
                 ),
             ));
         }
-        if !(self.front_clearance_m.is_finite()
-            && self.front_clearance_m >= 0.0
-            && self.front_clearance_m < max)
-        {
+        check_within("front_clearance_m", self.front_clearance_m, (0.0, Lower::Closed), MAX_ZONE_M)?;
+        if self.front_clearance_m >= max {
             return Err(SimError::config(
                 "front_clearance_m",
                 self.front_clearance_m,
                 format!("must be within [0, sonar.max_range_m = {max})"),
             ));
         }
-        if self.max_recovery_moves == 0 {
-            return Err(SimError::config("max_recovery_moves", 0, "must be at least 1"));
-        }
-        positive("recovery_back_off_m", self.recovery_back_off_m)?;
-        if !(self.recovery_turn_deg.is_finite()
-            && self.recovery_turn_deg > 0.0
-            && self.recovery_turn_deg <= 180.0)
-        {
+        if !(1..=MAX_RECOVERY_MOVES).contains(&self.max_recovery_moves) {
             return Err(SimError::config(
-                "recovery_turn_deg",
-                self.recovery_turn_deg,
-                "must be within (0, 180]",
+                "max_recovery_moves",
+                self.max_recovery_moves,
+                format!("must be within [1, {MAX_RECOVERY_MOVES}]"),
             ));
         }
-        Ok(())
+        check_within(
+            "recovery_back_off_m",
+            self.recovery_back_off_m,
+            (0.0, Lower::Open),
+            MAX_RECOVERY_BACK_OFF_M,
+        )?;
+        check_within("recovery_turn_deg", self.recovery_turn_deg, (0.0, Lower::Open), MAX_RECOVERY_TURN_DEG)
     }
 }
 
@@ -294,20 +291,13 @@ impl Env {
             return Err(SimError::InvalidAction { action, count: self.config.actions.len() });
         };
         let turn_rad = a.turn_deg.to_radians();
-        let turned = motion::turn_in_place(&self.world, &self.robot, self.pose, turn_rad, self.clearance);
-        let (m, bump) = if turned.bumped {
-            (turned, Some(Bump::Turn { dir: turn_rad.signum() }))
-        } else if a.forward_m == 0.0 {
-            (turned, None)
+        let moved = self.execute((turn_rad, a.forward_m), AfterStoppedTurn::Stop);
+        let m = moved.motion;
+        self.bump = if moved.turn_bumped {
+            Some(Bump::Turn { dir: turn_rad.signum() })
         } else {
-            let m = motion::drive(&self.world, &self.robot, turned.pose, a.forward_m, turned.clearance_m);
-            let bump = m.bumped.then_some(Bump::Drive { contact_y_m: m.contact_y_m });
-            (m, bump)
+            moved.drive_bumped.then_some(Bump::Drive { contact_y_m: m.contact_y_m })
         };
-        self.pose = m.pose;
-        self.clearance = m.clearance_m;
-        self.bump = bump;
-        self.sense();
         let danger_zone = self.config.danger_zone_m;
         let danger = self.readings.iter().any(|&r| r < danger_zone);
         let failure = m.bumped || danger;
@@ -335,36 +325,52 @@ impl Env {
                 return Ok(RecoveryOutcome { moves, external_reset: true });
             }
             let mv = self.rules.decide(&self.readings, &mut state);
-            let m = self.execute(mv);
-            state.record(mv, m.bumped);
+            let (turn_forward, after) = self.recovery_motion(mv);
+            state.record(mv, self.execute(turn_forward, after).motion.bumped);
             moves += 1;
-            self.pose = m.pose;
-            self.clearance = m.clearance_m;
-            self.sense();
         }
         self.failed = false;
         Ok(RecoveryOutcome { moves, external_reset: false })
     }
 
-    fn execute(&self, mv: RecoveryMove) -> Motion {
-        let (w, r) = (&*self.world, &self.robot);
+    /// A recovery move as a turn (radians) then drive (metres), with the recovery's turn angle
+    /// and back-off distance.
+    fn recovery_motion(&self, mv: RecoveryMove) -> ((f64, f64), AfterStoppedTurn) {
         let turn = self.config.recovery_turn_deg.to_radians();
         let d = self.config.recovery_back_off_m;
         match mv {
-            RecoveryMove::BackOff => motion::drive(w, r, self.pose, -d, self.clearance),
-            RecoveryMove::Turn(dir) => motion::turn_in_place(w, r, self.pose, dir * turn, self.clearance),
-            RecoveryMove::Creep => motion::drive(w, r, self.pose, d / 2.0, self.clearance),
-            RecoveryMove::Veer(dir) => {
-                let t = motion::turn_in_place(w, r, self.pose, dir * turn / 2.0, self.clearance);
-                let f = motion::drive(w, r, t.pose, d, t.clearance_m);
-                Motion { bumped: t.bumped || f.bumped, ..f }
-            }
+            RecoveryMove::BackOff => ((0.0, -d), AfterStoppedTurn::Stop),
+            RecoveryMove::Turn(dir) => ((dir * turn, 0.0), AfterStoppedTurn::Stop),
+            RecoveryMove::Creep => ((0.0, d / 2.0), AfterStoppedTurn::Stop),
+            RecoveryMove::Veer(dir) => ((dir * turn / 2.0, d), AfterStoppedTurn::Drive),
         }
+    }
+
+    /// Turns then drives (`turn_rad`, `forward_m`) from the current pose ([`motion::turn_then_drive`]),
+    /// moves the robot there and senses.
+    fn execute(&mut self, turn_forward: (f64, f64), after: AfterStoppedTurn) -> TurnThenDrive {
+        let moved =
+            motion::turn_then_drive(&self.world, &self.robot, self.pose, turn_forward, self.clearance, after);
+        self.pose = moved.motion.pose;
+        self.clearance = moved.motion.clearance_m;
+        self.sense();
+        moved
     }
 
     /// The latest readings, metres, one per sonar (index 0 the leftmost for the presets).
     pub fn readings(&self) -> &[f64] {
         &self.readings
+    }
+
+    /// Every ray of the latest readings as the sonars sensed it, metres, sonar-major
+    /// ([`Env::num_sonars`] × [`SonarArray::rays_per_sonar`]): the rays actually cast, with the
+    /// angle noise the readings had, `f64::INFINITY` for no echo within max range (and for every
+    /// ray of a sonar that dropped out), shifted by their sonar's range-noise offset. Reducing
+    /// each sonar's rays (∞ read as max range, the cone's reduction, then the clamp to
+    /// `[0, max_range_m]`) gives exactly [`Env::readings`]; see [`SonarArray::sensed_rays`] for
+    /// the order of the rays and the rule.
+    pub fn sensed_rays(&self) -> &[f64] {
+        self.sonar.sensed_rays()
     }
 
     /// The robot's pose.

@@ -76,6 +76,52 @@ pub enum SimError {
         clearance_m: f64,
     },
 
+    /// A world is larger than a documented limit: obstacles (`world::MAX_OBSTACLES`), outline
+    /// segments (`world::MAX_SEGMENTS`), merged grid boxes (`formats::MAX_GRID_BOXES`), ARIA
+    /// DATA points (`formats::aria::MAX_DATA_POINTS`). Checked before the memory is spent.
+    #[error("{file}:{line}: too many {what}: {count} (the limit is {limit})")]
+    TooLarge {
+        /// The file (or source label) the world came from.
+        file: String,
+        /// 1-based line where the limit was passed (0 when not tied to a line).
+        line: usize,
+        /// What was counted, e.g. `obstacles` or `merged grid boxes`.
+        what: String,
+        /// How many there are (or, when reading stopped at the limit, how many were reached).
+        count: u64,
+        /// The limit.
+        limit: u64,
+    },
+
+    /// The start pose lies outside the world's enclosed free space (beyond its bounds, or in a
+    /// pocket with no free cell of the coverage grid).
+    #[error(
+        "{file}:{line}: start pose (x = {x} m, y = {y} m) is outside the world's enclosed free space \
+         (no free cell of the coverage grid around it is reachable)"
+    )]
+    StartOutside {
+        /// The file (or source label) the world came from.
+        file: String,
+        /// 1-based line of the start pose (0 when unknown).
+        line: usize,
+        /// Start x in metres.
+        x: f64,
+        /// Start y in metres.
+        y: f64,
+    },
+
+    /// The world is not closed: the free space the robot can reach (from the start pose, or,
+    /// without one, any free space at all) reaches the outside of the world's bounds.
+    #[error("{file}:{line}: {}: the world must be closed so the robot cannot leave", leak(*start))]
+    NotClosed {
+        /// The file (or source label) the world came from.
+        file: String,
+        /// 1-based line of the start pose (0 when unknown or without one).
+        line: usize,
+        /// The start pose's (x, y) in metres, if the world has one.
+        start: Option<(f64, f64)>,
+    },
+
     /// A configuration value is out of range.
     #[error("invalid configuration: {field} = {value}: {reason}")]
     Config {
@@ -148,6 +194,17 @@ pub enum SimError {
     },
 }
 
+/// What leaks in a [`SimError::NotClosed`] world.
+fn leak(start: Option<(f64, f64)>) -> String {
+    match start {
+        Some((x, y)) => format!(
+            "the free space reachable from the start pose (x = {x} m, y = {y} m) reaches the outside of \
+             the world's bounds"
+        ),
+        None => "all of the world's free space reaches the outside of its bounds (no start pose)".to_owned(),
+    }
+}
+
 /// Shorthand for results in this crate.
 pub type Result<T, E = SimError> = std::result::Result<T, E>;
 
@@ -159,5 +216,29 @@ impl SimError {
         reason: impl Into<String>,
     ) -> Self {
         Self::Config { field: field.into(), value: value.to_string(), reason: reason.into() }
+    }
+}
+
+/// Whether a range's lower bound belongs to it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Lower {
+    /// `[lo, hi]`.
+    Closed,
+    /// `(lo, hi]`.
+    Open,
+}
+
+/// Checks that `value` is finite and within `lo..=hi` (`lo` excluded when `lower` is
+/// [`Lower::Open`]); else a [`SimError::Config`] naming `field`, the value and the range.
+pub(crate) fn check_within(field: &str, value: f64, (lo, lower): (f64, Lower), hi: f64) -> Result<()> {
+    let lo_ok = match lower {
+        Lower::Closed => value >= lo,
+        Lower::Open => value > lo,
+    };
+    if value.is_finite() && lo_ok && value <= hi {
+        Ok(())
+    } else {
+        let bracket = if lower == Lower::Open { '(' } else { '[' };
+        Err(SimError::config(field, value, format!("must be within {bracket}{lo}, {hi}]")))
     }
 }

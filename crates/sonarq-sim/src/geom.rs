@@ -3,6 +3,18 @@
 /// A point in metres.
 pub(crate) type P2 = [f64; 2];
 
+/// The bounding box `[lo, hi]` of `points` (empty: `lo` +∞, `hi` −∞).
+pub(crate) fn points_box<'a>(points: impl IntoIterator<Item = &'a P2>) -> [P2; 2] {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    [lo, hi]
+}
+
 /// Twice the signed area of the polygon `pts` (positive when counter-clockwise).
 pub(crate) fn signed_area2(pts: &[P2]) -> f64 {
     let n = pts.len();
@@ -29,13 +41,7 @@ pub(crate) fn is_convex_ccw(pts: &[P2]) -> bool {
 
 /// Length of the diagonal of the bounding box of `pts`.
 fn bbox_diag(pts: &[P2]) -> f64 {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let [lo, hi] = points_box(pts);
     ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt()
 }
 

@@ -7,16 +7,15 @@ use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, SimError};
+use crate::geom::points_box;
+pub use crate::narrow::MIN_CLEARANCE_M;
 use crate::narrow::{self, MAX_CORE_POINTS};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
-use crate::world::{self, World};
+use crate::world::World;
 
 /// A translation that hits something stops this far (metres) from the contact.
 pub const CONTACT_SKIN_M: f64 = 1e-3;
-
-/// No motion ends with the footprint closer than this (metres) to an obstacle.
-pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
 
 /// A rotation stops before the footprint comes closer than this (metres) to an obstacle.
 const ROTATION_CLEARANCE_M: f64 = 5e-4;
@@ -28,7 +27,10 @@ const MIN_ROTATION_STEP_RAD: f64 = 1e-4;
 const MAX_ROTATION_QUERIES: usize = 200;
 
 /// Longest accepted translation per action, in metres.
-const MAX_ACTION_FORWARD_M: f64 = 100.0;
+pub const MAX_ACTION_FORWARD_M: f64 = 100.0;
+
+/// Largest accepted turn per action, in degrees.
+pub const MAX_ACTION_TURN_DEG: f64 = 360.0;
 
 /// One discrete action: turn in place by `turn_deg` (counter-clockwise positive), then drive
 /// `forward_m` along the new heading (negative drives backwards).
@@ -54,17 +56,18 @@ pub fn default_actions() -> Vec<Action> {
     vec![Action::new(0.0, 0.10), Action::new(30.0, 0.10), Action::new(-30.0, 0.10)]
 }
 
-/// Checks an action set: non-empty, finite, turns within ±360°, moves within ±100 m.
+/// Checks an action set: non-empty, finite, turns within ±[`MAX_ACTION_TURN_DEG`], moves within
+/// ±[`MAX_ACTION_FORWARD_M`].
 pub fn validate_actions(actions: &[Action]) -> Result<()> {
     if actions.is_empty() {
         return Err(SimError::config("actions", "[]", "at least one action is needed"));
     }
     for (i, a) in actions.iter().enumerate() {
-        if !(a.turn_deg.is_finite() && a.turn_deg.abs() <= 360.0) {
+        if !(a.turn_deg.is_finite() && a.turn_deg.abs() <= MAX_ACTION_TURN_DEG) {
             return Err(SimError::config(
                 format!("actions[{i}].turn_deg"),
                 a.turn_deg,
-                "must be finite and within [-360, 360]",
+                format!("must be finite and within [-{MAX_ACTION_TURN_DEG}, {MAX_ACTION_TURN_DEG}]"),
             ));
         }
         if !(a.forward_m.is_finite() && a.forward_m.abs() <= MAX_ACTION_FORWARD_M) {
@@ -134,7 +137,8 @@ pub fn turn_in_place(
     let r = robot.swept_radius_m();
     // Clearances beyond what the whole turn can use are capped (a lower bound suffices).
     let cap = r * total + 0.01;
-    let f0 = clearance_hint.unwrap_or_else(|| world.footprint_clearance_within(robot, pose, cap));
+    let scene = world.scene();
+    let f0 = clearance_hint.unwrap_or_else(|| scene.footprint_clearance_within(robot, pose, cap));
     let lower_bound = f0 - r * total;
     if lower_bound >= ROTATION_CLEARANCE_M {
         return Motion {
@@ -148,7 +152,7 @@ pub fn turn_in_place(
     let (mut phi, mut f_phi, mut step) = (0.0_f64, f0, total);
     for _ in 0..MAX_ROTATION_QUERIES {
         let b = (phi + step).min(total);
-        let fb = world.footprint_clearance_within(robot, at(sign * b), cap);
+        let fb = scene.footprint_clearance_within(robot, at(sign * b), cap);
         if fb >= ROTATION_CLEARANCE_M && f_phi + fb > r * (b - phi) + 2.0 * MIN_CLEARANCE_M {
             phi = b;
             f_phi = fb;
@@ -216,7 +220,7 @@ pub fn drive(
     }
     let start_clearance = match clearance_hint {
         Some(c) if c >= 2.0 * CONTACT_SKIN_M => c,
-        _ => world.footprint_clearance_within(robot, pose, 2.0 * CONTACT_SKIN_M),
+        _ => world.scene().footprint_clearance_within(robot, pose, 2.0 * CONTACT_SKIN_M),
     };
     let options = ShapeCastOptions {
         max_time_of_impact: len as f32,
@@ -224,7 +228,7 @@ pub fn drive(
         stop_at_penetration: false,
         compute_impact_geometry_on_penetration: true,
     };
-    let hit = world.query_pipeline().cast_shape(
+    let hit = world.scene().query_pipeline().cast_shape(
         &robot.shape_iso(pose),
         Vector::new(dir[0] as f32, dir[1] as f32),
         robot.shape(),
@@ -258,33 +262,65 @@ fn swept_clearance(world: &World, robot: &Robot, (a, b): (Pose, Pose), heading: 
     let mut cb = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
     let (na, radius) = robot.core_at_heading(a, heading, &mut ca);
     let (nb, _) = robot.core_at_heading(b, heading, &mut cb);
+    let scene = world.scene();
     if na == 1 {
         // A disc: its sweep is the capsule around the centre's path.
-        return world.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);
+        return scene.clearance_within(&[ca[0], cb[0]], radius, SWEEP_CLEARANCE_CAP_M);
     }
     // Nothing near the box of both copies: nothing near the sweep's hull, which lies inside it.
-    let copies_box = world::points_box(ca[..na].iter().chain(&cb[..nb]));
-    if !world.anything_within(copies_box, radius, SWEEP_CLEARANCE_CAP_M) {
+    let copies_box = points_box(ca[..na].iter().chain(&cb[..nb]));
+    if !scene.anything_within(copies_box, radius, SWEEP_CLEARANCE_CAP_M) {
         return SWEEP_CLEARANCE_CAP_M;
     }
     let mut hull = [[0.0; 2]; MAX_CORE_POINTS];
     let h = narrow::translation_hull(&ca[..na], &cb[..nb], &mut hull);
-    world.clearance_within(&hull[..h], radius, SWEEP_CLEARANCE_CAP_M)
+    scene.clearance_within(&hull[..h], radius, SWEEP_CLEARANCE_CAP_M)
 }
 
-/// Executes `action` from `pose`: the turn, then (unless the turn was stopped) the drive.
-pub fn apply_action(
+/// What a turn stopped by the footprint means for the drive after it in [`turn_then_drive`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AfterStoppedTurn {
+    /// The move ends where the turn stopped (a policy action: the bumper fired).
+    Stop,
+    /// The drive still follows, along the heading the turn reached (a recovery veer: turn as
+    /// far as the footprint allows, then drive).
+    Drive,
+}
+
+/// A turn-then-drive: where it ended, and which part of it the footprint stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TurnThenDrive {
+    /// The whole move: end pose, path length, clearance, contact; `bumped` when either part was
+    /// stopped.
+    pub motion: Motion,
+    /// Whether the turn was stopped.
+    pub turn_bumped: bool,
+    /// Whether the drive was stopped (false when there was none).
+    pub drive_bumped: bool,
+}
+
+/// Turns in place by `turn_rad` ([`turn_in_place`]), then drives `forward_m` along the new
+/// heading ([`drive`]; none when `forward_m` is 0, or when the turn was stopped and `after` is
+/// [`AfterStoppedTurn::Stop`]). Every action and recovery move of an [`crate::Env`] is one of
+/// these; `clearance_hint` is the clearance at `pose` when known.
+pub fn turn_then_drive(
     world: &World,
     robot: &Robot,
     pose: Pose,
-    action: &Action,
+    (turn_rad, forward_m): (f64, f64),
     clearance_hint: Option<f64>,
-) -> Motion {
-    let turned = turn_in_place(world, robot, pose, action.turn_deg.to_radians(), clearance_hint);
-    if turned.bumped || action.forward_m == 0.0 {
-        return turned;
+    after: AfterStoppedTurn,
+) -> TurnThenDrive {
+    let turned = turn_in_place(world, robot, pose, turn_rad, clearance_hint);
+    if forward_m == 0.0 || (turned.bumped && after == AfterStoppedTurn::Stop) {
+        return TurnThenDrive { motion: turned, turn_bumped: turned.bumped, drive_bumped: false };
     }
-    drive(world, robot, turned.pose, action.forward_m, turned.clearance_m)
+    let driven = drive(world, robot, turned.pose, forward_m, turned.clearance_m);
+    TurnThenDrive {
+        motion: Motion { bumped: turned.bumped || driven.bumped, ..driven },
+        turn_bumped: turned.bumped,
+        drive_bumped: driven.bumped,
+    }
 }
 
 #[cfg(test)]

@@ -7,8 +7,11 @@
 //! shape here is a *rounded convex core*: a point, a segment or a convex polygon, grown by a
 //! radius. Their distance is the distance of the cores (0 if they overlap) minus both radii.
 
-/// A point in metres.
-pub(crate) type P2 = [f64; 2];
+pub(crate) use crate::geom::P2;
+
+/// No motion ends with the footprint closer than this (metres) to an obstacle; a start or
+/// random pose keeps at least as much.
+pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
 
 /// The most vertices a convex core may have here (polygon footprints are validated to fit,
 /// a translation's swept hull has at most twice as many).
@@ -434,8 +437,8 @@ impl RaySet {
     }
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
-    /// boundary each meets, or `max` when none is closer (at most [`MAX_FAN`] rays; `out`
-    /// shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
+    /// boundary each meets, or `f64::INFINITY` when none is closer than `max` (at most
+    /// [`MAX_FAN`] rays; `out` shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
     /// solid's boundary on the way out; callers that care test the origin first.
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         let k = dirs.len().min(out.len()).min(MAX_FAN);
@@ -482,7 +485,8 @@ impl RaySet {
                     nearest = t;
                 }
             }
-            *slot = nearest;
+            // No edge or disc nearer than `max` leaves the bound itself: no echo.
+            *slot = if nearest < max { nearest } else { f64::INFINITY };
         }
     }
 
@@ -491,7 +495,7 @@ impl RaySet {
     pub(crate) fn nearest(&self, o: P2, d: P2, max: f64) -> f64 {
         let mut out = [max];
         self.cast_fan(o, &[d], max, &mut out);
-        out[0]
+        out[0].min(max)
     }
 
     /// Number of edges and discs.
@@ -597,6 +601,7 @@ mod tests {
         for k in 0..=dirs.len() {
             let mut fan = vec![f64::NAN; k];
             set.cast_fan(o, &dirs[..k], 10.0, &mut fan);
+            let fan: Vec<f64> = fan.iter().map(|&t| t.min(10.0)).collect();
             let alone: Vec<f64> = dirs[..k].iter().map(|&d| set.nearest(o, d, 10.0)).collect();
             assert_eq!(fan, alone, "a fan of {k} rays");
         }
@@ -617,6 +622,9 @@ mod tests {
         assert!((set.nearest(o, [0.0, 1.0], 10.0) - 2.5).abs() < 1e-15);
         assert!((set.nearest(o, [-1.0, 0.0], 10.0) - 2.0).abs() < 1e-15);
         assert_eq!(set.nearest(o, [0.0, -1.0], 10.0), 10.0, "nothing below");
+        let mut no_echo = [0.0];
+        set.cast_fan(o, &[[0.0, -1.0]], 10.0, &mut no_echo);
+        assert_eq!(no_echo[0], f64::INFINITY, "a ray with no echo within range reads infinity");
         assert_eq!(set.nearest(o, [1.0, 0.0], 1.5), 1.5, "beyond max");
         let n = 4.25f64.sqrt();
         assert!((set.nearest(o, [2.0 / n, 0.5 / n], 10.0) - n).abs() < 1e-12, "oblique hit");

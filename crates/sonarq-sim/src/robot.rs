@@ -6,12 +6,18 @@ use parry2d::shape::{Ball, ConvexPolygon, Shape};
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
+use crate::error::{Lower, Result, SimError, check_within};
 use crate::geom;
 use crate::pose::Pose;
 
 /// Most vertices a polygon footprint may have.
 pub const MAX_FOOTPRINT_POINTS: usize = 32;
+
+/// Most sonars a robot may carry.
+pub const MAX_SONARS: usize = 256;
+
+/// Largest accepted footprint coordinate, disc radius or sonar mount offset, in metres.
+pub const MAX_ROBOT_EXTENT_M: f64 = 10.0;
 
 /// Names accepted by [`RobotConfig::preset`].
 pub const ROBOT_PRESETS: &[&str] = &["p2dx", "disc"];
@@ -169,22 +175,28 @@ impl RobotConfig {
         }
     }
 
-    /// Checks the geometry: finite numbers, a positive radius, a convex simple polygon with at
-    /// least 3 points and non-zero area, at least one sonar.
+    /// Checks the geometry: finite numbers within ±[`MAX_ROBOT_EXTENT_M`], a positive radius, a
+    /// convex simple polygon with at least 3 points and non-zero area, 1 to [`MAX_SONARS`]
+    /// sonars.
     pub fn validate(&self) -> Result<()> {
         self.footprint_points().map(|_| ())?;
         if self.sonars.is_empty() {
             return Err(SimError::config("robot.sonars", "[]", "at least one sonar is needed"));
         }
+        if self.sonars.len() > MAX_SONARS {
+            return Err(SimError::config(
+                "robot.sonars",
+                format!("[{} sonars]", self.sonars.len()),
+                format!("at most {MAX_SONARS} sonars"),
+            ));
+        }
         for (i, s) in self.sonars.iter().enumerate() {
-            for (name, value) in [("x_m", s.x_m), ("y_m", s.y_m), ("heading_deg", s.heading_deg)] {
-                if !value.is_finite() {
-                    return Err(SimError::config(
-                        format!("robot.sonars[{i}].{name}"),
-                        value,
-                        "must be finite",
-                    ));
-                }
+            let field = |name: &str| format!("robot.sonars[{i}].{name}");
+            for (name, value) in [("x_m", s.x_m), ("y_m", s.y_m)] {
+                check_within(&field(name), value, (-MAX_ROBOT_EXTENT_M, Lower::Closed), MAX_ROBOT_EXTENT_M)?;
+            }
+            if !s.heading_deg.is_finite() {
+                return Err(SimError::config(field("heading_deg"), s.heading_deg, "must be finite"));
             }
         }
         Ok(())
@@ -194,18 +206,12 @@ impl RobotConfig {
     fn footprint_points(&self) -> Result<Vec<[f64; 2]>> {
         match &self.footprint {
             Footprint::Disc { radius_m, center } => {
-                if !(radius_m.is_finite() && *radius_m > 0.0) {
-                    return Err(SimError::config(
-                        "robot.footprint.radius_m",
-                        radius_m,
-                        "must be a positive finite number",
-                    ));
-                }
-                if !(center[0].is_finite() && center[1].is_finite()) {
+                check_within("robot.footprint.radius_m", *radius_m, (0.0, Lower::Open), MAX_ROBOT_EXTENT_M)?;
+                if !center.iter().all(|v| v.is_finite() && v.abs() <= MAX_ROBOT_EXTENT_M) {
                     return Err(SimError::config(
                         "robot.footprint.center",
                         format!("{center:?}"),
-                        "must be finite",
+                        format!("must be finite and within ±{MAX_ROBOT_EXTENT_M} m"),
                     ));
                 }
                 Ok(Vec::new())
@@ -220,8 +226,12 @@ impl RobotConfig {
                         format!("a polygon footprint needs 3 to {MAX_FOOTPRINT_POINTS} points"),
                     ));
                 }
-                if points.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err(SimError::config(field, shown(), "all coordinates must be finite"));
+                if points.iter().flatten().any(|v| !(v.is_finite() && v.abs() <= MAX_ROBOT_EXTENT_M)) {
+                    return Err(SimError::config(
+                        field,
+                        shown(),
+                        format!("all coordinates must be finite and within ±{MAX_ROBOT_EXTENT_M} m"),
+                    ));
                 }
                 let area2 = geom::signed_area2(points);
                 if area2.abs() < 1e-9 {

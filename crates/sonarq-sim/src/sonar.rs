@@ -5,7 +5,7 @@ use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, SimError};
+use crate::error::{Lower, Result, SimError, check_within};
 use crate::narrow::RaySet;
 use crate::pose::Pose;
 use crate::robot::Robot;
@@ -38,10 +38,12 @@ pub enum Caster {
     QueryPipeline,
 }
 
-/// Sonar parameters. Noise follows Stage's ranger model: a reading `r` becomes
-/// `r + N(0, range_noise_const_m) + r·N(0, range_noise_proportional)`, and each ray's heading
-/// gets `N(0, angle_noise_deg)`; with probability `dropout_prob` a sonar hears no echo and
-/// reads max range. Readings are clamped to `[0, max_range_m]`.
+/// Sonar parameters. Noise follows Stage's ranger model: each ray's heading gets
+/// `N(0, angle_noise_deg)`; a cone's reading `r` (the reduction of its rays) is shifted by
+/// `N(0, range_noise_const_m) + r·N(0, range_noise_proportional)`, and so is every echo of the
+/// cone (a ray with no echo stays without one, so a sonar that hears nothing reads max range);
+/// with probability `dropout_prob` a sonar hears no echo at all and reads max range. Readings are
+/// clamped to `[0, max_range_m]`. See [`SonarArray::sensed_rays`] for the exact rule.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SonarConfig {
@@ -84,6 +86,18 @@ impl Default for SonarConfig {
 /// Most rays one cone may have.
 pub const MAX_RAYS_PER_SONAR: usize = 64;
 
+/// Largest accepted `max_range_m`, in metres.
+pub const MAX_RANGE_M: f64 = 1.0e4;
+
+/// Largest accepted `angle_noise_deg` (the standard deviation of a ray's heading), in degrees.
+pub const MAX_ANGLE_NOISE_DEG: f64 = 45.0;
+
+/// Largest accepted `range_noise_const_m`, in metres.
+pub const MAX_RANGE_NOISE_CONST_M: f64 = 10.0;
+
+/// Largest accepted `range_noise_proportional` (dimensionless).
+pub const MAX_RANGE_NOISE_PROPORTIONAL: f64 = 10.0;
+
 impl SonarConfig {
     /// One ray per sonar along its heading, otherwise the defaults.
     pub fn single_ray() -> Self {
@@ -99,55 +113,29 @@ impl SonarConfig {
                 format!("must be between 1 and {MAX_RAYS_PER_SONAR}"),
             ));
         }
-        let checks: [(&str, f64, bool, &str); 6] = [
-            (
-                "sonar.beam_width_deg",
-                self.beam_width_deg,
-                (0.0..=180.0).contains(&self.beam_width_deg),
-                "must be within [0, 180]",
-            ),
-            (
-                "sonar.max_range_m",
-                self.max_range_m,
-                self.max_range_m > 0.0 && self.max_range_m <= 1.0e4,
-                "must be positive (at most 10 km)",
-            ),
-            (
-                "sonar.range_noise_const_m",
-                self.range_noise_const_m,
-                self.range_noise_const_m >= 0.0,
-                "must be non-negative",
-            ),
-            (
-                "sonar.range_noise_proportional",
-                self.range_noise_proportional,
-                self.range_noise_proportional >= 0.0,
-                "must be non-negative",
-            ),
-            (
-                "sonar.angle_noise_deg",
-                self.angle_noise_deg,
-                self.angle_noise_deg >= 0.0,
-                "must be non-negative",
-            ),
-            (
-                "sonar.dropout_prob",
-                self.dropout_prob,
-                (0.0..=1.0).contains(&self.dropout_prob),
-                "must be a probability in [0, 1]",
-            ),
-        ];
-        for (field, value, ok, reason) in checks {
-            if !(value.is_finite() && ok) {
-                return Err(SimError::config(field, value, reason));
-            }
-        }
-        Ok(())
+        let c = Lower::Closed;
+        check_within("sonar.beam_width_deg", self.beam_width_deg, (0.0, c), 180.0)?;
+        check_within("sonar.max_range_m", self.max_range_m, (0.0, Lower::Open), MAX_RANGE_M)?;
+        check_within(
+            "sonar.range_noise_const_m",
+            self.range_noise_const_m,
+            (0.0, c),
+            MAX_RANGE_NOISE_CONST_M,
+        )?;
+        check_within(
+            "sonar.range_noise_proportional",
+            self.range_noise_proportional,
+            (0.0, c),
+            MAX_RANGE_NOISE_PROPORTIONAL,
+        )?;
+        check_within("sonar.angle_noise_deg", self.angle_noise_deg, (0.0, c), MAX_ANGLE_NOISE_DEG)?;
+        check_within("sonar.dropout_prob", self.dropout_prob, (0.0, c), 1.0)
     }
 }
 
 /// A robot's sonar ring, precomputed for casting: transducer positions and ray directions in
-/// the robot frame. Sensing allocates nothing.
+/// the robot frame. Sensing allocates nothing; the rays of the latest reading are kept
+/// ([`SonarArray::sensed_rays`]).
 #[derive(Debug, Clone)]
 pub struct SonarArray {
     origins: Vec<[f64; 2]>,
@@ -157,10 +145,11 @@ pub struct SonarArray {
     mount_reach_m: f64,
     dirs: Vec<[f64; 2]>,
     scratch: RaySet,
-    /// Every ray's world-frame direction in the current reading (sonar by sonar, as `dirs`),
-    /// and one cone's distances: reused across readings.
+    /// Every ray's world-frame direction in the current reading (sonar by sonar, as `dirs`):
+    /// reused across readings.
     fan: Vec<[f64; 2]>,
-    dist: Vec<f64>,
+    /// Every ray's distance as sensed in the latest reading, sonar by sonar, as `dirs`.
+    rays: Vec<f64>,
     rays_per_sonar: usize,
     config: SonarConfig,
     angle_noise_rad: f64,
@@ -197,7 +186,7 @@ impl SonarArray {
             dirs,
             scratch: RaySet::default(),
             fan: vec![[0.0; 2]; robot.num_sonars() * rays],
-            dist: vec![0.0; rays],
+            rays: vec![f64::INFINITY; robot.num_sonars() * rays],
             rays_per_sonar: rays,
             config: config.clone(),
             angle_noise_rad: config.angle_noise_deg.to_radians(),
@@ -218,7 +207,7 @@ impl SonarArray {
         self.origins.is_empty()
     }
 
-    /// Rays cast per sonar.
+    /// Rays cast per sonar (1 for `reduction = "single"`, else `rays`).
     pub fn rays_per_sonar(&self) -> usize {
         self.rays_per_sonar
     }
@@ -231,6 +220,28 @@ impl SonarArray {
     /// Maximum range in metres.
     pub fn max_range_m(&self) -> f64 {
         self.config.max_range_m
+    }
+
+    /// Every ray's distance in metres as sensed by the latest [`Self::sense`] (or
+    /// [`Self::sense_exact`]), sonar-major: sonar `i`'s rays are
+    /// `sensed_rays()[i * rays_per_sonar()..][..rays_per_sonar()]`. Within a cone of `n` rays,
+    /// ray `j` points at `−beam/2 + j·beam/(n − 1)` from the sonar's axis (right edge to left);
+    /// a lone ray (`n = 1`, always for `single`) along the axis.
+    ///
+    /// These are the rays the reading was made from, as the sonar sensed them:
+    /// - cast along the heading the angle noise gave each of them;
+    /// - `f64::INFINITY` for a ray with no echo within max range, and for every ray of a sonar
+    ///   that dropped out; 0 for every ray of a transducer buried in an obstacle;
+    /// - shifted by the cone's range-noise offset: the noiseless reading `r` (the reduction of
+    ///   the unshifted rays) becomes `r' = r + N(0, range_noise_const_m) + r·N(0,
+    ///   range_noise_proportional)`, and every finite ray is shifted by `r' − r`.
+    ///
+    /// The rule that turns them into the reading the agent got, exactly (bit for bit): read each
+    /// infinite ray as max range, reduce the cone (`nearest` / `single`: the least ray, or max
+    /// range if that is less; `mean`: the mean, summing in ray order), then clamp to
+    /// `[0, max_range_m]`.
+    pub fn sensed_rays(&self) -> &[f64] {
+        &self.rays
     }
 
     /// Senses from `pose`, with the configured noise drawn from `rng`, into `out` (one reading
@@ -256,11 +267,13 @@ impl SonarArray {
         out: &mut [f64],
     ) {
         let max = self.config.max_range_m;
+        let reduction = self.config.reduction;
         let (s, c) = pose.theta.sin_cos();
         let k = self.rays_per_sonar;
+        let scene = world.scene();
         let set = match self.config.caster {
             Caster::Scan => {
-                Some(world.ray_set([pose.x, pose.y], max + self.mount_reach_m, &mut self.scratch))
+                Some(scene.ray_set([pose.x, pose.y], max + self.mount_reach_m, &mut self.scratch))
             }
             Caster::QueryPipeline => None,
         };
@@ -268,12 +281,17 @@ impl SonarArray {
         for (f, d) in self.fan.iter_mut().zip(&self.dirs) {
             *f = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
         }
-        for (((origin, &exposed), fan), reading) in
-            self.origins.iter().zip(&self.exposed).zip(self.fan.chunks_exact_mut(k)).zip(out.iter_mut())
+        for ((((origin, &exposed), fan), rays), reading) in self
+            .origins
+            .iter()
+            .zip(&self.exposed)
+            .zip(self.fan.chunks_exact_mut(k))
+            .zip(self.rays.chunks_exact_mut(k))
+            .zip(out.iter_mut())
         {
             let o = [pose.x + c * origin[0] - s * origin[1], pose.y + s * origin[0] + c * origin[1]];
             // A transducer mounted outside the footprint may sit inside an obstacle: echo at 0.
-            let buried = exposed && set.is_some() && world.point_in_solid(o);
+            let buried = exposed && set.is_some() && scene.point_in_solid(o);
             if let Some(rng) = rng.as_deref_mut()
                 && self.angle_noise_rad > 0.0
             {
@@ -283,36 +301,57 @@ impl SonarArray {
                     *f = [nc * f[0] - ns * f[1], ns * f[0] + nc * f[1]];
                 }
             }
-            let (fan, dist) = (&*fan, &mut self.dist[..k]);
+            let fan = &*fan;
             match set {
-                _ if buried => dist.fill(0.0),
-                Some(set) => set.cast_fan(o, fan, max, dist),
+                _ if buried => rays.fill(0.0),
+                Some(set) => set.cast_fan(o, fan, max, rays),
                 None => {
-                    for (slot, d) in dist.iter_mut().zip(fan) {
-                        *slot = world.cast_unit_ray(o, *d, max).unwrap_or(max);
+                    for (slot, d) in rays.iter_mut().zip(fan) {
+                        *slot = scene.cast_unit_ray(o, *d, max).unwrap_or(f64::INFINITY);
                     }
                 }
             }
-            let mut r = match self.config.reduction {
-                Reduction::Nearest | Reduction::Single => dist.iter().copied().fold(max, f64::min),
-                Reduction::Mean => dist.iter().sum::<f64>() / k as f64,
-            };
             if let Some(rng) = rng.as_deref_mut() {
                 if self.config.dropout_prob > 0.0 && rng.random_bool(self.config.dropout_prob) {
-                    r = max;
+                    rays.fill(f64::INFINITY);
                 } else {
-                    let r0 = r;
-                    if self.config.range_noise_const_m > 0.0 {
-                        let z: f64 = rng.sample(StandardNormal);
-                        r += z * self.config.range_noise_const_m;
-                    }
-                    if self.config.range_noise_proportional > 0.0 {
-                        let z: f64 = rng.sample(StandardNormal);
-                        r += r0 * z * self.config.range_noise_proportional;
-                    }
+                    shift_by_range_noise(&self.config, rng, rays);
                 }
             }
-            *reading = r.clamp(0.0, max);
+            *reading = reduce(rays, reduction, max).clamp(0.0, max);
         }
+    }
+}
+
+/// Shifts every finite ray of a cone by its range-noise offset under `config`, drawn from `rng`
+/// (see [`SonarArray::sensed_rays`]).
+fn shift_by_range_noise<R: Rng + ?Sized>(config: &SonarConfig, rng: &mut R, rays: &mut [f64]) {
+    let (sigma, proportional) = (config.range_noise_const_m, config.range_noise_proportional);
+    if sigma == 0.0 && proportional == 0.0 {
+        return;
+    }
+    let r0 = reduce(rays, config.reduction, config.max_range_m);
+    let mut r = r0;
+    if sigma > 0.0 {
+        let z: f64 = rng.sample(StandardNormal);
+        r += z * sigma;
+    }
+    if proportional > 0.0 {
+        let z: f64 = rng.sample(StandardNormal);
+        r += r0 * z * proportional;
+    }
+    let offset = r - r0;
+    for ray in rays.iter_mut() {
+        *ray += offset;
+    }
+}
+
+/// A cone's rays reduced to one (unclamped) reading: each infinite ray read as `max`, then the
+/// least of them and `max` (`nearest`, `single`) or their mean in ray order (`mean`).
+fn reduce(rays: &[f64], reduction: Reduction, max: f64) -> f64 {
+    let finite = |d: f64| if d == f64::INFINITY { max } else { d };
+    match reduction {
+        Reduction::Nearest | Reduction::Single => rays.iter().map(|&d| finite(d)).fold(max, f64::min),
+        Reduction::Mean => rays.iter().map(|&d| finite(d)).sum::<f64>() / rays.len() as f64,
     }
 }

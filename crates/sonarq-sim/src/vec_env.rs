@@ -21,6 +21,9 @@ pub fn env_rng(seed: u64, index: usize) -> ChaCha8Rng {
     rng
 }
 
+/// Most environments one [`VecEnv`] may hold (each has its own robot, sonar buffers and RNG).
+pub const MAX_ENVS: usize = 65_536;
+
 /// Below this many environments `VecEnv::step` runs on the calling thread: handing one or two
 /// env steps (a few µs each) to rayon's pool and waiting for them costs about as much as the
 /// steps themselves. The results are the same either way.
@@ -75,10 +78,18 @@ pub struct VecEnv {
 }
 
 impl VecEnv {
-    /// `count` environments on `world`, environment `i` seeded with [`env_rng`]`(seed, i)`.
+    /// `count` environments on `world` (1 to [`MAX_ENVS`]), environment `i` seeded with
+    /// [`env_rng`]`(seed, i)`.
     pub fn new(world: &Arc<World>, config: &EnvConfig, count: usize, seed: u64) -> Result<Self> {
         if count == 0 {
             return Err(SimError::config("count", 0, "a VecEnv needs at least one environment"));
+        }
+        if count > MAX_ENVS {
+            return Err(SimError::config(
+                "count",
+                count,
+                format!("a VecEnv holds at most {MAX_ENVS} environments"),
+            ));
         }
         let envs = (0..count)
             .map(|i| Env::with_rng(Arc::clone(world), config.clone(), env_rng(seed, i)))

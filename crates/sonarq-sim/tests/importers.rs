@@ -10,7 +10,6 @@ use std::sync::Arc;
 
 use sonarq_sim::{
     Env, EnvConfig, ImportOptions, Obstacle, Pose, Robot, RobotConfig, SonarArray, SonarConfig, World,
-    toml_format,
 };
 
 const TOL: f64 = 1e-4;
@@ -95,9 +94,13 @@ fn wld_fixture_composes_nested_frames_and_reads_like_its_geometry() {
 #[test]
 fn aria_map_fixture_merges_data_squares_and_keeps_cairns() {
     let world = load("room.map");
-    assert_eq!(world.obstacles().len(), 5, "4 LINES + the 121 DATA squares merged into one box");
+    assert_eq!(world.obstacles().len(), 6, "4 LINES + the 121 DATA squares merged into one box + the frame");
     assert!(matches!(world.obstacles()[4], Obstacle::Box { .. }));
-    assert_eq!(world.segments().len(), 8);
+    assert!(
+        matches!(world.obstacles()[5], Obstacle::Wall { closed: true, .. }),
+        "the frame along the bounds"
+    );
+    assert_eq!(world.segments().len(), 12);
     assert_bounds(&world, [0.0, 0.0, 6.0, 4.0]);
     assert_start(&world, 1.0, 2.0, 0.0);
     let goals: Vec<_> = world.points().iter().map(|p| (p.name.as_str(), p.pose.x, p.pose.y)).collect();
@@ -196,7 +199,7 @@ fn a_grid_without_start_gets_a_seeded_random_free_pose_inside_the_room() {
 fn every_format_survives_a_round_trip_through_native_toml() {
     for name in ["room.wld", "room.map", "room.yaml", "room_ascii.yaml", "room_rotated.yaml"] {
         let world = load(name);
-        let text = toml_format::write(&world);
+        let text = world.to_toml();
         let again =
             World::from_toml_str(&text, "again.toml").unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
         assert_eq!(again.obstacles(), world.obstacles(), "{name}: same obstacles, bit for bit");

@@ -75,6 +75,18 @@ fn aria_geometry(path: &Path) -> Segments {
             _ => {}
         }
     }
+    // The frame the importer draws along the bounds (the map's doorways lead to unmapped space).
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for s in &segs {
+        for p in [[s[0], s[1]], [s[2], s[3]]] {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+    }
+    segs.extend([[lo[0], lo[1], hi[0], lo[1]], [hi[0], lo[1], hi[0], hi[1]], [hi[0], hi[1], lo[0], hi[1]]]);
+    segs.push([lo[0], hi[1], lo[0], lo[1]]);
     Segments(segs)
 }
 
@@ -107,15 +119,10 @@ fn ros_geometry(path: &Path) -> Grid {
     let free_th: f64 = yaml_value(&text, "free_thresh").parse().expect("free_thresh");
     let bytes = std::fs::read(&image).expect("image");
     let (w, h, channels, pixels) = if bytes.starts_with(b"\x89PNG") {
-        let mut dec = png::Decoder::new(std::io::Cursor::new(&bytes));
-        dec.set_transformations(png::Transformations::normalize_to_color8());
-        let mut reader = dec.read_info().expect("png");
-        let mut buf = vec![0; reader.output_buffer_size().expect("size")];
-        let info = reader.next_frame(&mut buf).expect("frame");
-        let ch = info.color_type.samples();
-        let px: Vec<u8> =
-            buf.chunks(info.line_size).flat_map(|r| r[..info.width as usize * ch].to_vec()).collect();
-        (info.width as usize, info.height as usize, ch, px)
+        let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png).expect("png");
+        assert_eq!(img.color().bytes_per_pixel(), img.color().channel_count(), "an 8-bit PNG");
+        let ch = usize::from(img.color().channel_count());
+        (img.width() as usize, img.height() as usize, ch, img.into_bytes())
     } else {
         // Binary PGM with an 8-bit maxval: "P5", comments, width, height, maxval, one space.
         let mut fields = Vec::new();
@@ -319,11 +326,12 @@ fn aria_maps_load_with_golden_figures_and_read_like_their_files() {
     };
     // (file, segments, bounds [min_x, min_y, max_x, max_y] m, start [x m, y m, heading deg])
     let cases: [AriaCase; 4] = [
-        ("aria/office.map", 101, [0.0, 0.0, 18.76, 14.0], Some([1.0, 1.498, 0.0])),
-        ("aria/triangle.map", 9, [0.0, 0.0, 10.26, 10.08], Some([5.09, 3.58, 54.0])),
-        ("aria/ActivMediaLab.map", 71, [0.0, 0.0, 12.64, 5.759], Some([7.76, 0.675, 0.0])),
+        // Every map's segments include the 4 of the frame along its bounds.
+        ("aria/office.map", 105, [0.0, 0.0, 18.76, 14.0], Some([1.0, 1.498, 0.0])),
+        ("aria/triangle.map", 13, [0.0, 0.0, 10.26, 10.08], Some([5.09, 3.58, 54.0])),
+        ("aria/ActivMediaLab.map", 75, [0.0, 0.0, 12.64, 5.759], Some([7.76, 0.675, 0.0])),
         // 470 lines + 63,311 DATA squares of 20 mm merged into 19,160 boxes (4 segments each).
-        ("aria/columbia.map", 77_110, [-4.79, -27.01, 19.57, 24.69], Some([-0.182, 0.176, 0.0])),
+        ("aria/columbia.map", 77_114, [-4.79, -27.01, 19.57, 24.69], Some([-0.182, 0.176, 0.0])),
     ];
     for (name, segments, bounds, start) in cases {
         let path = dir.join(name);

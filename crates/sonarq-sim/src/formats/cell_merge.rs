@@ -5,7 +5,13 @@
 //! that spans exactly the columns of a rectangle open in the row below extends it, any other run
 //! opens a new rectangle. The same is done column by column, and the decomposition with fewer
 //! rectangles wins. The rectangles partition the cells exactly (no overlap, nothing added), in
-//! time linear in the number of cells (plus a sort for unsorted input).
+//! time linear in the number of cells (plus a sort for unsorted input). At most
+//! [`MAX_GRID_BOXES`] rectangles are kept: beyond them the merge only counts, so that a
+//! hostile grid (a checkerboard) fails with its count in bounded memory.
+
+/// Most boxes the cells of one grid (ARIA DATA points of one lattice, or a ROS occupancy image)
+/// may merge into (columbia's ARIA map needs 19,160, willow's ROS map 3,518).
+pub const MAX_GRID_BOXES: usize = 200_000;
 
 /// A rectangle of cells: columns `x0..x1` and rows `y0..y1`, half-open, in cell units.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,10 +26,37 @@ pub(crate) struct CellRect {
     pub y1: i64,
 }
 
+/// The rectangles of a merge, or how many there would have been when more than
+/// [`MAX_GRID_BOXES`].
+pub(crate) type Merged = std::result::Result<Vec<CellRect>, usize>;
+
+/// Rectangles as they are closed: kept up to [`MAX_GRID_BOXES`], counted beyond.
+#[derive(Default)]
+struct Closed {
+    rects: Vec<CellRect>,
+    count: usize,
+}
+
+impl Closed {
+    fn push(&mut self, rect: CellRect) {
+        self.count += 1;
+        if self.count <= MAX_GRID_BOXES {
+            self.rects.push(rect);
+        } else if self.count == MAX_GRID_BOXES + 1 {
+            // Over the limit: the kept rectangles are of no use any more.
+            self.rects = Vec::new();
+        }
+    }
+
+    fn finish(self) -> Merged {
+        if self.count <= MAX_GRID_BOXES { Ok(self.rects) } else { Err(self.count) }
+    }
+}
+
 /// Merges cells sorted by `(major, minor)` (duplicates allowed) into rectangles, in
 /// `(major, minor)` coordinates: `x` is the minor axis, `y` the major one.
-fn merge_sorted(cells: impl IntoIterator<Item = (i64, i64)>) -> Vec<CellRect> {
-    let mut done = Vec::new();
+fn merge_sorted(cells: impl IntoIterator<Item = (i64, i64)>) -> Merged {
+    let mut done = Closed::default();
     // Rectangles open in the previous major row: (x0, x1, y0), sorted by x0.
     let mut open: Vec<(i64, i64, i64)> = Vec::new();
     let mut next_open: Vec<(i64, i64, i64)> = Vec::new();
@@ -74,11 +107,11 @@ fn merge_sorted(cells: impl IntoIterator<Item = (i64, i64)>) -> Vec<CellRect> {
         flush(r, &mut runs, &mut open, &mut next_open);
         flush(r + 1, &mut runs, &mut open, &mut next_open);
     }
-    done
+    done.finish()
 }
 
 /// Merges occupied cells `(column, row)` (any order, duplicates allowed) into rectangles.
-pub(crate) fn merge_cells(cells: &mut Vec<(i64, i64)>) -> Vec<CellRect> {
+pub(crate) fn merge_cells(cells: &mut Vec<(i64, i64)>) -> Merged {
     cells.sort_unstable_by_key(|&(x, y)| (y, x));
     cells.dedup();
     let by_rows = merge_sorted(cells.iter().map(|&(x, y)| (y, x)));
@@ -88,7 +121,7 @@ pub(crate) fn merge_cells(cells: &mut Vec<(i64, i64)>) -> Vec<CellRect> {
 }
 
 /// Merges the occupied cells of a dense `width` × `height` grid (`occupied[row * width + col]`).
-pub(crate) fn merge_grid(width: usize, height: usize, occupied: &[bool]) -> Vec<CellRect> {
+pub(crate) fn merge_grid(width: usize, height: usize, occupied: &[bool]) -> Merged {
     let (w, h) = (width as i64, height as i64);
     let at = |x: i64, y: i64| occupied.get((y * w + x) as usize).copied().unwrap_or(false);
     let by_rows = merge_sorted((0..h).flat_map(|y| (0..w).filter(move |&x| at(x, y)).map(move |x| (y, x))));
@@ -96,13 +129,19 @@ pub(crate) fn merge_grid(width: usize, height: usize, occupied: &[bool]) -> Vec<
     pick(by_rows, by_cols)
 }
 
-/// The row-major decomposition, or the column-major one (transposed back) when it is smaller.
-fn pick(by_rows: Vec<CellRect>, by_cols: Vec<CellRect>) -> Vec<CellRect> {
-    if by_cols.len() < by_rows.len() {
-        by_cols.into_iter().map(|r| CellRect { x0: r.y0, x1: r.y1, y0: r.x0, y1: r.x1 }).collect()
-    } else {
-        by_rows
+/// The row-major decomposition, or the column-major one (transposed back) when it is smaller;
+/// the smaller count when both are over the limit.
+fn pick(by_rows: Merged, by_cols: Merged) -> Merged {
+    match (by_rows, by_cols) {
+        (Ok(rows), Ok(cols)) if cols.len() < rows.len() => Ok(transpose(cols)),
+        (Ok(rows), _) => Ok(rows),
+        (Err(_), Ok(cols)) => Ok(transpose(cols)),
+        (Err(rows), Err(cols)) => Err(rows.min(cols)),
     }
+}
+
+fn transpose(rects: Vec<CellRect>) -> Vec<CellRect> {
+    rects.into_iter().map(|r| CellRect { x0: r.y0, x1: r.y1, y0: r.x0, y1: r.x1 }).collect()
 }
 
 #[cfg(test)]
@@ -120,7 +159,7 @@ mod tests {
     #[test]
     fn a_filled_block_becomes_one_rectangle() {
         let mut cells: Vec<_> = (0..5).flat_map(|x| (0..3).map(move |y| (x, y))).collect();
-        let rects = merge_cells(&mut cells);
+        let rects = merge_cells(&mut cells).expect("under the limit");
         assert_eq!(rects, vec![CellRect { x0: 0, x1: 5, y0: 0, y1: 3 }]);
     }
 
@@ -128,7 +167,7 @@ mod tests {
     fn an_l_shape_takes_two_rectangles_and_covers_each_cell_once() {
         // A 4-cell bar along x plus a 3-cell bar up from its left end.
         let mut cells = vec![(0, 0), (1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (0, 3)];
-        let rects = merge_cells(&mut cells);
+        let rects = merge_cells(&mut cells).expect("under the limit");
         assert_eq!(rects.len(), 2, "{rects:?}");
         assert_eq!(area(&rects), 7);
         for &(x, y) in &cells {
@@ -139,7 +178,7 @@ mod tests {
     #[test]
     fn rows_separated_by_a_gap_do_not_merge() {
         let mut cells = vec![(0, 0), (1, 0), (0, 2), (1, 2), (1, 2)];
-        let rects = merge_cells(&mut cells);
+        let rects = merge_cells(&mut cells).expect("under the limit");
         assert_eq!(rects.len(), 2, "{rects:?}");
         assert_eq!(area(&rects), 4);
     }
@@ -148,7 +187,7 @@ mod tests {
     fn dense_and_sparse_inputs_agree_on_the_cells() {
         let (w, h) = (7, 5);
         let occ: Vec<bool> = (0..w * h).map(|i| (i * 7 + i / 3) % 5 < 2).collect();
-        let rects = merge_grid(w, h, &occ);
+        let rects = merge_grid(w, h, &occ).expect("under the limit");
         for y in 0..h {
             for x in 0..w {
                 let want = usize::from(occ[y * w + x]);
@@ -157,6 +196,16 @@ mod tests {
         }
         let mut cells: Vec<_> =
             (0..w * h).filter(|&i| occ[i]).map(|i| ((i % w) as i64, (i / w) as i64)).collect();
-        assert_eq!(area(&merge_cells(&mut cells)), area(&rects));
+        assert_eq!(area(&merge_cells(&mut cells).expect("under the limit")), area(&rects));
+    }
+
+    #[test]
+    fn a_checkerboard_over_the_limit_reports_its_box_count() {
+        // Isolated cells merge into nothing: a 700 x 700 checkerboard needs 245,000 boxes.
+        let (w, h) = (700, 700);
+        let occ: Vec<bool> = (0..w * h).map(|i| (i % w + i / w) % 2 == 0).collect();
+        assert_eq!(merge_grid(w, h, &occ), Err(245_000));
+        let small: Vec<bool> = (0..100 * 100).map(|i| (i % 100 + i / 100) % 2 == 0).collect();
+        assert_eq!(merge_grid(100, 100, &small).map(|r| r.len()), Ok(5_000));
     }
 }

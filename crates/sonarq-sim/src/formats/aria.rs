@@ -19,18 +19,31 @@
 //! `<Scan>_LINES` of the Ex formats) hold `x1 y1 x2 y2` wall segments; `DATA` sections (and
 //! `<Scan>_DATA`) hold `x y` points, each an obstacle square of `Resolution` mm (default
 //! [`DEFAULT_RESOLUTION_MM`]) centred on the point; adjacent squares of points on a common
-//! `Resolution` lattice are merged into rectangles (`cell_merge`). `Cairn: RobotHome x y th ...` is the start pose
-//! (the first one); `Goal` and `GoalWithHeading` cairns are kept as named points; other cairns
-//! (forbidden lines and areas, docks) are not obstacles and are ignored. Units are mm and degrees.
+//! `Resolution` lattice are merged into rectangles (`cell_merge`). `Cairn: RobotHome x y th ...`
+//! is the start pose (the first one); `Goal` and `GoalWithHeading` cairns are kept as named
+//! points; other cairns (forbidden lines and areas, docks) are not obstacles and are ignored.
+//! Units are mm and degrees.
+//!
+//! A map is a survey of a building, and its doorways and gaps lead to space nobody mapped: the
+//! map is *framed* by a closed wall along the bounding box of its LINES and DATA squares (the
+//! world's bounds), so that the robot cannot leave what is known, as a ROS grid's image border
+//! closes it. Files are read up to [`MAX_TEXT_BYTES`]; at most [`MAX_DATA_POINTS`] DATA points
+//! are accepted and they may merge into at most [`MAX_GRID_BOXES`] boxes per lattice.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::cell_merge::{self, CellRect};
-use crate::error::Result;
+use super::cell_merge::{self, CellRect, MAX_GRID_BOXES};
+use super::options::ImportOptions;
+use super::text::{
+    MAX_MM, MAX_TEXT_BYTES, name_from_label, number, parse_error, push_obstacle, read_text_lossy, tokens,
+};
+use crate::error::{Result, SimError};
 use crate::pose::Pose;
-use crate::wld_format::{MAX_MM, number, parse_error, read_text, tokens};
-use crate::world::{ImportOptions, NamedPoint, Obstacle, WorldSpec};
+use crate::world::{Bounds, NamedPoint, Obstacle, WorldSpec};
+
+/// Most DATA points one map may have (columbia's has 63,311).
+pub const MAX_DATA_POINTS: usize = 2_000_000;
 
 /// DATA square side when the header gives no positive `Resolution:`, in millimetres.
 pub const DEFAULT_RESOLUTION_MM: f64 = 20.0;
@@ -38,9 +51,9 @@ pub const DEFAULT_RESOLUTION_MM: f64 = 20.0;
 /// Smallest accepted `Resolution:`, in millimetres.
 pub const MIN_RESOLUTION_MM: f64 = 1.0;
 
-/// Reads an ARIA `.map` file.
+/// Reads an ARIA `.map` file (at most [`MAX_TEXT_BYTES`]).
 pub(crate) fn import(path: &Path, label: &str, _options: ImportOptions) -> Result<WorldSpec> {
-    parse(&read_text(path, label)?, label)
+    parse(&read_text_lossy(path, MAX_TEXT_BYTES)?, label)
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -93,8 +106,8 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             None => break None,
         }
     };
-    match header {
-        Some((_, h)) if h == "2D-Map" || h.starts_with("2D-Map-Ex") => {}
+    let header_line = match header {
+        Some((line, h)) if h == "2D-Map" || h.starts_with("2D-Map-Ex") => line,
         Some((line, h)) => {
             let shown: String = h.chars().take(40).collect();
             return Err(parse_error(
@@ -107,7 +120,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             ));
         }
         None => return Err(parse_error(label, 1, 0, "the file is empty (an ARIA map starts with `2D-Map`)")),
-    }
+    };
     let mut section = Section::Header;
     let mut resolution_mm: Option<f64> = None;
     let mut obstacles = Vec::new();
@@ -148,11 +161,20 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             if section == Section::Lines {
                 if (v[0] - v[2]).hypot(v[1] - v[3]) >= 1e-3 {
                     let points = vec![[v[0] / 1000.0, v[1] / 1000.0], [v[2] / 1000.0, v[3] / 1000.0]];
-                    obstacles.push((Obstacle::Wall { points, closed: false }, line_no));
+                    push_obstacle(&mut obstacles, Obstacle::Wall { points, closed: false }, line_no, label)?;
                 }
             } else {
                 if data.is_empty() {
                     first_data_line = line_no;
+                }
+                if data.len() >= MAX_DATA_POINTS {
+                    return Err(SimError::TooLarge {
+                        file: label.to_owned(),
+                        line: line_no,
+                        what: "DATA points".into(),
+                        count: data.len() as u64 + 1,
+                        limit: MAX_DATA_POINTS as u64,
+                    });
                 }
                 data.push([v[0], v[1]]);
             }
@@ -219,15 +241,42 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         let cell = (((p[0] - ox) / res).round() as i64, ((p[1] - oy) / res).round() as i64);
         lattices.entry((ox.to_bits(), oy.to_bits())).or_default().push(cell);
     }
+    drop(data);
     for ((ox, oy), mut cells) in lattices {
         let offset = [f64::from_bits(ox), f64::from_bits(oy)];
-        for rect in cell_merge::merge_cells(&mut cells) {
-            obstacles.push((data_box(rect, res, offset), first_data_line));
+        let rects = cell_merge::merge_cells(&mut cells).map_err(|count| SimError::TooLarge {
+            file: label.to_owned(),
+            line: first_data_line,
+            what: "boxes merged from the DATA points of one lattice".into(),
+            count: count as u64,
+            limit: MAX_GRID_BOXES as u64,
+        })?;
+        for rect in rects {
+            push_obstacle(&mut obstacles, data_box(rect, res, offset), first_data_line, label)?;
         }
     }
-    let name =
-        Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(WorldSpec { name, source: label.to_owned(), start, obstacles, points })
+    if let Some(frame) = frame(&obstacles) {
+        push_obstacle(&mut obstacles, frame, header_line, label)?;
+    }
+    Ok(WorldSpec { name: name_from_label(label), source: label.to_owned(), start, obstacles, points })
+}
+
+/// The closed wall along the bounding box of `obstacles` (LINES walls and axis-aligned DATA
+/// boxes), or `None` when that box has no area.
+fn frame(obstacles: &[(Obstacle, usize)]) -> Option<Obstacle> {
+    let mut b = Bounds::empty();
+    for (obstacle, _) in obstacles {
+        match obstacle {
+            Obstacle::Wall { points, .. } => points.iter().for_each(|p| b.add(p[0], p[1])),
+            Obstacle::Box { center, size, .. } => {
+                let (hx, hy) = (size[0] / 2.0, size[1] / 2.0);
+                b.add(center[0] - hx, center[1] - hy);
+                b.add(center[0] + hx, center[1] + hy);
+            }
+            Obstacle::Circle { .. } | Obstacle::Polygon { .. } => {}
+        }
+    }
+    (b.width() > 1e-3 && b.height() > 1e-3).then(|| Obstacle::Wall { points: b.corners(), closed: true })
 }
 
 /// The box (metres) of merged DATA cells of the lattice at `offset` mm: cell `i` is the square
@@ -262,8 +311,15 @@ mod tests {
         assert_eq!(spec.points.len(), 1);
         assert_eq!(spec.points[0].0.name, "Goal 1");
         assert!((spec.points[0].0.pose.x + 3.196).abs() < 1e-12);
-        // One line (the zero-length one is skipped) and one merged 2 x 2 block of DATA squares.
-        assert_eq!(spec.obstacles.len(), 2, "{:?}", spec.obstacles);
+        // One line (the zero-length one is skipped), one merged 2 x 2 block of DATA squares and
+        // the frame along the bounds, on the header's line.
+        assert_eq!(spec.obstacles.len(), 3, "{:?}", spec.obstacles);
+        let (Obstacle::Wall { points, closed: true }, 1) = &spec.obstacles[2] else {
+            panic!("the frame comes last: {:?}", spec.obstacles[2]);
+        };
+        let want = [[0.0, 0.0], [4.0, 0.0], [4.0, 1.65], [0.0, 1.65]];
+        let near = |a: &[f64; 2], b: &[f64; 2]| (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12;
+        assert!(points.iter().zip(&want).all(|(p, w)| near(p, w)), "the bounds: {points:?}");
         let Obstacle::Box { center, size, .. } = &spec.obstacles[1].0 else {
             panic!("DATA becomes a box");
         };
@@ -279,8 +335,9 @@ mod tests {
         let boxes: Vec<_> = spec
             .obstacles
             .iter()
-            .map(|(o, _)| match o {
-                Obstacle::Box { center, size, .. } => (*center, *size),
+            .filter_map(|(o, _)| match o {
+                Obstacle::Box { center, size, .. } => Some((*center, *size)),
+                Obstacle::Wall { closed: true, .. } => None,
                 other => panic!("{other:?}"),
             })
             .collect();

@@ -1,12 +1,26 @@
 //! The free-cell grid of a world: which square cells count as free space for coverage and
-//! for random poses.
+//! for random poses, and whether the world is closed around them.
 
 use std::collections::VecDeque;
 
-use crate::world::World;
+use super::spec::Bounds;
+use crate::geom::P2;
 
-/// Upper bound on grid cells; coarser cells are used beyond it so huge maps stay cheap.
-const MAX_CELLS: usize = 4_000_000;
+/// Side of the coverage grid cells, in metres (DESIGN.md "Training runs").
+pub const COVERAGE_CELL_M: f64 = 0.5;
+
+/// Most cells a grid may have; coarser cells are used beyond it so huge maps stay cheap.
+pub const MAX_GRID_CELLS: usize = 4_000_000;
+
+/// The two questions the grid asks of a world's geometry.
+pub(crate) trait FreeSpace {
+    /// Distance from (`x`, `y`) to the nearest obstacle: 0 inside a solid or on a wall.
+    fn point_clearance(&self, x: f64, y: f64) -> f64;
+
+    /// Whether the segment from `origin` along the unit vector `dir` for `len` metres meets an
+    /// obstacle.
+    fn blocked(&self, origin: P2, dir: P2, len: f64) -> bool;
+}
 
 /// A square grid over a world's bounds (plus one margin cell on every side).
 ///
@@ -28,11 +42,11 @@ pub struct FreeGrid {
 }
 
 impl FreeGrid {
-    /// Computes the grid of `world` with square cells of `cell_m` metres.
-    pub fn compute(world: &World, cell_m: f64) -> Self {
-        let b = world.bounds();
-        let mut cell_m =
-            if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { crate::world::COVERAGE_CELL_M };
+    /// The grid over `bounds` of the geometry `space` with square cells of `cell_m` metres
+    /// (coarser if it would have more than [`MAX_GRID_CELLS`] cells), the region being the
+    /// cells reachable from `start` when there is one.
+    pub(crate) fn over(space: &impl FreeSpace, b: Bounds, start: Option<P2>, cell_m: f64) -> Self {
+        let mut cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { COVERAGE_CELL_M };
         let dims = |c: f64| {
             (
                 ((b.width() / c).ceil().max(1.0) as usize).saturating_add(2),
@@ -40,7 +54,7 @@ impl FreeGrid {
             )
         };
         let (mut nx, mut ny) = dims(cell_m);
-        while nx.saturating_mul(ny) > MAX_CELLS {
+        while nx.saturating_mul(ny) > MAX_GRID_CELLS {
             cell_m *= 2.0;
             (nx, ny) = dims(cell_m);
         }
@@ -56,7 +70,7 @@ impl FreeGrid {
         let free: Vec<bool> = (0..nx * ny)
             .map(|i| {
                 let (x, y) = grid.cell_center(i);
-                world.point_clearance(x, y) > 1e-6
+                space.point_clearance(x, y) > 1e-6
             })
             .collect();
         let mut outside = vec![false; nx * ny];
@@ -66,11 +80,11 @@ impl FreeGrid {
                 free[i] && (ix == 0 || iy == 0 || ix == nx - 1 || iy == ny - 1)
             })
             .collect();
-        grid.flood(world, &free, margin, &mut outside);
-        if let Some(start) = world.start() {
-            let seeds = grid.start_seeds(world, &free, start.x, start.y);
+        grid.flood(space, &free, margin, &mut outside);
+        if let Some([x, y]) = start {
+            let seeds = grid.start_seeds(space, &free, x, y);
             let mut component = vec![false; nx * ny];
-            grid.flood(world, &free, seeds, &mut component);
+            grid.flood(space, &free, seeds, &mut component);
             grid.start_leaks = Some(component.iter().zip(&outside).any(|(&c, &o)| c && o));
             grid.region = component;
         } else {
@@ -81,7 +95,7 @@ impl FreeGrid {
     }
 
     /// Free cells around the start point whose centres it can see.
-    fn start_seeds(&self, world: &World, free: &[bool], x: f64, y: f64) -> Vec<usize> {
+    fn start_seeds(&self, space: &impl FreeSpace, free: &[bool], x: f64, y: f64) -> Vec<usize> {
         let ix = ((x - self.origin[0]) / self.cell_m).floor() as i64;
         let iy = ((y - self.origin[1]) / self.cell_m).floor() as i64;
         let mut seeds = Vec::new();
@@ -92,8 +106,7 @@ impl FreeGrid {
                 };
                 let (cx, cy) = self.cell_center(i);
                 let d = (cx - x).hypot(cy - y);
-                let visible =
-                    d == 0.0 || world.cast_unit_ray([x, y], [(cx - x) / d, (cy - y) / d], d).is_none();
+                let visible = d == 0.0 || !space.blocked([x, y], [(cx - x) / d, (cy - y) / d], d);
                 if free[i] && visible {
                     seeds.push(i);
                 }
@@ -103,7 +116,7 @@ impl FreeGrid {
     }
 
     /// Breadth-first flood from `seeds` over connected free cells, marking `mark`.
-    fn flood(&self, world: &World, free: &[bool], seeds: Vec<usize>, mark: &mut [bool]) {
+    fn flood(&self, space: &impl FreeSpace, free: &[bool], seeds: Vec<usize>, mark: &mut [bool]) {
         let mut queue: VecDeque<usize> = VecDeque::new();
         for s in seeds {
             if !mark[s] {
@@ -121,8 +134,7 @@ impl FreeGrid {
                 if mark[j] || !free[j] {
                     continue;
                 }
-                let blocked = world.cast_unit_ray([cx, cy], [dx as f64, dy as f64], self.cell_m).is_some();
-                if !blocked {
+                if !space.blocked([cx, cy], [dx as f64, dy as f64], self.cell_m) {
                     mark[j] = true;
                     queue.push_back(j);
                 }
@@ -194,11 +206,13 @@ impl FreeGrid {
 
 #[cfg(test)]
 mod tests {
-    use crate::{Obstacle, Pose, World};
+    use super::*;
+    use crate::world::{Obstacle, Scene, build};
 
-    fn ring_world(gap: bool) -> World {
+    /// A 6 x 6 m ring corridor around a 2 x 2 m island, with or without a 1 m doorway to the
+    /// outside in the bottom wall, as a scene (an open one is no valid `World`).
+    fn ring_scene(gap: bool) -> (Scene, Bounds) {
         let outer = if gap {
-            // An open polyline: a 1 m doorway to the outside in the bottom wall.
             Obstacle::Wall {
                 points: vec![[3.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0], [0.0, 0.0], [2.0, 0.0]],
                 closed: false,
@@ -208,13 +222,14 @@ mod tests {
         };
         let island =
             Obstacle::Wall { points: vec![[2.0, 2.0], [4.0, 2.0], [4.0, 4.0], [2.0, 4.0]], closed: true };
-        World::new("ring", vec![outer, island], Some(Pose::new(1.0, 1.0, 0.0))).expect("valid")
+        let built = build::build(&[(outer, 0), (island, 0)], "ring").expect("valid obstacles");
+        (Scene::new(built.colliders, built.parts, built.bounds), built.bounds)
     }
 
     #[test]
     fn region_excludes_enclosed_islands_and_reports_closure() {
-        let w = ring_world(false);
-        let g = w.free_grid();
+        let (scene, bounds) = ring_scene(false);
+        let g = FreeGrid::over(&scene, bounds, Some([1.0, 1.0]), COVERAGE_CELL_M);
         assert_eq!(g.start_leaks(), Some(false));
         // 6 x 6 m of 0.5 m cells, minus the 2 x 2 m island: 144 - 16 = 128.
         assert_eq!(g.free_count(), 128);
@@ -222,11 +237,16 @@ mod tests {
         assert!(!g.is_free(inside_island));
         let corridor = g.cell_of(1.1, 1.1).expect("on the grid");
         assert!(g.is_free(corridor));
+        let no_start = FreeGrid::over(&scene, bounds, None, COVERAGE_CELL_M);
+        assert_eq!(no_start.free_count(), 128 + 16, "without a start, the island's inside counts too");
     }
 
     #[test]
     fn a_gap_in_the_outer_wall_leaks() {
-        let w = ring_world(true);
-        assert_eq!(w.free_grid().start_leaks(), Some(true));
+        let (scene, bounds) = ring_scene(true);
+        let g = FreeGrid::over(&scene, bounds, Some([1.0, 1.0]), COVERAGE_CELL_M);
+        assert_eq!(g.start_leaks(), Some(true));
+        let off = FreeGrid::over(&scene, bounds, Some([500.0, 500.0]), COVERAGE_CELL_M);
+        assert_eq!((off.start_leaks(), off.free_count()), (Some(false), 0), "a start off the grid");
     }
 }

@@ -24,17 +24,21 @@
 //! y = 1.5
 //! ```
 //!
-//! Unknown keys are errors; every error names the file, the line and the problem.
-//! [`write()`] turns any [`World`] (whatever format it came from) back into this format.
+//! Unknown keys are errors; every error names the file, the line and the problem. Files are
+//! read up to [`MAX_TEXT_BYTES`], and parsed in time linear in their size.
+//! [`write()`] (also [`World::to_toml`]) turns any [`World`] (whatever format it came from)
+//! back into this format.
 
 use std::path::Path;
 
+use ::toml::Spanned;
 use serde::Deserialize;
-use toml::Spanned;
 
+use super::options::ImportOptions;
+use super::text::{LineIndex, MAX_TEXT_BYTES, name_from_label};
 use crate::error::{Result, SimError};
 use crate::pose::Pose;
-use crate::world::{ImportOptions, NamedPoint, Obstacle, World, WorldSpec};
+use crate::world::{NamedPoint, Obstacle, World, WorldSpec};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -103,29 +107,21 @@ struct TomlPolygon {
     points: Vec<[f64; 2]>,
 }
 
-/// 1-based (line, column) of byte `offset` in `text`.
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = text.get(..offset).unwrap_or(text);
-    let line = before.bytes().filter(|&b| b == b'\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.chars().count(), |nl| before[nl + 1..].chars().count()) + 1;
-    (line, column)
-}
-
-/// Reads and parses a TOML world file.
+/// Reads (at most [`MAX_TEXT_BYTES`], UTF-8) and parses a TOML world file.
 pub(crate) fn import(path: &Path, label: &str, _options: ImportOptions) -> Result<WorldSpec> {
-    let text =
-        std::fs::read_to_string(path).map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
+    let text = sonarq_io::read_text_capped(path, MAX_TEXT_BYTES)
+        .map_err(|source| SimError::Io { path: path.to_path_buf(), source })?;
     parse(&text, label)
 }
 
 /// Parses TOML world text; `label` names the source in errors.
 pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
-    let doc: TomlWorld = toml::from_str(text).map_err(|e| {
-        let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+    let lines = LineIndex::new(text);
+    let doc: TomlWorld = ::toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| lines.line_col(s.start));
         SimError::Parse { file: label.to_owned(), line, column, message: e.message().trim().to_owned() }
     })?;
-    let line_of = |start: usize| line_col(text, start).0;
+    let line_of = |start: usize| lines.line(start);
     let mut obstacles: Vec<(usize, Obstacle)> = Vec::new();
     for w in doc.wall {
         let at = w.span().start;
@@ -153,9 +149,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         let s = s.into_inner();
         (Pose::from_degrees(s.x, s.y, s.theta_deg), line)
     });
-    let name = doc.name.unwrap_or_else(|| {
-        Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned())
-    });
+    let name = doc.name.unwrap_or_else(|| name_from_label(label));
     let points = doc
         .point
         .into_iter()
@@ -195,17 +189,17 @@ fn pairs(points: &[[f64; 2]]) -> String {
 ///
 /// # Example
 /// ```
-/// use sonarq_sim::{Obstacle, Pose, World, toml_format};
+/// use sonarq_sim::{Obstacle, Pose, World, formats};
 /// let room = vec![Obstacle::Wall { points: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0]], closed: true }];
 /// let world = World::new("room", room, Some(Pose::new(2.0, 1.0, 0.0)))?;
-/// let again = World::from_toml_str(&toml_format::write(&world), "again.toml")?;
+/// let again = World::from_toml_str(&formats::toml::write(&world), "again.toml")?;
 /// assert_eq!(again.obstacles(), world.obstacles());
 /// # Ok::<(), sonarq_sim::SimError>(())
 /// ```
 pub fn write(world: &World) -> String {
     use std::fmt::Write as _;
     let mut out = String::new();
-    let quoted = |s: &str| toml::Value::String(s.to_owned()).to_string();
+    let quoted = |s: &str| ::toml::Value::String(s.to_owned()).to_string();
     let _ = writeln!(out, "# Written by sonarq from {}", world.source().replace(['\n', '\r'], " "));
     let _ = writeln!(out, "name = {}", quoted(world.name()));
     if let Some(s) = world.start() {
@@ -251,14 +245,6 @@ pub fn write(world: &World) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn line_col_counts_from_one() {
-        let t = "a\nbc\nd";
-        assert_eq!(line_col(t, 0), (1, 1));
-        assert_eq!(line_col(t, 3), (2, 2));
-        assert_eq!(line_col(t, 5), (3, 1));
-    }
 
     #[test]
     fn design_example_parses_in_file_order() {

@@ -1,5 +1,5 @@
 //! ROS `map_server` occupancy grids: a YAML file naming an image (PGM `P5`/`P2`, PPM `P6`/`P3`,
-//! or PNG).
+//! or PNG, decoded by the `image` crate).
 //!
 //! ```yaml
 //! image: floor.pgm          # relative to the YAML file's folder, or absolute
@@ -19,28 +19,45 @@
 //! unknown. Raw: the (negated) mean is the cell value itself, an occupancy percentage: above
 //! `occupied_thresh × 100` occupied, above 100 (255 = ROS's −1) unknown, else free.
 //!
+//! Samples are scaled to 0..=255 by the image's maxval (the `image` crate first scales a PNM
+//! maxval other than 255 or 65535 to the full 8- or 16-bit range; a 16-bit PNG keeps its high
+//! byte).
+//!
 //! Image row 0 is the top of the map (largest y). Occupied cells — and unknown ones, by default
 //! (see [`ImportOptions`]) — are merged into few rectangles (`cell_merge`) that become solid
 //! boxes, rotated by the origin's yaw about the origin. With unknown cells as obstacles, the
-//! unknown space beyond the image is closed off too: a wall frames the image. A grid has no start
-//! pose; `Env` draws a seeded random free one.
+//! unknown space beyond the image is closed off too: a wall frames the image. With
+//! `unknown_is_obstacle = false` the space beyond the image is free, no frame is drawn, and a
+//! map whose free cells reach the image border is open: loading it fails (a world must be
+//! closed so the robot cannot leave), unless occupied cells enclose some free space, where the
+//! random poses are then drawn. A grid has no start pose; `Env` draws a seeded random free one.
 //!
 //! The YAML reader takes the flat `key: value` subset map files use (flow `[a, b]` or block
-//! `- a` sequences, quotes, `#` comments); unknown keys are ignored. Images are limited to
-//! [`MAX_IMAGE_PIXELS`] pixels, checked before anything is allocated.
+//! `- a` sequences, quotes, `#` comments); unknown keys are ignored. Limits: the YAML is read up
+//! to [`MAX_YAML_BYTES`], the image up to [`MAX_IMAGE_BYTES`] and [`MAX_IMAGE_PIXELS`] pixels
+//! (checked before the pixels are allocated), and its obstacle cells may merge into at most
+//! [`MAX_GRID_BOXES`] boxes (counted without keeping them beyond that).
 
 use std::path::{Path, PathBuf};
 
-use crate::cell_merge;
-use crate::error::Result;
-use crate::wld_format::{parse_error, read_text};
-use crate::world::{ImportOptions, Obstacle, WorldSpec};
+use image::codecs::{png::PngDecoder, pnm::PnmDecoder};
+use image::{ColorType, DynamicImage, ImageDecoder, ImageError, ImageFormat};
 
-/// Most pixels an occupancy image may have (e.g. 8000 × 8000).
+use super::cell_merge::{self, MAX_GRID_BOXES};
+use super::options::ImportOptions;
+use super::text::{name_from_label, parse_error, read_text_lossy};
+use crate::error::{Result, SimError};
+use crate::world::{Obstacle, WorldSpec};
+
+/// Most pixels an occupancy image may have (e.g. 8000 × 8000), checked before the pixels are
+/// allocated.
 pub const MAX_IMAGE_PIXELS: u64 = 64_000_000;
 
 /// Largest accepted image file, in bytes.
-pub const MAX_IMAGE_BYTES: u64 = 1024 * 1024 * 1024;
+pub const MAX_IMAGE_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Largest accepted YAML file, in bytes (a map's YAML is a few lines).
+pub const MAX_YAML_BYTES: u64 = 1024 * 1024;
 
 /// A YAML value of the subset read here: a scalar or a sequence of scalars.
 #[derive(Debug, Clone)]
@@ -164,144 +181,114 @@ struct Image {
     channels: usize,
     has_alpha: bool,
     maxval: u32,
-    samples: Vec<u16>,
+    samples: Samples,
 }
 
-fn too_big(width: u64, height: u64) -> Option<String> {
-    (width.saturating_mul(height) > MAX_IMAGE_PIXELS)
-        .then(|| format!("the image is {width} × {height} pixels, more than the {MAX_IMAGE_PIXELS} accepted"))
+/// An image's samples, 8 or 16 bits each.
+enum Samples {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
 }
 
-/// Decodes a binary or ASCII PGM / PPM (`P5`, `P2`, `P6`, `P3`), maxval up to 65535.
-fn decode_pnm(bytes: &[u8], label: &str) -> Result<Image> {
-    #[expect(clippy::naive_bytecount, reason = "only on the error path")]
-    let line_at = |pos: usize| bytes[..pos.min(bytes.len())].iter().filter(|&&b| b == b'\n').count() + 1;
-    let err = |pos: usize, msg: String| parse_error(label, line_at(pos), 0, msg);
-    let (channels, binary) = match bytes.get(..2) {
-        Some(b"P5") => (1, true),
-        Some(b"P2") => (1, false),
-        Some(b"P6") => (3, true),
-        Some(b"P3") => (3, false),
-        _ => return Err(err(0, "not a PGM/PPM image (expected P2, P3, P5 or P6)".into())),
+/// Decodes a PNM (PGM `P5`/`P2`, PPM `P6`/`P3`, and the other netpbm kinds) or a PNG through
+/// the `image` crate, checking the size against [`MAX_IMAGE_PIXELS`] before the pixels are
+/// allocated. 16-bit PNG samples keep their high byte (as ROS's loader reads them); 16-bit PNM
+/// samples are kept whole.
+fn decode(bytes: &[u8], label: &str) -> Result<Image> {
+    let err = |line: usize, msg: String| parse_error(label, line, 0, msg);
+    let cursor = std::io::Cursor::new(bytes);
+    let (png, decoder): (bool, Box<dyn ImageDecoder + '_>) = match image::guess_format(bytes) {
+        Ok(ImageFormat::Png) => {
+            (true, Box::new(PngDecoder::new(cursor).map_err(|e| err(0, format!("invalid PNG: {e}")))?))
+        }
+        Ok(ImageFormat::Pnm) => {
+            let line = pnm_size_line(bytes);
+            (
+                false,
+                Box::new(PnmDecoder::new(cursor).map_err(|e| err(line, format!("invalid PGM/PPM: {e}")))?),
+            )
+        }
+        _ => {
+            return Err(err(
+                0,
+                "not a PGM/PPM or PNG image (expected P2, P3, P5, P6 or a PNG signature)".into(),
+            ));
+        }
     };
-    let mut pos = 2;
-    // Reads the next unsigned decimal integer, skipping whitespace and `#` comments.
-    let next_int = |pos: &mut usize, what: &str| -> Result<(u64, usize)> {
-        loop {
-            match bytes.get(*pos) {
-                Some(b) if b.is_ascii_whitespace() => *pos += 1,
-                Some(b'#') => {
-                    while bytes.get(*pos).is_some_and(|&b| b != b'\n') {
-                        *pos += 1;
-                    }
-                }
-                _ => break,
-            }
-        }
-        let start = *pos;
-        let mut v: u64 = 0;
-        while let Some(&b) = bytes.get(*pos).filter(|b| b.is_ascii_digit()) {
-            v = v.saturating_mul(10).saturating_add(u64::from(b - b'0'));
-            *pos += 1;
-        }
-        if *pos == start {
-            let found = bytes
-                .get(*pos)
-                .map_or_else(|| "the end of the file".to_owned(), |b| format!("{:?}", char::from(*b)));
-            return Err(err(*pos, format!("expected the {what} (a number), found {found}")));
-        }
-        Ok((v, start))
-    };
-    let (width, size_at) = next_int(&mut pos, "width")?;
-    let (height, _) = next_int(&mut pos, "height")?;
-    let (maxval, maxval_at) = next_int(&mut pos, "maxval")?;
+    let (width, height) = decoder.dimensions();
+    let size_line = if png { 0 } else { pnm_size_line(bytes) };
     if width == 0 || height == 0 {
-        return Err(err(size_at, format!("the image is empty ({width} × {height})")));
+        return Err(err(size_line, format!("the image is empty ({width} × {height})")));
     }
-    if let Some(msg) = too_big(width, height) {
-        return Err(err(size_at, msg));
+    if u64::from(width) * u64::from(height) > MAX_IMAGE_PIXELS {
+        return Err(err(
+            size_line,
+            format!("the image is {width} × {height} pixels, more than the {MAX_IMAGE_PIXELS} accepted"),
+        ));
     }
-    if maxval == 0 || maxval > 65535 {
-        return Err(err(maxval_at, format!("maxval must be 1..=65535, got {maxval}")));
-    }
-    let count = (width * height) as usize * channels;
-    let mut samples = Vec::new();
-    if binary {
-        pos += 1; // the single whitespace byte after maxval
-        let bps = if maxval < 256 { 1 } else { 2 };
-        let data = bytes.get(pos..).unwrap_or(&[]);
-        if data.len() < count * bps {
-            return Err(err(
-                bytes.len(),
-                format!(
-                    "truncated: {width} × {height} pixels need {} bytes of data, found {}",
-                    count * bps,
-                    data.len()
-                ),
-            ));
+    let (w, h) = (width as usize, height as usize);
+    let image = DynamicImage::from_decoder(decoder).map_err(|e| match e {
+        ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            err(0, format!("truncated: the data ends before the {w} × {h} pixels"))
         }
-        samples.reserve_exact(count);
-        if bps == 1 {
-            samples.extend(data[..count].iter().map(|&b| u16::from(b)));
-        } else {
-            samples.extend(data[..count * 2].chunks_exact(2).map(|c| u16::from_be_bytes([c[0], c[1]])));
-        }
-    } else {
-        // Every ASCII sample takes at least two bytes: check before allocating.
-        if bytes.len().saturating_sub(pos) < count {
-            return Err(err(
-                bytes.len(),
-                format!("truncated: {width} × {height} pixels need {count} samples"),
-            ));
-        }
-        samples.reserve_exact(count);
-        for _ in 0..count {
-            let (v, _) = next_int(&mut pos, "next pixel value")?;
-            samples.push(u16::try_from(v).unwrap_or(u16::MAX));
-        }
+        other => err(0, format!("invalid image data: {other}")),
+    })?;
+    let (channels, has_alpha) = match image.color() {
+        ColorType::L8 | ColorType::L16 => (1, false),
+        ColorType::La8 | ColorType::La16 => (2, true),
+        ColorType::Rgb8 | ColorType::Rgb16 => (3, false),
+        ColorType::Rgba8 | ColorType::Rgba16 => (4, true),
+        other => return Err(err(0, format!("unsupported pixel format {other:?}"))),
+    };
+    let (maxval, samples) = match image {
+        DynamicImage::ImageLuma8(b) => (255, Samples::U8(b.into_raw())),
+        DynamicImage::ImageLumaA8(b) => (255, Samples::U8(b.into_raw())),
+        DynamicImage::ImageRgb8(b) => (255, Samples::U8(b.into_raw())),
+        DynamicImage::ImageRgba8(b) => (255, Samples::U8(b.into_raw())),
+        DynamicImage::ImageLuma16(b) => sixteen(png, b.into_raw()),
+        DynamicImage::ImageLumaA16(b) => sixteen(png, b.into_raw()),
+        DynamicImage::ImageRgb16(b) => sixteen(png, b.into_raw()),
+        DynamicImage::ImageRgba16(b) => sixteen(png, b.into_raw()),
+        other => return Err(err(0, format!("unsupported pixel format {:?}", other.color()))),
+    };
+    let len = match &samples {
+        Samples::U8(v) => v.len(),
+        Samples::U16(v) => v.len(),
+    };
+    if len != w * h * channels {
+        return Err(err(0, format!("the pixel data holds {len} samples, not {w} × {h} × {channels}")));
     }
-    if let Some(i) = samples.iter().position(|&s| u32::from(s) > maxval as u32) {
-        return Err(err(0, format!("pixel {} has value {} above maxval {maxval}", i / channels, samples[i])));
-    }
-    Ok(Image {
-        width: width as usize,
-        height: height as usize,
-        channels,
-        has_alpha: false,
-        maxval: maxval as u32,
-        samples,
-    })
+    Ok(Image { width: w, height: h, channels, has_alpha, maxval, samples })
 }
 
-/// Decodes a PNG (any colour type and depth, normalised to 8 bits).
-fn decode_png(bytes: &[u8], label: &str) -> Result<Image> {
-    let err = |msg: String| parse_error(label, 0, 0, msg);
-    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    decoder.set_transformations(png::Transformations::normalize_to_color8());
-    let mut reader = decoder.read_info().map_err(|e| err(format!("invalid PNG: {e}")))?;
-    let (width, height) = reader.info().size();
-    if let Some(msg) = too_big(u64::from(width), u64::from(height)) {
-        return Err(err(msg));
+/// 16-bit samples: a PNG's reduced to their high byte (maxval 255), a PNM's kept (maxval 65535).
+fn sixteen(png: bool, samples: Vec<u16>) -> (u32, Samples) {
+    if png {
+        (255, Samples::U8(samples.iter().map(|&v| (v >> 8) as u8).collect()))
+    } else {
+        (65535, Samples::U16(samples))
     }
-    let (color, _) = reader.output_color_type();
-    let (channels, has_alpha) = match color {
-        png::ColorType::Grayscale => (1, false),
-        png::ColorType::GrayscaleAlpha => (2, true),
-        png::ColorType::Rgb | png::ColorType::Indexed => (3, false),
-        png::ColorType::Rgba => (4, true),
-    };
-    let size = reader.output_buffer_size().ok_or_else(|| err("the PNG is too large".into()))?;
-    let mut buf = vec![0; size];
-    let info = reader.next_frame(&mut buf).map_err(|e| err(format!("invalid PNG data: {e}")))?;
-    let (w, h) = (width as usize, height as usize);
-    let mut samples = Vec::with_capacity(w * h * channels);
-    for row in buf.chunks(info.line_size).take(h) {
-        samples.extend(row.iter().take(w * channels).map(|&b| u16::from(b)));
+}
+
+/// The 1-based line of a PNM header on which its width stands (after the magic number,
+/// whitespace and `#` comments), for error messages.
+fn pnm_size_line(bytes: &[u8]) -> usize {
+    let mut line = 1;
+    let mut pos = 2;
+    while let Some(&b) = bytes.get(pos) {
+        match b {
+            b'\n' => line += 1,
+            b'#' => {
+                while bytes.get(pos + 1).is_some_and(|&c| c != b'\n') {
+                    pos += 1;
+                }
+            }
+            _ if b.is_ascii_whitespace() => {}
+            _ => break,
+        }
+        pos += 1;
     }
-    if samples.len() != w * h * channels {
-        return Err(err("the PNG's pixel data is shorter than its size".into()));
-    }
-    Ok(Image { width: w, height: h, channels, has_alpha, maxval: 255, samples })
+    line
 }
 
 /// Cell states.
@@ -320,14 +307,15 @@ struct Meta {
     mode: Mode,
 }
 
-/// Classifies a pixel's samples as `map_server` does (see the module docs).
-fn classify(px: &[u16], img: &Image, meta: &Meta) -> Cell {
-    let scale = 255.0 / f64::from(img.maxval);
+/// Classifies a pixel's samples (of an image of `maxval` with `has_alpha`) as `map_server`
+/// does (see the module docs).
+fn classify<T: Copy + Into<f64>>(px: &[T], maxval: u32, has_alpha: bool, meta: &Meta) -> Cell {
+    let scale = 255.0 / f64::from(maxval);
     let n = px.len();
-    let avg_channels = if meta.mode == Mode::Trinary || !img.has_alpha { n } else { n - 1 };
-    let sum: f64 = px[..avg_channels].iter().map(|&s| f64::from(s) * scale).sum();
+    let avg_channels = if meta.mode == Mode::Trinary || !has_alpha { n } else { n - 1 };
+    let sum: f64 = px[..avg_channels].iter().map(|&s| s.into() * scale).sum();
     let mut mean = sum / avg_channels as f64;
-    let transparent = img.has_alpha && px[n - 1] == 0;
+    let transparent = has_alpha && px[n - 1].into() == 0.0;
     if meta.negate {
         mean = 255.0 - mean;
     }
@@ -356,7 +344,7 @@ fn classify(px: &[u16], img: &Image, meta: &Meta) -> Cell {
 /// Reads a ROS `map_server` YAML file and its image.
 #[expect(clippy::too_many_lines, reason = "the YAML fields, then the image, then the geometry, in order")]
 pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result<WorldSpec> {
-    let text = read_text(path, label)?;
+    let text = read_text_lossy(path, MAX_YAML_BYTES)?;
     let entries = parse_yaml(&text, label)?;
     let get = |key: &str| entries.iter().find(|(k, _)| k == key).map(|(_, e)| e);
     let err = |e: &Entry, msg: String| parse_error(label, e.line, e.column, msg);
@@ -433,42 +421,30 @@ pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result
         if p.is_absolute() { p.to_path_buf() } else { path.parent().unwrap_or(Path::new("")).join(p) }
     };
     let image_label = image_path.display().to_string();
-    let io = |source: std::io::Error| {
+    let bytes = sonarq_io::read_capped(&image_path, MAX_IMAGE_BYTES).map_err(|source| {
         err(image_entry, format!("cannot read image {}: {source}", image_path.display()))
-    };
-    let len = std::fs::metadata(&image_path).map_err(io)?.len();
-    if len > MAX_IMAGE_BYTES {
-        return Err(err(
-            image_entry,
-            format!("image {image_label} is {len} bytes, more than {MAX_IMAGE_BYTES}"),
-        ));
-    }
-    let bytes = std::fs::read(&image_path).map_err(io)?;
-    let img = if bytes.starts_with(b"\x89PNG") {
-        decode_png(&bytes, &image_label)?
-    } else {
-        decode_pnm(&bytes, &image_label)?
-    };
+    })?;
+    let img = decode(&bytes, &image_label)?;
     drop(bytes);
     let meta = Meta { negate, occupied_thresh, free_thresh, mode };
     let (w, h) = (img.width, img.height);
-    // Grid row 0 is the bottom: image row j is grid row h - 1 - j.
-    let mut obstacle = vec![false; w * h];
-    for (j, row) in img.samples.chunks_exact(w * img.channels).enumerate() {
-        let gy = h - 1 - j;
-        for (i, px) in row.chunks_exact(img.channels).enumerate() {
-            obstacle[gy * w + i] = match classify(px, &img, &meta) {
-                Cell::Occupied => true,
-                Cell::Unknown => options.unknown_is_obstacle,
-                Cell::Free => false,
-            };
-        }
-    }
+    let obstacle = match &img.samples {
+        Samples::U8(samples) => obstacle_cells(samples, &img, &meta, options.unknown_is_obstacle),
+        Samples::U16(samples) => obstacle_cells(samples, &img, &meta, options.unknown_is_obstacle),
+    };
     drop(img);
     let (s, c) = origin[2].sin_cos();
     let to_world = |lx: f64, ly: f64| [origin[0] + c * lx - s * ly, origin[1] + s * lx + c * ly];
     let line = image_entry.line;
-    let mut obstacles: Vec<(Obstacle, usize)> = cell_merge::merge_grid(w, h, &obstacle)
+    let rects = cell_merge::merge_grid(w, h, &obstacle).map_err(|count| SimError::TooLarge {
+        file: label.to_owned(),
+        line,
+        what: format!("boxes merged from the obstacle cells of image {image_label}"),
+        count: count as u64,
+        limit: MAX_GRID_BOXES as u64,
+    })?;
+    drop(obstacle);
+    let mut obstacles: Vec<(Obstacle, usize)> = rects
         .into_iter()
         .map(|r| {
             let center =
@@ -482,14 +458,36 @@ pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result
         let points = vec![to_world(0.0, 0.0), to_world(wm, 0.0), to_world(wm, hm), to_world(0.0, hm)];
         obstacles.push((Obstacle::Wall { points, closed: true }, line));
     }
-    let name = path.file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(WorldSpec { name, source: label.to_owned(), start: None, obstacles, points: Vec::new() })
+    Ok(WorldSpec {
+        name: name_from_label(label),
+        source: label.to_owned(),
+        start: None,
+        obstacles,
+        points: Vec::new(),
+    })
 }
 
-/// Decodes either image kind, for tests.
-#[cfg(test)]
-fn decode(bytes: &[u8]) -> Result<Image> {
-    if bytes.starts_with(b"\x89PNG") { decode_png(bytes, "t.png") } else { decode_pnm(bytes, "t.pgm") }
+/// Which cells of `img` (its `samples`) are obstacles, bottom row first (grid row 0 is the
+/// bottom: image row `j` is grid row `h - 1 - j`).
+fn obstacle_cells<T: Copy + Into<f64>>(
+    samples: &[T],
+    img: &Image,
+    meta: &Meta,
+    unknown_is_obstacle: bool,
+) -> Vec<bool> {
+    let (w, h) = (img.width, img.height);
+    let mut obstacle = vec![false; w * h];
+    for (j, row) in samples.chunks_exact(w * img.channels).enumerate() {
+        let gy = h - 1 - j;
+        for (i, px) in row.chunks_exact(img.channels).enumerate() {
+            obstacle[gy * w + i] = match classify(px, img.maxval, img.has_alpha, meta) {
+                Cell::Occupied => true,
+                Cell::Unknown => unknown_is_obstacle,
+                Cell::Free => false,
+            };
+        }
+    }
+    obstacle
 }
 
 #[cfg(test)]
@@ -511,43 +509,52 @@ mod tests {
         assert!(msg.starts_with("m.yaml:1:"), "{msg}");
     }
 
+    fn samples_u16(img: &Image) -> Vec<u16> {
+        match &img.samples {
+            Samples::U8(v) => v.iter().map(|&s| u16::from(s)).collect(),
+            Samples::U16(v) => v.clone(),
+        }
+    }
+
     #[test]
     fn pgm_headers_are_checked_before_allocating() {
-        let img = decode(b"P2\n# c\n3 1\n255\n0 128 255\n").expect("valid P2");
-        assert_eq!((img.width, img.height, img.samples.clone()), (3, 1, vec![0, 128, 255]));
-        let img = decode(b"P5 2 1 65535\n\x01\x00\xff\xff").expect("16-bit P5");
-        assert_eq!(img.samples, vec![256, 65535]);
-        let msg = decode(b"P5\n1000000000 1000000000\n255\n").err().expect("huge").to_string();
-        assert!(msg.contains("more than"), "{msg}");
-        let msg = decode(b"P5\n4 4\n255\n\x00\x00").err().expect("truncated").to_string();
+        let img = decode(b"P2\n# c\n3 1\n255\n0 128 255\n", "t.pgm").expect("valid P2");
+        assert_eq!((img.width, img.height, img.maxval, samples_u16(&img)), (3, 1, 255, vec![0, 128, 255]));
+        let img = decode(b"P5 2 1 65535\n\x01\x00\xff\xff", "t.pgm").expect("16-bit P5");
+        assert_eq!((img.maxval, samples_u16(&img)), (65535, vec![256, 65535]));
+        let msg = decode(b"P5\n# c\n1000000000 1000000000\n255\n", "t.pgm").err().expect("huge").to_string();
+        assert!(msg.starts_with("t.pgm:3:") && msg.contains("more than"), "{msg}");
+        let msg = decode(b"P5\n4 4\n255\n\x00\x00", "t.pgm").err().expect("truncated").to_string();
         assert!(msg.contains("truncated"), "{msg}");
-        let msg = decode(b"P2\n2 1\n10\n3 11\n").err().expect("above maxval").to_string();
-        assert!(msg.contains("maxval"), "{msg}");
-        let msg = decode(b"P2\n2\nx\n").err().expect("bad header").to_string();
-        assert!(msg.starts_with("t.pgm:3:"), "{msg}");
+        let msg = decode(b"P2\n2\nx\n", "t.pgm").err().expect("bad header").to_string();
+        assert!(msg.starts_with("t.pgm:2:"), "{msg}");
+        let msg = decode(b"GIF89a", "t.gif").err().expect("not an image").to_string();
+        assert!(msg.contains("not a PGM/PPM or PNG"), "{msg}");
+    }
+
+    #[test]
+    fn pnm_maxvals_other_than_255_are_scaled_to_the_full_range() {
+        let img = decode(b"P2\n3 1\n10\n0 5 10\n", "t.pgm").expect("maxval 10");
+        assert_eq!((img.maxval, samples_u16(&img)), (255, vec![0, 128, 255]));
     }
 
     #[test]
     fn classification_follows_map_server() {
-        let gray =
-            |maxval| Image { width: 1, height: 1, channels: 1, has_alpha: false, maxval, samples: vec![] };
         let meta = |mode, negate| Meta { negate, occupied_thresh: 0.65, free_thresh: 0.196, mode };
-        let img = gray(255);
+        let gray = |px: u8, meta: &Meta| classify(&[px], 255, false, meta);
         let t = meta(Mode::Trinary, false);
-        assert!(classify(&[0], &img, &t) == Cell::Occupied);
-        assert!(classify(&[254], &img, &t) == Cell::Free);
-        assert!(classify(&[205], &img, &t) == Cell::Unknown, "ROS's unknown grey");
-        assert!(classify(&[255], &img, &meta(Mode::Trinary, true)) == Cell::Occupied, "negated");
-        assert!(classify(&[205], &img, &meta(Mode::Scale, false)) == Cell::Free, "partly occupied");
-        assert!(classify(&[100], &img, &meta(Mode::Raw, false)) == Cell::Occupied);
-        assert!(classify(&[0], &img, &meta(Mode::Raw, false)) == Cell::Free);
-        assert!(classify(&[255], &img, &meta(Mode::Raw, false)) == Cell::Unknown);
-        let rgba = Image { width: 1, height: 1, channels: 4, has_alpha: true, maxval: 255, samples: vec![] };
-        assert!(
-            classify(&[128, 128, 128, 0], &rgba, &meta(Mode::Scale, false)) == Cell::Unknown,
-            "transparent"
-        );
-        assert!(classify(&[0, 0, 0, 255], &rgba, &meta(Mode::Scale, false)) == Cell::Occupied);
-        assert!(classify(&[0], &gray(65535), &meta(Mode::Trinary, false)) == Cell::Occupied);
+        assert!(gray(0, &t) == Cell::Occupied);
+        assert!(gray(254, &t) == Cell::Free);
+        assert!(gray(205, &t) == Cell::Unknown, "ROS's unknown grey");
+        assert!(gray(255, &meta(Mode::Trinary, true)) == Cell::Occupied, "negated");
+        assert!(gray(205, &meta(Mode::Scale, false)) == Cell::Free, "partly occupied");
+        assert!(gray(100, &meta(Mode::Raw, false)) == Cell::Occupied);
+        assert!(gray(0, &meta(Mode::Raw, false)) == Cell::Free);
+        assert!(gray(255, &meta(Mode::Raw, false)) == Cell::Unknown);
+        let rgba = |px: [u8; 4]| classify(&px, 255, true, &meta(Mode::Scale, false));
+        assert!(rgba([128, 128, 128, 0]) == Cell::Unknown, "transparent");
+        assert!(rgba([0, 0, 0, 255]) == Cell::Occupied);
+        assert!(classify(&[0_u16], 65535, false, &t) == Cell::Occupied);
+        assert!(classify(&[65535_u16], 65535, false, &t) == Cell::Free);
     }
 }

@@ -18,72 +18,21 @@
 //! (checked, informational: the walls are the lines). `push x y phi` … `pop` frames compose
 //! (ARIA's `convertSfWorldToArMap` ignores them; here they are applied to lines and to
 //! `position`); a missing heading or frame angle is 0. Zero-length lines are skipped. Keywords are case-insensitive; anything else is
-//! an error naming the file, line and column. Frames nest at most [`MAX_FRAME_DEPTH`] deep.
+//! an error naming the file, line and column. Frames nest at most [`MAX_FRAME_DEPTH`] deep; files
+//! are read up to [`MAX_TEXT_BYTES`].
 
 use std::path::Path;
 
-use crate::error::{Result, SimError};
+use super::options::ImportOptions;
+use super::text::{
+    MAX_MM, MAX_TEXT_BYTES, name_from_label, number, parse_error, push_obstacle, read_text_lossy, tokens,
+};
+use crate::error::Result;
 use crate::pose::Pose;
-use crate::world::{ImportOptions, Obstacle, WorldSpec};
+use crate::world::{Obstacle, WorldSpec};
 
 /// Deepest accepted nesting of `push` frames.
 pub const MAX_FRAME_DEPTH: usize = 1000;
-
-/// Largest accepted world file, in bytes (the text importers read the whole file).
-pub const MAX_TEXT_BYTES: u64 = 256 * 1024 * 1024;
-
-/// Largest accepted coordinate magnitude in a millimetre-based file (= the world's ±1e5 m).
-pub(crate) const MAX_MM: f64 = 1.0e8;
-
-/// Reads a text world file, bounded by [`MAX_TEXT_BYTES`]; invalid UTF-8 is replaced (the
-/// parsers then reject what they cannot read, by line).
-pub(crate) fn read_text(path: &Path, label: &str) -> Result<String> {
-    let io = |source| SimError::Io { path: path.to_path_buf(), source };
-    let len = std::fs::metadata(path).map_err(io)?.len();
-    if len > MAX_TEXT_BYTES {
-        return Err(SimError::Parse {
-            file: label.to_owned(),
-            line: 0,
-            column: 0,
-            message: format!("the file is {len} bytes, more than the {MAX_TEXT_BYTES} bytes accepted"),
-        });
-    }
-    let bytes = std::fs::read(path).map_err(io)?;
-    Ok(String::from_utf8_lossy(&bytes).into_owned())
-}
-
-/// A parse error at a 1-based line and column.
-pub(crate) fn parse_error(label: &str, line: usize, column: usize, message: impl Into<String>) -> SimError {
-    SimError::Parse { file: label.to_owned(), line, column, message: message.into() }
-}
-
-/// The whitespace-separated tokens of `line` with their 1-based columns.
-pub(crate) fn tokens(line: &str) -> Vec<(usize, &str)> {
-    let mut out = Vec::new();
-    let mut start = None;
-    for (i, ch) in line.char_indices() {
-        if ch.is_whitespace() {
-            if let Some(s) = start.take() {
-                out.push((s, &line[s..i]));
-            }
-        } else if start.is_none() {
-            start = Some(i);
-        }
-    }
-    if let Some(s) = start {
-        out.push((s, &line[s..]));
-    }
-    out.into_iter().map(|(s, t)| (line[..s].chars().count() + 1, t)).collect()
-}
-
-/// Parses a finite number of at most `max_abs` magnitude, for error messages naming `what`.
-pub(crate) fn number(token: &str, what: &str, max_abs: f64) -> std::result::Result<f64, String> {
-    match token.parse::<f64>() {
-        Ok(v) if v.is_finite() && v.abs() <= max_abs => Ok(v),
-        Ok(v) if v.is_finite() => Err(format!("{what} {token:?} is beyond ±{max_abs}")),
-        _ => Err(format!("{what}: expected a number, found {token:?}")),
-    }
-}
 
 /// A coordinate frame: origin (mm) and rotation.
 #[derive(Debug, Clone, Copy)]
@@ -100,9 +49,9 @@ impl Frame {
     }
 }
 
-/// Reads a `.wld` world file.
+/// Reads a `.wld` world file (at most [`MAX_TEXT_BYTES`]).
 pub(crate) fn import(path: &Path, label: &str, _options: ImportOptions) -> Result<WorldSpec> {
-    parse(&read_text(path, label)?, label)
+    parse(&read_text_lossy(path, MAX_TEXT_BYTES)?, label)
 }
 
 /// Parses `.wld` text; `label` names the source in errors.
@@ -182,7 +131,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
                     continue;
                 }
                 let points = vec![[a[0] / 1000.0, a[1] / 1000.0], [b[0] / 1000.0, b[1] / 1000.0]];
-                obstacles.push((Obstacle::Wall { points, closed: false }, line_no));
+                push_obstacle(&mut obstacles, Obstacle::Wall { points, closed: false }, line_no, label)?;
             }
             _ => {
                 return Err(err(
@@ -195,9 +144,13 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             }
         }
     }
-    let name =
-        Path::new(label).file_stem().map_or_else(|| label.to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(WorldSpec { name, source: label.to_owned(), start, obstacles, points: Vec::new() })
+    Ok(WorldSpec {
+        name: name_from_label(label),
+        source: label.to_owned(),
+        start,
+        obstacles,
+        points: Vec::new(),
+    })
 }
 
 #[cfg(test)]
