@@ -387,6 +387,28 @@ mod tests {
     }
 
     #[test]
+    fn a_stopped_turn_ends_an_action_but_a_veer_still_drives() {
+        let w = corridor();
+        let robot = Robot::new(&RobotConfig::p2dx()).expect("p2dx");
+        // The rear corner swings into the bottom wall (as above).
+        let start = Pose::new(2.0, 0.26 + 0.005, std::f64::consts::FRAC_PI_2);
+        let turn_forward = (30f64.to_radians(), 0.1);
+        let stop = turn_then_drive(&w, &robot, start, turn_forward, None, AfterStoppedTurn::Stop);
+        assert!(stop.turn_bumped && !stop.drive_bumped && stop.motion.bumped, "{stop:?}");
+        assert_eq!(stop.motion.distance_m, 0.0, "no drive after the stopped turn");
+        let veer = turn_then_drive(&w, &robot, start, turn_forward, None, AfterStoppedTurn::Drive);
+        assert!(veer.turn_bumped && !veer.drive_bumped && veer.motion.bumped, "{veer:?}");
+        assert!((veer.motion.distance_m - 0.1).abs() < 1e-12, "drives away from the wall: {veer:?}");
+        assert_eq!(veer.motion.pose.theta, stop.motion.pose.theta, "along the heading the turn reached");
+        // No turn: exactly the drive.
+        let pose = Pose::new(1.0, 1.0, 0.0);
+        let plain = turn_then_drive(&w, &robot, pose, (0.0, -0.1), Some(0.5), AfterStoppedTurn::Stop);
+        assert_eq!(plain.motion, drive(&w, &robot, pose, -0.1, Some(0.5)));
+        let turn_only = turn_then_drive(&w, &robot, pose, (1.0, 0.0), None, AfterStoppedTurn::Drive);
+        assert_eq!(turn_only.motion, turn_in_place(&w, &robot, pose, 1.0, None));
+    }
+
+    #[test]
     fn invalid_action_sets_are_rejected() {
         assert!(validate_actions(&[]).is_err());
         assert!(validate_actions(&[Action::new(f64::NAN, 0.1)]).is_err());

@@ -285,3 +285,137 @@ fn run_metrics_follow_the_env() {
     assert!((s.mean_distance_between_failures_m - distance / failures.max(1) as f64).abs() < 1e-9);
     assert!(s.coverage > 0.0 && s.coverage < 1.0, "coverage {}", s.coverage);
 }
+
+/// Every config of `cases` is refused by `Env::new` with a configuration error that names
+/// `field = value` and the limit.
+fn assert_refused(cases: Vec<(EnvConfig, &str, String)>) {
+    let world = common::shipped("corridor.toml");
+    for (config, field_value, limit) in cases {
+        let err = Env::new(Arc::clone(&world), config, 0).expect_err(field_value);
+        let msg = err.to_string();
+        assert!(matches!(err, SimError::Config { .. }), "{field_value}: {err:?}");
+        assert!(
+            msg.contains(field_value) && msg.contains(&limit),
+            "{msg:?} should name {field_value:?} and {limit:?}"
+        );
+    }
+}
+
+#[test]
+fn recovery_moves_and_zones_are_bounded_and_the_error_names_field_value_and_limit() {
+    use sonarq_sim::env::{MAX_RECOVERY_BACK_OFF_M, MAX_RECOVERY_MOVES, MAX_ZONE_M};
+    let long_range = SonarConfig { max_range_m: 100.0, ..SonarConfig::default() };
+    assert_refused(vec![
+        (
+            EnvConfig { recovery_back_off_m: 1e300, ..EnvConfig::default() },
+            "recovery_back_off_m = 1000000000000000",
+            format!("{MAX_RECOVERY_BACK_OFF_M}]"),
+        ),
+        (
+            EnvConfig { recovery_back_off_m: 1.5, ..EnvConfig::default() },
+            "recovery_back_off_m = 1.5",
+            "1]".into(),
+        ),
+        (
+            EnvConfig { recovery_turn_deg: 181.0, ..EnvConfig::default() },
+            "recovery_turn_deg = 181",
+            "180]".into(),
+        ),
+        (
+            EnvConfig { danger_zone_m: 11.0, sonar: long_range, ..EnvConfig::default() },
+            "danger_zone_m = 11",
+            format!("{MAX_ZONE_M}]"),
+        ),
+        (
+            EnvConfig { safe_margin_m: 1e9, ..EnvConfig::default() },
+            "safe_margin_m = 1000000000",
+            format!("{MAX_ZONE_M}]"),
+        ),
+        (
+            EnvConfig { front_clearance_m: 1e9, ..EnvConfig::default() },
+            "front_clearance_m = 1000000000",
+            format!("{MAX_ZONE_M}]"),
+        ),
+        (
+            EnvConfig { max_recovery_moves: usize::MAX, ..EnvConfig::default() },
+            "max_recovery_moves",
+            format!("{MAX_RECOVERY_MOVES}]"),
+        ),
+        (
+            EnvConfig { actions: vec![Action::new(0.0, 101.0)], ..EnvConfig::default() },
+            "actions[0].forward_m = 101",
+            "100]".into(),
+        ),
+        (
+            EnvConfig { actions: vec![Action::new(361.0, 0.1)], ..EnvConfig::default() },
+            "actions[0].turn_deg = 361",
+            "360]".into(),
+        ),
+    ]);
+    // At the limits, the robot still runs and recovers.
+    let edge = EnvConfig {
+        recovery_back_off_m: MAX_RECOVERY_BACK_OFF_M,
+        recovery_turn_deg: 180.0,
+        ..EnvConfig::default()
+    };
+    let mut env = Env::new(common::shipped("corridor.toml"), edge, 0).expect("limits are accepted");
+    let run = common::random_run(&mut env, 300, 1);
+    assert!(run.failures > 0 && run.unsafe_after_recovery == 0, "{run:?}");
+}
+
+#[test]
+fn sonar_noise_and_robot_sizes_are_bounded_and_the_error_names_field_value_and_limit() {
+    use sonarq_sim::robot::{MAX_ROBOT_EXTENT_M, MAX_SONARS};
+    use sonarq_sim::sonar::{
+        MAX_ANGLE_NOISE_DEG, MAX_RANGE_M, MAX_RANGE_NOISE_CONST_M, MAX_RANGE_NOISE_PROPORTIONAL,
+    };
+    let sonar = |s: SonarConfig| EnvConfig { sonar: s, ..EnvConfig::default() };
+    let robot = |r: RobotConfig| EnvConfig { robot: r, ..EnvConfig::default() };
+    let disc = |radius_m: f64| RobotConfig {
+        footprint: Footprint::Disc { radius_m, center: [0.0, 0.0] },
+        ..RobotConfig::disc()
+    };
+    let sonars = |mounts: Vec<SonarMount>| RobotConfig { sonars: mounts, ..RobotConfig::disc() };
+    assert_refused(vec![
+        (
+            sonar(SonarConfig { angle_noise_deg: 1e9, ..SonarConfig::default() }),
+            "sonar.angle_noise_deg = 1000000000",
+            format!("{MAX_ANGLE_NOISE_DEG}]"),
+        ),
+        (
+            sonar(SonarConfig { range_noise_const_m: 1e300, ..SonarConfig::default() }),
+            "sonar.range_noise_const_m = 1000000000000000",
+            format!("{MAX_RANGE_NOISE_CONST_M}]"),
+        ),
+        (
+            sonar(SonarConfig { range_noise_proportional: 11.0, ..SonarConfig::default() }),
+            "sonar.range_noise_proportional = 11",
+            format!("{MAX_RANGE_NOISE_PROPORTIONAL}]"),
+        ),
+        (
+            sonar(SonarConfig { max_range_m: 1e5, ..SonarConfig::default() }),
+            "sonar.max_range_m = 100000",
+            format!("{MAX_RANGE_M}]"),
+        ),
+        (robot(disc(1e9)), "robot.footprint.radius_m = 1000000000", format!("{MAX_ROBOT_EXTENT_M}]")),
+        (
+            robot(sonars(vec![SonarMount::new(0.0, 0.0, 0.0); MAX_SONARS + 1])),
+            "robot.sonars",
+            format!("at most {MAX_SONARS} sonars"),
+        ),
+        (
+            robot(sonars(vec![SonarMount::new(1e6, 0.0, 0.0)])),
+            "robot.sonars[0].x_m = 1000000",
+            format!("{MAX_ROBOT_EXTENT_M}]"),
+        ),
+    ]);
+}
+
+#[test]
+fn a_vec_env_beyond_its_limit_is_refused_before_anything_is_allocated() {
+    use sonarq_sim::vec_env::MAX_ENVS;
+    let world = common::shipped("corridor.toml");
+    let err = sonarq_sim::VecEnv::new(&world, &EnvConfig::default(), 1 << 40, 0).expect_err("too many");
+    let msg = err.to_string();
+    assert!(msg.contains("count = 1099511627776") && msg.contains(&MAX_ENVS.to_string()), "{msg}");
+}

@@ -263,3 +263,40 @@ fn supported_extensions_are_listed_in_the_unsupported_format_error() {
     }
     let _ = common::worlds_dir();
 }
+
+#[test]
+fn an_open_aria_map_is_closed_by_the_frame_along_its_bounds() {
+    // A room whose bottom wall has a 2 m doorway to unmapped space: framed, it loads and the
+    // robot cannot leave; the frame lies on the bounds, which do not move.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("open.map");
+    let lines = "0 0 2000 0\n4000 0 6000 0\n6000 0 6000 4000\n6000 4000 0 4000\n0 4000 0 0\n";
+    std::fs::write(&path, format!("2D-Map\nCairn: RobotHome 3000 2000 0 \"\" ICON \"Home\"\nLINES\n{lines}"))
+        .expect("write");
+    let world = World::load(&path).expect("the frame closes it");
+    assert_bounds(&world, [0.0, 0.0, 6.0, 4.0]);
+    assert_eq!(world.free_grid().start_leaks(), Some(false));
+    let frame = world.obstacles().last().expect("obstacles");
+    assert!(matches!(frame, Obstacle::Wall { closed: true, points } if points.len() == 4), "{frame:?}");
+    // Straight down through the doorway: the frame, 2 m below the start.
+    let d = world.cast_ray([3.0, 2.0], [0.0, -1.0], 5.0).expect("the frame is hit");
+    assert!((d - 2.0).abs() < TOL, "{d}");
+}
+
+#[test]
+fn a_grid_whose_free_cells_reach_the_image_border_is_open_when_unknown_is_free() {
+    // 10 x 10 free pixels with an occupied block in the middle: no wall encloses anything.
+    let dir = tempfile::tempdir().expect("tempdir");
+    let mut pgm = b"P5\n10 10\n255\n".to_vec();
+    pgm.extend(
+        (0..100).map(|i| if (3..7).contains(&(i % 10)) && (3..7).contains(&(i / 10)) { 0_u8 } else { 254 }),
+    );
+    std::fs::write(dir.path().join("open.pgm"), &pgm).expect("write");
+    let yaml = dir.path().join("open.yaml");
+    std::fs::write(&yaml, "image: open.pgm\nresolution: 0.5\n").expect("write");
+    let framed = World::load(&yaml).expect("unknown as obstacle frames the image");
+    assert!(framed.free_grid().free_count() > 0);
+    let err = World::load_with(&yaml, ImportOptions { unknown_is_obstacle: false }).expect_err("open");
+    let msg = err.to_string();
+    assert!(msg.contains("open.yaml") && msg.contains("must be closed so the robot cannot leave"), "{msg}");
+}

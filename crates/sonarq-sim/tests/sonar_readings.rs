@@ -324,3 +324,120 @@ fn a_transducer_mounted_outside_the_footprint_inside_an_obstacle_reads_zero() {
         assert!((got[1] - 2.0).abs() < TOL, "{caster:?}: {got:?}");
     }
 }
+
+/// The documented rule that turns one cone's sensed rays into its reading: each infinite ray
+/// read as max range, the cone's reduction, then the clamp to `[0, max]`.
+fn reading_of(rays: &[f64], reduction: Reduction, max: f64) -> f64 {
+    let ranges = rays.iter().map(|&d| if d == f64::INFINITY { max } else { d });
+    let r = match reduction {
+        Reduction::Nearest | Reduction::Single => ranges.fold(max, f64::min),
+        Reduction::Mean => ranges.sum::<f64>() / rays.len() as f64,
+    };
+    r.clamp(0.0, max)
+}
+
+/// Runs `steps` seeded random actions on `env` (recovering after failures), calling `check`
+/// after every step and every recovery.
+fn walk(env: &mut Env, steps: usize, seed: u64, mut check: impl FnMut(&Env)) {
+    let mut rng = common::SplitMix(seed);
+    for _ in 0..steps {
+        if env.step(rng.below(env.num_actions())).expect("valid action").failure {
+            check(env);
+            env.recover().expect("recovers");
+        }
+        check(env);
+    }
+}
+
+#[test]
+fn with_every_sonar_dropped_out_every_ray_is_infinite_and_every_reading_max() {
+    let sonar = SonarConfig { dropout_prob: 1.0, max_range_m: 3.0, ..SonarConfig::default() };
+    let config = EnvConfig { sonar, ..EnvConfig::default() };
+    let mut env = Env::new(common::shipped("office.toml"), config, 3).expect("env");
+    assert_eq!(env.sensed_rays().len(), 8 * 5, "8 sonars of 5 rays");
+    walk(&mut env, 300, 1, |env| {
+        assert!(env.sensed_rays().iter().all(|&d| d == f64::INFINITY), "{:?}", env.sensed_rays());
+        assert!(env.readings().iter().all(|&r| r == 3.0), "{:?}", env.readings());
+    });
+}
+
+#[test]
+fn the_sensed_rays_reduce_to_the_readings_bit_for_bit_under_noise() {
+    for reduction in [Reduction::Nearest, Reduction::Mean, Reduction::Single] {
+        let sonar = SonarConfig {
+            reduction,
+            max_range_m: 3.0,
+            range_noise_const_m: 0.05,
+            range_noise_proportional: 0.05,
+            angle_noise_deg: 3.0,
+            dropout_prob: 0.1,
+            ..SonarConfig::default()
+        };
+        let config = EnvConfig { sonar, ..EnvConfig::default() };
+        let mut env = Env::new(common::shipped("office.toml"), config, 5).expect("env");
+        let k = env.sonar().rays_per_sonar();
+        assert_eq!(
+            k,
+            if reduction == Reduction::Single { 1 } else { 5 },
+            "{reduction:?}: rays actually cast"
+        );
+        let (mut no_echo, mut echoes, mut beyond_max) = (0, 0, 0);
+        walk(&mut env, 1500, 2, |env| {
+            let rays = env.sensed_rays();
+            assert_eq!(rays.len(), env.num_sonars() * k);
+            for (i, (cone, &reading)) in rays.chunks_exact(k).zip(env.readings()).enumerate() {
+                let want = reading_of(cone, reduction, 3.0);
+                assert_eq!(
+                    want.to_bits(),
+                    reading.to_bits(),
+                    "{reduction:?} sonar {i}: rays {cone:?} read {reading}"
+                );
+            }
+            no_echo += rays.iter().filter(|d| d.is_infinite()).count();
+            echoes += rays.iter().filter(|d| d.is_finite()).count();
+            beyond_max += rays.iter().filter(|&&d| d.is_finite() && d > 3.0).count();
+        });
+        assert!(no_echo > 100 && echoes > 100, "{reduction:?}: {no_echo} rays without echo, {echoes} with");
+        assert!(beyond_max > 0, "{reduction:?}: range noise shifts some echoes past max range");
+    }
+}
+
+#[test]
+fn noiseless_rays_equal_a_fresh_noiseless_cast() {
+    for caster in [Caster::Scan, Caster::QueryPipeline] {
+        let sonar = SonarConfig { caster, max_range_m: 3.0, ..SonarConfig::default() };
+        let config = EnvConfig { sonar: sonar.clone(), ..EnvConfig::default() };
+        let world = common::shipped("office.toml");
+        let mut env = Env::new(world.clone(), config, 8).expect("env");
+        let mut fresh = SonarArray::new(env.robot(), &sonar).expect("sonar");
+        let mut out = vec![0.0; fresh.len()];
+        let (k, beam) = (fresh.rays_per_sonar(), 15f64.to_radians());
+        walk(&mut env, 400, 4, |env| {
+            let pose = env.pose();
+            fresh.sense_exact(&world, pose, &mut out);
+            // (The two scans may gather the boundaries in another order: ties can move an ulp.)
+            let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x == y || (x - y).abs() < 1e-9);
+            assert!(same(fresh.sensed_rays(), env.sensed_rays()), "{caster:?}: the same cast again");
+            assert!(same(&out, env.readings()), "{caster:?}: {out:?} vs {:?}", env.readings());
+            for (i, (mount, cone)) in
+                env.robot().sonars().iter().zip(env.sensed_rays().chunks_exact(k)).enumerate()
+            {
+                let (ox, oy) = pose.transform_point(mount.x_m, mount.y_m);
+                for (j, &ray) in cone.iter().enumerate() {
+                    let a = pose.theta + mount.heading_deg.to_radians() - beam / 2.0
+                        + beam * j as f64 / (k - 1) as f64;
+                    match world.cast_ray([ox, oy], [a.cos(), a.sin()], 3.0) {
+                        None => assert!(
+                            ray == f64::INFINITY || ray > 3.0 - 1e-3,
+                            "{caster:?} sonar {i} ray {j}: {ray}"
+                        ),
+                        Some(d) => assert!(
+                            (ray - d).abs() < 1e-3 || (ray.is_infinite() && d > 3.0 - 1e-3),
+                            "{caster:?} sonar {i} ray {j}: {ray} vs {d}"
+                        ),
+                    }
+                }
+            }
+        });
+    }
+}

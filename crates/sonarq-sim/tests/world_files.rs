@@ -277,3 +277,61 @@ fn outline_segments_and_bounds_describe_the_world() {
     // 4 walls + 6 circles drawn as 32-gons + 2 boxes.
     assert_eq!(world.segments().len(), 4 + 6 * 32 + 2 * 4);
 }
+
+#[test]
+fn a_start_pose_outside_the_world_is_an_error_naming_the_pose() {
+    let text = format!("{ROOM}[start]\nx = 500\ny = 500\n");
+    let err = World::from_toml_str(&text, "far.toml").expect_err("the start is outside the room");
+    assert!(matches!(err, SimError::StartOutside { line: 4, x: 500.0, y: 500.0, .. }), "{err:?}");
+    let msg = err.to_string();
+    assert!(msg.starts_with("far.toml:4:") && msg.contains("x = 500 m, y = 500 m"), "{msg}");
+    assert!(msg.contains("outside the world's enclosed free space"), "{msg}");
+}
+
+#[test]
+fn an_open_world_is_an_error_saying_it_must_be_closed() {
+    let must_close = |err: &SimError| {
+        let msg = err.to_string();
+        assert!(matches!(err, SimError::NotClosed { .. }), "{err:?}");
+        assert!(msg.contains("the world must be closed so the robot cannot leave"), "{msg}");
+        msg
+    };
+    // One wall, with a start pose and without.
+    let one_wall = "[[wall]]\npoints = [[0, 0], [4, 0]]\n";
+    let err =
+        World::from_toml_str(&format!("{one_wall}[start]\nx = 1\ny = 1\n"), "wall.toml").expect_err("open");
+    let msg = must_close(&err);
+    assert!(msg.starts_with("wall.toml:3:") && msg.contains("x = 1 m, y = 1 m"), "{msg}");
+    let err = World::from_toml_str(one_wall, "wall.toml").expect_err("open without a start");
+    assert!(must_close(&err).contains("no start pose"), "{err}");
+    // A 1 m doorway to the outside.
+    let door = "[[wall]]\npoints = [[3, 0], [5, 0], [5, 5], [0, 5], [0, 0], [2, 0]]\n[start]\nx = 1\ny = 1\n";
+    must_close(&World::from_toml_str(door, "door.toml").expect_err("a doorway to the outside"));
+    // A start within the bounds of a closed L-shaped corridor, but outside its walls.
+    let l = "[[wall]]\npoints = [[0, 0], [6, 0], [6, 2], [2, 2], [2, 6], [0, 6]]\nclosed = true\n";
+    must_close(
+        &World::from_toml_str(&format!("{l}[start]\nx = 4\ny = 4\n"), "l.toml").expect_err("outside the L"),
+    );
+    World::from_toml_str(&format!("{l}[start]\nx = 1\ny = 4\n"), "l.toml").expect("inside the L");
+    World::from_toml_str(l, "l.toml").expect("without a start, the L's inside is the free space");
+}
+
+#[test]
+fn a_toml_world_of_16000_boxes_loads() {
+    // Regression: every obstacle's line was counted from the start of the text, so loading took
+    // time quadratic in the file (12.8 s for 16,000 boxes in release; now linear).
+    use std::fmt::Write as _;
+    let mut text = String::from("[start]\nx = -0.5\ny = -0.5\n");
+    text.push_str("[[wall]]\npoints = [[-1, -1], [64, -1], [64, 64], [-1, 64]]\nclosed = true\n");
+    for i in 0..16_000 {
+        let (x, y) = (f64::from(i % 126) * 0.5, f64::from(i / 126) * 0.5);
+        write!(text, "[[box]]\ncenter = [{x}, {y}]\nsize = [0.2, 0.2]\n").expect("write to a string");
+    }
+    let world = World::from_toml_str(&text, "boxes.toml").expect("loads");
+    assert_eq!(world.obstacles().len(), 16_001);
+    assert_eq!(world.collider_count(), 4 + 16_000, "the room's 4 wall segments and one collider per box");
+    // A bad box after them is reported at its own line: 6 header lines, 3 per box.
+    text.push_str("[[box]]\ncenter = [70, 70]\nsize = [0, 1]\n");
+    let err = World::from_toml_str(&text, "boxes.toml").expect_err("a bad box");
+    assert!(err.to_string().starts_with("boxes.toml:48007:"), "{err}");
+}

@@ -15,11 +15,12 @@
 //! ```
 //!
 //! Millimetres become metres; `;` starts a comment; `width` and `height` give the world's extent
-//! (checked, informational: the walls are the lines). `push x y phi` … `pop` frames compose
-//! (ARIA's `convertSfWorldToArMap` ignores them; here they are applied to lines and to
-//! `position`); a missing heading or frame angle is 0. Zero-length lines are skipped. Keywords are case-insensitive; anything else is
-//! an error naming the file, line and column. Frames nest at most [`MAX_FRAME_DEPTH`] deep; files
-//! are read up to [`MAX_TEXT_BYTES`].
+//! (checked, informational: the walls are the lines, and they must close the world). `push x y
+//! phi` … `pop` frames compose (ARIA's `convertSfWorldToArMap` ignores them; here they are
+//! applied to lines and to `position`); a missing heading or frame angle is 0. Zero-length lines
+//! are skipped. Keywords are case-insensitive; anything else is an error naming the file, line
+//! and column. Frames nest at most [`MAX_FRAME_DEPTH`] deep; files are read up to
+//! [`MAX_TEXT_BYTES`].
 
 use std::path::Path;
 
