@@ -364,6 +364,30 @@ impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
     }
 }
 
+/// Turns every distance of `rays` at `max` or beyond (no echo, as [`RaySet::cast_fan`] writes
+/// it) into `f64::INFINITY`, on the widest SIMD `arch` offers (4 rays to one compare and blend).
+pub(crate) fn no_echo_to_infinity(arch: pulp::Arch, rays: &mut [f64], max: f64) {
+    arch.dispatch(NoEcho { rays, max });
+}
+
+/// [`no_echo_to_infinity`], compiled per instruction set.
+struct NoEcho<'a> {
+    rays: &'a mut [f64],
+    max: f64,
+}
+
+impl pulp::WithSimd for NoEcho<'_> {
+    type Output = ();
+
+    #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        for t in self.rays {
+            *t = if *t < self.max { *t } else { f64::INFINITY };
+        }
+    }
+}
+
 /// The sign bit of an f64.
 const SIGN_BIT: u64 = 1 << 63;
 
@@ -437,9 +461,10 @@ impl RaySet {
     }
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
-    /// boundary each meets, or `f64::INFINITY` when none is closer than `max` (at most
-    /// [`MAX_FAN`] rays; `out` shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
-    /// solid's boundary on the way out; callers that care test the origin first.
+    /// boundary each meets, or `max` when none is closer (at most [`MAX_FAN`] rays; `out`
+    /// shorter than `dirs` gets the first ones): every hit is under `max`. A ray starting
+    /// inside a solid meets that solid's boundary on the way out; callers that care test the
+    /// origin first.
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         let k = dirs.len().min(out.len()).min(MAX_FAN);
         for (dirs, out) in dirs[..k].chunks(FAN_CHUNK).zip(out[..k].chunks_mut(FAN_CHUNK)) {
@@ -485,8 +510,7 @@ impl RaySet {
                     nearest = t;
                 }
             }
-            // No edge or disc nearer than `max` leaves the bound itself: no echo.
-            *slot = if nearest < max { nearest } else { f64::INFINITY };
+            *slot = nearest;
         }
     }
 
@@ -495,7 +519,7 @@ impl RaySet {
     pub(crate) fn nearest(&self, o: P2, d: P2, max: f64) -> f64 {
         let mut out = [max];
         self.cast_fan(o, &[d], max, &mut out);
-        out[0].min(max)
+        out[0]
     }
 
     /// Number of edges and discs.
@@ -601,7 +625,6 @@ mod tests {
         for k in 0..=dirs.len() {
             let mut fan = vec![f64::NAN; k];
             set.cast_fan(o, &dirs[..k], 10.0, &mut fan);
-            let fan: Vec<f64> = fan.iter().map(|&t| t.min(10.0)).collect();
             let alone: Vec<f64> = dirs[..k].iter().map(|&d| set.nearest(o, d, 10.0)).collect();
             assert_eq!(fan, alone, "a fan of {k} rays");
         }
@@ -622,9 +645,6 @@ mod tests {
         assert!((set.nearest(o, [0.0, 1.0], 10.0) - 2.5).abs() < 1e-15);
         assert!((set.nearest(o, [-1.0, 0.0], 10.0) - 2.0).abs() < 1e-15);
         assert_eq!(set.nearest(o, [0.0, -1.0], 10.0), 10.0, "nothing below");
-        let mut no_echo = [0.0];
-        set.cast_fan(o, &[[0.0, -1.0]], 10.0, &mut no_echo);
-        assert_eq!(no_echo[0], f64::INFINITY, "a ray with no echo within range reads infinity");
         assert_eq!(set.nearest(o, [1.0, 0.0], 1.5), 1.5, "beyond max");
         let n = 4.25f64.sqrt();
         assert!((set.nearest(o, [2.0 / n, 0.5 / n], 10.0) - n).abs() < 1e-12, "oblique hit");

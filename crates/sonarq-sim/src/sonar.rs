@@ -6,7 +6,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Lower, Result, SimError, check_within};
-use crate::narrow::RaySet;
+use crate::narrow::{self, RaySet};
 use crate::pose::Pose;
 use crate::robot::Robot;
 use crate::world::World;
@@ -138,9 +138,9 @@ impl SonarConfig {
 /// ([`SonarArray::sensed_rays`]).
 #[derive(Debug, Clone)]
 pub struct SonarArray {
-    origins: Vec<[f64; 2]>,
-    /// Whether each transducer lies outside the footprint (it may then sit inside an obstacle).
-    exposed: Vec<bool>,
+    /// Every transducer's position in the robot frame, and whether it lies outside the footprint
+    /// (it may then sit inside an obstacle).
+    origins: Vec<([f64; 2], bool)>,
     /// The largest distance of a transducer from the robot origin.
     mount_reach_m: f64,
     dirs: Vec<[f64; 2]>,
@@ -154,6 +154,8 @@ pub struct SonarArray {
     config: SonarConfig,
     angle_noise_rad: f64,
     noisy: bool,
+    /// The SIMD instruction set detected at run time.
+    arch: pulp::Arch,
 }
 
 impl SonarArray {
@@ -168,11 +170,10 @@ impl SonarArray {
             (0..rays).map(|k| -width / 2.0 + width * k as f64 / (rays - 1) as f64).collect()
         };
         let mut origins = Vec::with_capacity(robot.num_sonars());
-        let exposed = robot.sonars().iter().map(|m| !robot.contains_local(m.x_m, m.y_m)).collect();
         let mount_reach_m = robot.sonars().iter().map(|m| m.x_m.hypot(m.y_m)).fold(0.0, f64::max);
         let mut dirs = Vec::with_capacity(robot.num_sonars() * rays);
         for m in robot.sonars() {
-            origins.push([m.x_m, m.y_m]);
+            origins.push(([m.x_m, m.y_m], !robot.contains_local(m.x_m, m.y_m)));
             let h = m.heading_deg.to_radians();
             for o in &offsets {
                 let (s, c) = (h + o).sin_cos();
@@ -181,7 +182,6 @@ impl SonarArray {
         }
         Ok(Self {
             origins,
-            exposed,
             mount_reach_m,
             dirs,
             scratch: RaySet::default(),
@@ -194,6 +194,7 @@ impl SonarArray {
                 || config.range_noise_proportional > 0.0
                 || config.angle_noise_deg > 0.0
                 || config.dropout_prob > 0.0,
+            arch: pulp::Arch::new(),
         })
     }
 
@@ -281,10 +282,9 @@ impl SonarArray {
         for (f, d) in self.fan.iter_mut().zip(&self.dirs) {
             *f = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
         }
-        for ((((origin, &exposed), fan), rays), reading) in self
+        for (((&(origin, exposed), fan), rays), reading) in self
             .origins
             .iter()
-            .zip(&self.exposed)
             .zip(self.fan.chunks_exact_mut(k))
             .zip(self.rays.chunks_exact_mut(k))
             .zip(out.iter_mut())
@@ -301,24 +301,32 @@ impl SonarArray {
                     *f = [nc * f[0] - ns * f[1], ns * f[0] + nc * f[1]];
                 }
             }
+            // Cast: `max` for no echo (every hit is nearer), turned into infinity below.
             let fan = &*fan;
             match set {
                 _ if buried => rays.fill(0.0),
                 Some(set) => set.cast_fan(o, fan, max, rays),
                 None => {
                     for (slot, d) in rays.iter_mut().zip(fan) {
-                        *slot = scene.cast_unit_ray(o, *d, max).unwrap_or(f64::INFINITY);
+                        *slot = scene.cast_unit_ray(o, *d, max).unwrap_or(max);
                     }
                 }
             }
             if let Some(rng) = rng.as_deref_mut() {
+                narrow::no_echo_to_infinity(self.arch, rays, max);
                 if self.config.dropout_prob > 0.0 && rng.random_bool(self.config.dropout_prob) {
                     rays.fill(f64::INFINITY);
                 } else {
                     shift_by_range_noise(&self.config, rng, rays);
                 }
             }
+            // (`max` and infinity reduce alike.)
             *reading = reduce(rays, reduction, max).clamp(0.0, max);
+        }
+        if rng.is_none() {
+            // Noiseless, every ray at `max` has no echo: all of them at once, in one vectorised
+            // pass (a select per ray in the scan cost 2 % of an env step's instructions).
+            narrow::no_echo_to_infinity(self.arch, &mut self.rays, max);
         }
     }
 }
@@ -347,11 +355,13 @@ fn shift_by_range_noise<R: Rng + ?Sized>(config: &SonarConfig, rng: &mut R, rays
 }
 
 /// A cone's rays reduced to one (unclamped) reading: each infinite ray read as `max`, then the
-/// least of them and `max` (`nearest`, `single`) or their mean in ray order (`mean`).
+/// least of them and `max` (`nearest`, `single`: an infinite ray cannot be the least, so it
+/// needs no reading) or their mean in ray order (`mean`).
 fn reduce(rays: &[f64], reduction: Reduction, max: f64) -> f64 {
-    let finite = |d: f64| if d == f64::INFINITY { max } else { d };
     match reduction {
-        Reduction::Nearest | Reduction::Single => rays.iter().map(|&d| finite(d)).fold(max, f64::min),
-        Reduction::Mean => rays.iter().map(|&d| finite(d)).sum::<f64>() / rays.len() as f64,
+        Reduction::Nearest | Reduction::Single => rays.iter().copied().fold(max, f64::min),
+        Reduction::Mean => {
+            rays.iter().map(|&d| if d == f64::INFINITY { max } else { d }).sum::<f64>() / rays.len() as f64
+        }
     }
 }
