@@ -32,6 +32,9 @@ pub const MAX_ACTION_FORWARD_M: f64 = 100.0;
 /// Largest accepted turn per action, in degrees.
 pub const MAX_ACTION_TURN_DEG: f64 = 360.0;
 
+/// Most actions an action set may have.
+pub const MAX_ACTIONS: usize = 256;
+
 /// One discrete action: turn in place by `turn_deg` (counter-clockwise positive), then drive
 /// `forward_m` along the new heading (negative drives backwards).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -56,11 +59,18 @@ pub fn default_actions() -> Vec<Action> {
     vec![Action::new(0.0, 0.10), Action::new(30.0, 0.10), Action::new(-30.0, 0.10)]
 }
 
-/// Checks an action set: non-empty, finite, turns within ±[`MAX_ACTION_TURN_DEG`], moves within
-/// ±[`MAX_ACTION_FORWARD_M`].
+/// Checks an action set: 1 to [`MAX_ACTIONS`] actions, finite, turns within
+/// ±[`MAX_ACTION_TURN_DEG`], moves within ±[`MAX_ACTION_FORWARD_M`].
 pub fn validate_actions(actions: &[Action]) -> Result<()> {
     if actions.is_empty() {
         return Err(SimError::config("actions", "[]", "at least one action is needed"));
+    }
+    if actions.len() > MAX_ACTIONS {
+        return Err(SimError::config(
+            "actions",
+            format!("[{} actions]", actions.len()),
+            format!("at most {MAX_ACTIONS} actions"),
+        ));
     }
     for (i, a) in actions.iter().enumerate() {
         if !(a.turn_deg.is_finite() && a.turn_deg.abs() <= MAX_ACTION_TURN_DEG) {
@@ -413,6 +423,8 @@ mod tests {
         assert!(validate_actions(&[]).is_err());
         assert!(validate_actions(&[Action::new(f64::NAN, 0.1)]).is_err());
         assert!(validate_actions(&[Action::new(0.0, 1e9)]).is_err());
+        let many = validate_actions(&vec![Action::new(0.0, 0.1); MAX_ACTIONS + 1]).expect_err("too many");
+        assert!(many.to_string().contains("at most 256 actions"), "{many}");
         assert!(validate_actions(&default_actions()).is_ok());
     }
 }
