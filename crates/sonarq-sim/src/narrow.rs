@@ -7,8 +7,11 @@
 //! shape here is a *rounded convex core*: a point, a segment or a convex polygon, grown by a
 //! radius. Their distance is the distance of the cores (0 if they overlap) minus both radii.
 
-/// A point in metres.
-pub(crate) type P2 = [f64; 2];
+pub(crate) use crate::geom::P2;
+
+/// No motion ends with the footprint closer than this (metres) to an obstacle; a start or
+/// random pose keeps at least as much.
+pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
 
 /// The most vertices a convex core may have here (polygon footprints are validated to fit,
 /// a translation's swept hull has at most twice as many).
@@ -361,6 +364,30 @@ impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
     }
 }
 
+/// Turns every distance of `rays` at `max` or beyond (no echo, as [`RaySet::cast_fan`] writes
+/// it) into `f64::INFINITY`, on the widest SIMD `arch` offers (4 rays to one compare and blend).
+pub(crate) fn no_echo_to_infinity(arch: pulp::Arch, rays: &mut [f64], max: f64) {
+    arch.dispatch(NoEcho { rays, max });
+}
+
+/// [`no_echo_to_infinity`], compiled per instruction set.
+struct NoEcho<'a> {
+    rays: &'a mut [f64],
+    max: f64,
+}
+
+impl pulp::WithSimd for NoEcho<'_> {
+    type Output = ();
+
+    #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        for t in self.rays {
+            *t = if *t < self.max { *t } else { f64::INFINITY };
+        }
+    }
+}
+
 /// The sign bit of an f64.
 const SIGN_BIT: u64 = 1 << 63;
 
@@ -435,8 +462,9 @@ impl RaySet {
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
     /// boundary each meets, or `max` when none is closer (at most [`MAX_FAN`] rays; `out`
-    /// shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
-    /// solid's boundary on the way out; callers that care test the origin first.
+    /// shorter than `dirs` gets the first ones): every hit is under `max`. A ray starting
+    /// inside a solid meets that solid's boundary on the way out; callers that care test the
+    /// origin first.
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         let k = dirs.len().min(out.len()).min(MAX_FAN);
         for (dirs, out) in dirs[..k].chunks(FAN_CHUNK).zip(out[..k].chunks_mut(FAN_CHUNK)) {
