@@ -9,7 +9,7 @@ use sonarq_sim::{Env, RecoveryOutcome, StepOutcome};
 
 use crate::error::Result;
 use crate::run::WindowRow;
-use crate::scene::{ray_ranges, scene_info};
+use crate::scene::scene_info;
 
 /// The run's log, if recording is on.
 pub(crate) struct StepLog {
@@ -18,7 +18,6 @@ pub(crate) struct StepLog {
     logging: bool,
     /// Whether the step in progress carries its sonar rays (a recorded step).
     recorded: bool,
-    rays: Vec<f64>,
     sensed: Vec<f64>,
 }
 
@@ -30,7 +29,7 @@ impl StepLog {
             Some(path) => Recorder::create_if_enabled(path, config, &scene_info(env))?,
             None => None,
         };
-        Ok(Self { recorder, logging: false, recorded: false, rays: Vec::new(), sensed: Vec::new() })
+        Ok(Self { recorder, logging: false, recorded: false, sensed: Vec::new() })
     }
 
     /// Before policy step `step` in world `world`: whether the step is logged. Keeps the
@@ -57,17 +56,13 @@ impl StepLog {
         x: &[f64],
     ) -> Result<()> {
         let Some(rec) = self.recorder.as_mut() else { return Ok(()) };
-        // Every step feeds `/robot/path`; only recorded steps carry the sonar rays.
-        if self.recorded {
-            ray_ranges(env, &mut self.rays);
-        } else {
-            self.rays.clear();
-        }
+        // Every step feeds `/robot/path`; only recorded steps carry the rays, exactly as the
+        // sonars sensed them (noise and dropouts included: no second, noiseless cast).
         let pose = env.pose();
         rec.record_step(&StepRecord {
             step,
             pose: [pose.x, pose.y, pose.theta],
-            ray_ranges: &self.rays,
+            ray_ranges: if self.recorded { env.sensed_rays() } else { &[] },
             readings_m: &self.sensed,
             x: if self.recorded { x } else { &[] },
             cluster: d.cluster,

@@ -190,3 +190,17 @@ def test_a_killed_run_keeps_its_completed_chunks(tmp_path: Path) -> None:
         except (McapError, EOFError, ValueError):
             pass  # the torn tail after the last completed chunk
     assert messages > 1000, f"only {messages} messages survived"
+
+
+def test_the_log_shows_what_the_agent_sensed_under_dropouts(tmp_path: Path) -> None:
+    out = tmp_path / "deaf"
+    sonarq.train(
+        world="corridor", steps=200, out=out, record={"every": 1}, env={"sonar": {"dropout_prob": 1.0}}
+    )
+    messages = decoded_messages(out / "run.mcap")
+    ranges = [
+        r for topic, _, m in messages if topic.startswith("/sonar/") and topic[7:].isdigit() for r in m.ranges
+    ]
+    assert ranges and all(math.isnan(r) for r in ranges), "every sonar dropped out: no echo on any ray"
+    readings = [r for topic, _, m in messages if topic == "/agent" for r in m["readings_m"]]
+    assert readings and all(r == 5.0 for r in readings), "and the agent read max range on every sonar"
