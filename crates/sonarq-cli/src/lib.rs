@@ -1,7 +1,7 @@
 //! sonarq's command line: `train`, `eval` and `convert`.
 //!
 //! Each command is a function from arguments to an exit code ([`train`](commands::train),
-//! [`eval`](commands::eval), [`convert`](convert::convert), or [`sonarq`] for all three), so the
+//! [`eval`](commands::eval), [`convert`](convert::convert), or [`sonarq()`] for all three), so the
 //! same code runs as the binaries (`cargo run --release --bin train`) and as the Python wheel's
 //! console scripts (`sonarq train ...`). Exit codes: 0 success (an interrupted run too), 1 a failed run or bad
 //! input (a file, a config value), 2 a usage error (an unknown flag or key, a malformed value).
