@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
-use crate::config::{RunConfig, ValidConfig};
+use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
 use crate::error::{Error, Result};
 use crate::outputs::{Summary, files, write_outputs};
 use crate::run::{Mode, Progress, RunOutcome, run};
@@ -195,6 +195,44 @@ pub fn adopt_learner(config: &mut RunConfig, learner: &AnyLearner) {
         AnyLearner::Linear(l) => config.linear = *l.linear(),
         AnyLearner::Grow(g) => config.grow = *g.grow(),
     }
+}
+
+/// Config keys that describe a trained agent: an evaluation takes them from the checkpoint.
+const AGENT_KEYS: [&str; 5] = ["learner", "agent", "grid", "linear", "grow"];
+
+/// The configuration `layers` build, describing `learner` ([`adopt_learner`]); an error if a
+/// layer other than a preset set an agent key to something else than the checkpoint holds
+/// (`eval --agent A --clusters 5`: a trained agent is evaluated as it is). A preset's agent keys
+/// give way silently, so `--preset wander` brings its coding, actions and reward to the eval.
+pub fn config_for_learner(layers: &ConfigLayers, learner: &AnyLearner) -> Result<RunConfig> {
+    let asked = layers.build()?;
+    let mut adopted = asked.clone();
+    adopt_learner(&mut adopted, learner);
+    let as_value =
+        |c: &RunConfig| serde_json::to_value(c).map_err(|e| Error::invalid("config", "", e.to_string()));
+    let (want, have) = (as_value(&asked)?, as_value(&adopted)?);
+    let at = |v: &serde_json::Value, key: &str| key.split('.').try_fold(v, |v, part| v.get(part)).cloned();
+    for key in layers.keys() {
+        let from_preset = layers.origin(key).is_some_and(presets::is_preset_origin);
+        let agent_key = AGENT_KEYS.iter().any(|k| key == *k || key.starts_with(&format!("{k}.")));
+        if from_preset || !agent_key {
+            continue;
+        }
+        let (asked, held) = (at(&want, key), at(&have, key));
+        if asked != held {
+            let show =
+                |v: Option<serde_json::Value>| v.map_or_else(|| "nothing".to_owned(), |v| v.to_string());
+            return Err(Error::invalid(
+                key,
+                show(asked),
+                format!(
+                    "cannot change the evaluated agent, which has {}: a trained agent is evaluated as it is",
+                    show(held)
+                ),
+            ));
+        }
+    }
+    Ok(adopted)
 }
 
 /// A given agent must be the one the config describes (see [`adopt_learner`]), which validation

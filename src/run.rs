@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
-use sonarq_learn::{Agent, Learner};
+use sonarq_learn::{Agent, Learner, RangeFilter};
 use sonarq_record::RecordStats;
 use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, World, env_rng};
 
@@ -111,7 +111,10 @@ pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
 ///
 /// With several worlds the robot starts in the first and moves on to the next, at its start
 /// pose, every `worlds.switch_every` steps and after every external reset (the trial ends:
-/// traces cleared, no terminal update); `run.mcap` then follows the first world only.
+/// traces cleared, no terminal update); `run.mcap` then follows the first world only. Training
+/// also restarts at a random free pose every `worlds.restart_every` steps, lowers ε by
+/// `agent.epsilon_decay_steps`, and learns from the `[reward]` terms; the readings pass through
+/// the `coding.min_of_last` filter (cleared after every recovery and jump) before coding.
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
 /// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
 /// `progress` is called after every window.
@@ -134,10 +137,13 @@ pub fn run<L: Learner>(
         .collect::<std::result::Result<Vec<_>, _>>()?;
     let mut current = 0;
     let switch_every = config.worlds.switch_every;
+    let restart_every = if mode == Mode::Train { config.worlds.restart_every } else { 0 };
+    let decay = mode == Mode::Train && config.agent.epsilon_decay_steps > 0;
     let coder = config.coding;
+    let mut filter = RangeFilter::new(coder.min_of_last, envs[0].num_sonars())?;
     let mut log = StepLog::open(mcap_path, &config.record, &envs[0])?;
     let mut tally = Tally::new(worlds, config);
-    let mut x = coder.code(envs[0].readings())?;
+    let mut x = coder.code(filter.apply(envs[0].readings())?)?;
     // The reward of the previous action, which `step` learns from (0 after a failure's update).
     let mut reward = 0.0;
     let started = Instant::now();
@@ -146,6 +152,9 @@ pub fn run<L: Learner>(
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
+        }
+        if decay {
+            agent.set_epsilon(config.agent.epsilon_at(step));
         }
         let d = match mode {
             Mode::Train => agent.step(&x, reward)?,
@@ -158,8 +167,12 @@ pub fn run<L: Learner>(
         if logged {
             log.after_step(step, env, &d, agent.q_row(d.cluster), &outcome, &x)?;
         }
-        reward = outcome.reward;
-        coder.code_into(env.readings(), &mut x)?;
+        reward = if outcome.failure {
+            outcome.reward
+        } else {
+            config.reward.of_step(d.action, env.readings(), config.env.danger_zone_m)
+        };
+        coder.code_into(filter.apply(env.readings())?, &mut x)?;
         let mut reset = false;
         if outcome.failure {
             if mode == Mode::Train {
@@ -168,22 +181,39 @@ pub fn run<L: Learner>(
             reward = 0.0;
             let recovery = env.recover()?;
             tally.record_recovery(&recovery, env.pose());
-            coder.code_into(env.readings(), &mut x)?;
+            filter.clear();
+            coder.code_into(filter.apply(env.readings())?, &mut x)?;
             if logged {
                 log.after_recovery(step, env, &outcome, &recovery)?;
             }
             reset = recovery.external_reset;
         }
         let due = switch_every > 0 && (step + 1).is_multiple_of(switch_every);
-        if worlds.len() > 1 && (reset || due) {
+        let jumped = if worlds.len() > 1 && (reset || due) {
             current = next_world(&mut envs, current, &mut agent, &mut tally)?;
-            coder.code_into(envs[current].readings(), &mut x)?;
+            true
+        } else if restart_every > 0 && (step + 1).is_multiple_of(restart_every) {
+            envs[current].reset_random()?;
+            agent.reset_traces();
+            true
+        } else {
+            false
+        };
+        if jumped {
+            // A new trial elsewhere: no reward carries over, and the filter's readings are of
+            // another place.
             reward = 0.0;
+            filter.clear();
+            coder.code_into(filter.apply(envs[current].readings())?, &mut x)?;
         }
         if let Some(row) = tally.end_of_step(step) {
             log.window(&row)?;
             progress(&tally.progress(step + 1, &row));
         }
+    }
+    if decay {
+        // The schedule belongs to the run: the agent keeps the configured ε, as config.toml says.
+        agent.set_epsilon(config.agent.epsilon);
     }
     if let Some(row) = tally.flush_partial_window() {
         log.window(&row)?;

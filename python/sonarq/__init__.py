@@ -4,6 +4,26 @@ A Kohonen winner-take-all layer turns coarse-coded sonar ranges into one discret
 Q-table with replacing eligibility traces learns which move to make (Macek, Petrovic & Peric).
 """
 
-from sonarq._sonarq import Agent, Env, VecEnv, World, __version__, coarse_code, config, train
+from sonarq._sonarq import (
+    Agent,
+    Env,
+    VecEnv,
+    World,
+    __version__,
+    coarse_code,
+    config,
+    evaluate,
+    train,
+)
 
-__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "coarse_code", "config", "train"]
+__all__ = [
+    "Agent",
+    "Env",
+    "VecEnv",
+    "World",
+    "__version__",
+    "coarse_code",
+    "config",
+    "evaluate",
+    "train",
+]

@@ -116,7 +116,8 @@ _World = World | _Path
 class Env:
     """One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
 
-    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    ``preset="wander"`` is the base layer; ``config`` (a TOML file's path or a dict shaped like
+    one) goes over it; keywords are its top-level keys
     (``seed=0``, ``env={"robot": {"preset": "disc"}, "sonar": {"rays": 3, "dropout_prob":
     0.05}}``, ...), exactly as in the file. The flat keywords of earlier versions (``robot``,
     ``sonar_rays``, ``max_range``, ``noise_std``, ``dropout``, ...) still work and warn.
@@ -212,12 +213,30 @@ def train(
 ) -> dict[str, Any]:
     """Train with the Rust loop (GIL released); the run's ``summary.json`` as a dict.
 
-    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    ``preset="wander"`` is the base layer; ``config`` (a TOML file's path or a dict shaped like
+    one) goes over it; keywords are its top-level keys
     (``steps``, ``seed``, ``learner``, ``window``, ``agent={...}``, ``env={...}``,
     ``record={"every": 0}``, ...) and win key by key. With ``out``, every output file is written
     there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
     fresh ``runs/<world>-<seed>-<time>`` folder). The flat keywords of earlier versions
     (``n_clusters``, ``bins``, ``record="off"``, ...) still work and warn.
+    """
+
+def evaluate(
+    *,
+    world: _World,
+    agent: Agent | _Path,
+    out: _Path | bool | None = None,
+    overwrite: bool = False,
+    config: _Path | dict[str, Any] | None = None,
+    **keywords: Any,
+) -> dict[str, Any]:
+    """Evaluate a trained agent greedily (no learning) with the Rust loop: what ``eval`` does.
+
+    ``agent`` is an ``Agent`` or a checkpoint's path; its learner and ``[agent]`` keys are kept
+    (setting one to something else raises ValueError; a preset's give way). The other arguments
+    are ``train``'s: pass the training run's ``config.toml`` or its ``preset`` so that the eval
+    senses and moves as training did. Returns the run's ``summary.json`` as a dict.
     """
 
 def config(

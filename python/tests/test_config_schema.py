@@ -18,6 +18,7 @@ ALTERNATIVES = {
     "env.sonar.reduction": "mean",
     "env.sonar.caster": "query_pipeline",
     "record.compression": "lz4",
+    "coding.scale": "log",
 }
 
 
@@ -48,6 +49,8 @@ def other(key: str, value: Any) -> Any:
     if isinstance(value, dict):
         name, inner = next((k, v) for k, v in value.items() if k != "kind")
         return {**value, name: other(f"{key}.{name}", inner)}
+    if isinstance(value, (list, tuple)) and not value:
+        return [0.125, 0.0, 0.0]  # an empty list (no reward terms): one value per default action
     if isinstance(value, (list, tuple)) and value:
         value = list(value)
         first = value[0]

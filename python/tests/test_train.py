@@ -103,3 +103,26 @@ def test_train_over_several_worlds_given_as_values_and_names(repo) -> None:
     assert summary["worlds"][1]["source"] == ring.source
     with pytest.raises(ValueError, match="empty"):
         sonarq.train(world=[], steps=10)
+
+
+def test_the_wander_preset_is_a_base_layer_from_python() -> None:
+    shown = sonarq.config(preset="wander", agent={"gamma": 0.9})
+    assert shown["agent"]["n_actions"] == 4 and shown["coding"]["scale"] == "log"
+    assert shown["agent"]["gamma"] == 0.9, "keywords override the preset"
+    with pytest.raises(ValueError, match="wander"):
+        sonarq.config(preset="fast")
+    with pytest.raises(TypeError, match="preset"):
+        sonarq.config(preset=3)
+
+
+def test_evaluate_runs_a_trained_agent_greedily_as_the_eval_command(tmp_path) -> None:
+    run = tmp_path / "run"
+    sonarq.train(world="office", preset="wander", steps=2000, seed=3, out=run, record={"every": 0})
+    kw = {"world": "office", "steps": 500, "record": {"every": 0}}
+    by_path = sonarq.evaluate(agent=run / "agent.json", config=run / "config.toml", **kw)
+    by_object = sonarq.evaluate(agent=sonarq.Agent.load(run / "agent.json"), preset="wander", **kw)
+    assert by_path["mode"] == "eval" and by_path["policy"] == "greedy"
+    for key in ["failures", "distance_m", "visited_cells"]:
+        assert by_path[key] == by_object[key], f"{key}: the same greedy run, however the agent came"
+    with pytest.raises(ValueError, match=r"agent\.n_clusters"):
+        sonarq.evaluate(agent=run / "agent.json", config={"agent": {"n_clusters": 5}}, **kw)

@@ -111,6 +111,16 @@ impl ConfigLayers {
         self.set(key, value, &format!("{origin} {key}"))
     }
 
+    /// Adds preset `name` ([`super::presets`]) as a layer, its keys reported as `preset NAME`.
+    pub fn add_preset(&mut self, name: &str) -> Result<()> {
+        self.add_toml(super::presets::preset_toml(name)?, &super::presets::preset_origin(name))
+    }
+
+    /// The origin of the layer that last set `key` (a leaf), if any did.
+    pub fn origin(&self, key: &str) -> Option<&str> {
+        self.origins.iter().rev().find(|(k, _)| k == key).map(|(_, o)| o.as_str())
+    }
+
     /// Whether any layer set `key` or a key below it (`agent` is set by `agent.eta`).
     pub fn is_set(&self, key: &str) -> bool {
         self.origins.iter().any(|(k, _)| k == key || k.starts_with(&format!("{key}.")))

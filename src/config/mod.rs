@@ -18,9 +18,12 @@
 //! [agent]                  # sonarq_learn::AgentConfig: n_clusters, eta, alpha, gamma, lam,
 //! n_clusters = 30          # policy, epsilon, temperature, watkins_cut, bootstrap_on_failure
 //!
-//! [coding]                 # eq. 12's active range, metres
-//! range_min_m = 0.15
+//! [coding]                 # eq. 12's active range, metres; scale = "linear" or "log";
+//! range_min_m = 0.15       # min_of_last = k: each input is its sonar's minimum of k readings
 //! range_max_m = 2.5
+//!
+//! [reward]                 # terms beyond the paper's −1 (all off by default): actions = [..]
+//! proximity_cost = 0.0     # per action, proximity_cost below proximity_range_m
 //!
 //! [env]                    # sonarq_sim::EnvConfig: danger_zone_m, safe_margin_m, ...
 //! [env.robot]
@@ -30,9 +33,15 @@
 //!
 //! [record]                 # run.mcap: every = 0 (off), 1 (every step) or k
 //! every = 10
+//!
+//! [worlds]                 # several worlds: switch_every; restarts: restart_every
+//! switch_every = 10000
 //! ```
+//!
+//! A preset ([`presets`], `--preset wander`) is a layer under the file and the flags.
 
 mod layers;
+pub mod presets;
 
 use std::ops::Deref;
 use std::path::Path;
@@ -43,6 +52,7 @@ use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
+use crate::reward::RewardConfig;
 
 pub use crate::error::KeyProblem;
 pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
@@ -70,28 +80,35 @@ pub struct RunConfig {
     pub linear: LinearConfig,
     /// The growth rule of `learner = "grow"`.
     pub grow: GrowConfig,
-    /// Coarse coding of the sonar ranges.
+    /// Coarse coding of the sonar ranges (and the min-of-last-k filter before it).
     pub coding: CoarseCoder,
+    /// Reward terms beyond the paper's −1 on failure (off by default).
+    pub reward: RewardConfig,
     /// World, robot, sonar, failure and recovery parameters.
     pub env: EnvConfig,
     /// The MCAP log.
     pub record: RecordConfig,
-    /// How a run over several worlds moves between them.
+    /// How a run moves between worlds, and its restarts.
     pub worlds: WorldsConfig,
 }
 
-/// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them.
+/// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
+/// and how often training restarts from a random pose.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct WorldsConfig {
     /// Move on to the next world (at its start pose) every this many policy steps; 0 = only
     /// after an external reset (which also moves on). Default 10 000.
     pub switch_every: u64,
+    /// Training only: every this many policy steps end the trial (traces cleared, no terminal
+    /// update) and place the robot at a seeded random free pose of its world, so that one
+    /// corner cannot fill the whole run; 0 (the default) never.
+    pub restart_every: u64,
 }
 
 impl Default for WorldsConfig {
     fn default() -> Self {
-        Self { switch_every: 10_000 }
+        Self { switch_every: 10_000, restart_every: 0 }
     }
 }
 
@@ -114,6 +131,7 @@ impl Default for RunConfig {
             linear: LinearConfig::default(),
             grow: GrowConfig::default(),
             coding: CoarseCoder::default(),
+            reward: RewardConfig::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
             worlds: WorldsConfig::default(),
@@ -151,9 +169,9 @@ impl RunConfig {
             return Err(Error::invalid("window", 0, "must be at least 1"));
         }
         self.validate_learner()?;
-        CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)
-            .map_err(|e| learn_field("coding", e))?;
+        self.coding.validate().map_err(|e| learn_field("coding", e))?;
         self.env.validate().map_err(|e| sim_field("env", e))?;
+        self.reward.validate(self.env.actions.len(), self.env.danger_zone_m)?;
         self.record.validate().map_err(|e| record_field("record", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {

@@ -39,6 +39,15 @@ pub struct RunArgs {
                 to train over several worlds in turn ([worlds] switch_every)"
     )]
     pub world: Vec<String>,
+    /// A named bundle of keys under the config file and the flags (which override it).
+    #[arg(
+        long,
+        value_name = "NAME",
+        help = "Preset under --config and the flags (which override it): wander (the beyond-the-paper \
+                wanderer: a turn-in-place action, reward terms, log coding, ε decay, restarts; \
+                --print-config shows every key it sets)"
+    )]
+    pub preset: Option<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
@@ -110,9 +119,13 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The `--config` file (if any), then every parameter flag, then `--set`, as layers.
+    /// The `--preset` (if any), the `--config` file (if any), then every parameter flag, then
+    /// `--set`, as layers.
     pub fn layers(&self) -> anyhow::Result<ConfigLayers> {
         let mut layers = ConfigLayers::new();
+        if let Some(name) = &self.preset {
+            layers.add_preset(name)?;
+        }
         if let Some(path) = &self.config {
             layers.add_file(path)?;
         }

@@ -5,12 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::bail;
 use clap::Parser;
-use serde_json::Value;
-use sonarq::config::ConfigLayers;
-use sonarq::job::adopt_learner;
+use sonarq::job::config_for_learner;
 use sonarq::learn::AnyLearner;
 use sonarq::run_dir::default_out_base;
-use sonarq::{AnyJob, LoadedWorld, Mode, RunConfig, RunDir, ValidConfig};
+use sonarq::{AnyJob, LoadedWorld, Mode, RunDir, ValidConfig};
 
 use crate::args::RunArgs;
 use crate::progress::{Reporter, install_stop_flag, print_summary};
@@ -65,49 +63,16 @@ fn run_train(cli: &TrainCli) -> anyhow::Result<()> {
 
 fn run_eval(cli: &EvalCli) -> anyhow::Result<()> {
     let layers = cli.run.layers()?;
-    let mut config = layers.build()?;
-    let agent = match (&cli.agent, cli.untrained) {
+    let (config, agent) = match (&cli.agent, cli.untrained) {
         (Some(path), _) => {
             let agent = AnyLearner::load(path)?;
-            let asked = config.clone();
-            adopt_learner(&mut config, &agent);
-            reject_changes_to_the_agent(&layers, &asked, &config)?;
-            Some(agent)
+            (config_for_learner(&layers, &agent)?, Some(agent))
         }
-        (None, true) => None,
-        (None, false) if cli.run.print_config => None,
+        (None, true) => (layers.build()?, None),
+        (None, false) if cli.run.print_config => (layers.build()?, None),
         (None, false) => bail!("give --agent PATH or --untrained"),
     };
     run_job(&cli.run, config.validate()?, Mode::Eval, agent)
-}
-
-/// Config keys that describe a trained agent: `eval --agent` takes them from the checkpoint.
-const AGENT_KEYS: [&str; 5] = ["learner", "agent", "grid", "linear", "grow"];
-
-/// Fails if a flag, `--set` or the config file set an agent key to something other than what
-/// the checkpoint holds (e.g. `eval --agent A --clusters 5`).
-fn reject_changes_to_the_agent(
-    layers: &ConfigLayers,
-    asked: &RunConfig,
-    adopted: &RunConfig,
-) -> anyhow::Result<()> {
-    let (asked, adopted) = (serde_json::to_value(asked)?, serde_json::to_value(adopted)?);
-    let at = |v: &Value, key: &str| key.split('.').try_fold(v, |v, part| v.get(part)).cloned();
-    for key in layers.keys() {
-        if !AGENT_KEYS.iter().any(|k| key == *k || key.starts_with(&format!("{k}."))) {
-            continue;
-        }
-        let (want, have) = (at(&asked, key), at(&adopted, key));
-        if want != have {
-            let show = |v: Option<Value>| v.map_or_else(|| "nothing".to_owned(), |v| v.to_string());
-            bail!(
-                "`{key}` = {} cannot change the agent of --agent, which has {}: a trained agent is evaluated as it is",
-                show(want),
-                show(have)
-            );
-        }
-    }
-    Ok(())
 }
 
 /// `--print-config`, or the job in its run folder with Ctrl-C handling, progress display and the

@@ -1,4 +1,4 @@
-//! Coarse coding of sonar ranges (eq. 12) and input normalisation.
+//! Coarse coding of sonar ranges (eq. 12, or its logarithmic variant) and input normalisation.
 
 use serde::{Deserialize, Serialize};
 
@@ -11,9 +11,27 @@ pub const RANGE_MIN_M: f64 = 0.15;
 /// The paper's `RANGE_MAX`, metres.
 pub const RANGE_MAX_M: f64 = 2.5;
 
-/// Maps ranges in metres to `[-1, 1]`: `x = 1 − 2 (clip(d, r_min, r_max) − r_min) / (r_max − r_min)`.
+/// Largest `min_of_last`: the number of policy steps a [`RangeFilter`](crate::RangeFilter) keeps.
+pub const MAX_MIN_OF_LAST: usize = 64;
+
+/// How a clipped range maps onto `[-1, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CodingScale {
+    /// The paper's eq. 12: `x = 1 − 2 (d − r_min) / (r_max − r_min)`.
+    #[default]
+    Linear,
+    /// `x = 1 − 2 ln(d / r_min) / ln(r_max / r_min)`: finer near obstacles, where 0.16 m and
+    /// 0.30 m must code apart (needs `r_min > 0`).
+    Log,
+}
+
+/// Maps ranges in metres to `[-1, 1]`: with the paper's linear scale,
+/// `x = 1 − 2 (clip(d, r_min, r_max) − r_min) / (r_max − r_min)`; see [`CodingScale`].
 ///
-/// Near obstacles code as `+1`, far (or no) echoes as `−1`.
+/// Near obstacles code as `+1`, far (or no) echoes as `−1`. `min_of_last` is not used by the
+/// coder itself: sonarq's loops pass the readings through a [`RangeFilter`](crate::RangeFilter)
+/// of that length before coding them.
 ///
 /// # Example
 /// ```
@@ -28,11 +46,21 @@ pub struct CoarseCoder {
     pub range_min_m: f64,
     /// Upper end of the active range, metres.
     pub range_max_m: f64,
+    /// Linear (the paper's, default) or logarithmic.
+    pub scale: CodingScale,
+    /// Each sonar's input is the minimum of its last this many readings (1, the default, is the
+    /// paper's: the current reading alone; at most [`MAX_MIN_OF_LAST`]).
+    pub min_of_last: usize,
 }
 
 impl Default for CoarseCoder {
     fn default() -> Self {
-        Self { range_min_m: RANGE_MIN_M, range_max_m: RANGE_MAX_M }
+        Self {
+            range_min_m: RANGE_MIN_M,
+            range_max_m: RANGE_MAX_M,
+            scale: CodingScale::Linear,
+            min_of_last: 1,
+        }
     }
 }
 
@@ -41,19 +69,46 @@ impl CoarseCoder {
     pub fn new(range_min_m: f64, range_max_m: f64) -> Result<Self> {
         if !range_min_m.is_finite() {
             return Err(LearnError::InvalidConfig {
-                field: "range_min",
+                field: "range_min_m",
                 value: range_min_m.to_string(),
                 reason: "must be finite",
             });
         }
         if !(range_max_m.is_finite() && range_max_m > range_min_m) {
             return Err(LearnError::InvalidConfig {
-                field: "range_max",
+                field: "range_max_m",
                 value: range_max_m.to_string(),
-                reason: "must be finite and greater than range_min",
+                reason: "must be finite and greater than range_min_m",
             });
         }
-        Ok(Self { range_min_m, range_max_m })
+        Ok(Self { range_min_m, range_max_m, ..Self::default() })
+    }
+
+    /// The same coder with `scale`.
+    #[must_use]
+    pub fn with_scale(self, scale: CodingScale) -> Self {
+        Self { scale, ..self }
+    }
+
+    /// Checks every field (the error names it): finite ranges, `range_min_m < range_max_m`,
+    /// `range_min_m > 0` on the log scale, `min_of_last` within `[1, MAX_MIN_OF_LAST]`.
+    pub fn validate(&self) -> Result<()> {
+        Self::new(self.range_min_m, self.range_max_m)?;
+        if self.scale == CodingScale::Log && self.range_min_m <= 0.0 {
+            return Err(LearnError::InvalidConfig {
+                field: "range_min_m",
+                value: self.range_min_m.to_string(),
+                reason: "must be > 0 on the log scale",
+            });
+        }
+        if !(1..=MAX_MIN_OF_LAST).contains(&self.min_of_last) {
+            return Err(LearnError::InvalidConfig {
+                field: "min_of_last",
+                value: self.min_of_last.to_string(),
+                reason: "must be within [1, 64]",
+            });
+        }
+        Ok(())
     }
 
     /// Codes one range. NaN and infinities are errors (`index` names the element).
@@ -62,7 +117,13 @@ impl CoarseCoder {
             return Err(LearnError::NonFiniteInput { index, value: range_m });
         }
         let clipped = range_m.clamp(self.range_min_m, self.range_max_m);
-        Ok(1.0 - 2.0 * (clipped - self.range_min_m) / (self.range_max_m - self.range_min_m))
+        let fraction = match self.scale {
+            CodingScale::Linear => (clipped - self.range_min_m) / (self.range_max_m - self.range_min_m),
+            CodingScale::Log => {
+                (clipped / self.range_min_m).ln() / (self.range_max_m / self.range_min_m).ln()
+            }
+        };
+        Ok(1.0 - 2.0 * fraction)
     }
 
     /// Codes every range into `out` (which must have the same length).
@@ -162,6 +223,33 @@ mod tests {
         assert!(msg.contains("element 1") && msg.contains("NaN"), "{msg}");
         assert!(c.code(&[f64::INFINITY]).is_err());
         assert!(c.code(&[f64::NEG_INFINITY]).is_err());
+    }
+
+    #[test]
+    fn log_scale_codes_the_ends_and_the_geometric_mean() {
+        let c = CoarseCoder::default().with_scale(CodingScale::Log);
+        let mid = (RANGE_MIN_M * RANGE_MAX_M).sqrt();
+        let x = c.code(&[0.1, RANGE_MIN_M, mid, RANGE_MAX_M, 9.0]).unwrap();
+        let want = [1.0, 1.0, 0.0, -1.0, -1.0];
+        for (g, w) in x.iter().zip(want) {
+            assert!((g - w).abs() < 1e-12, "{x:?}");
+        }
+        // Finer than linear near obstacles: 0.16 m and 0.30 m code further apart.
+        let lin = CoarseCoder::default();
+        let gap = |c: &CoarseCoder| c.code_one(0, 0.16).unwrap() - c.code_one(0, 0.30).unwrap();
+        assert!(gap(&c) > 2.0 * gap(&lin), "{} vs {}", gap(&c), gap(&lin));
+    }
+
+    #[test]
+    fn validate_names_the_bad_field() {
+        let log0 = CoarseCoder { range_min_m: 0.0, scale: CodingScale::Log, ..CoarseCoder::default() };
+        assert!(log0.validate().unwrap_err().to_string().contains("range_min_m"));
+        for k in [0, MAX_MIN_OF_LAST + 1] {
+            let c = CoarseCoder { min_of_last: k, ..CoarseCoder::default() };
+            let msg = c.validate().unwrap_err().to_string();
+            assert!(msg.contains("min_of_last") && msg.contains(&k.to_string()), "{msg}");
+        }
+        CoarseCoder::default().validate().unwrap();
     }
 
     #[test]

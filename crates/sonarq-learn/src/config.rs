@@ -73,6 +73,10 @@ pub struct AgentConfig {
     pub policy: PolicyKind,
     /// Exploration probability of `epsilon_greedy`, in [0, 1].
     pub epsilon: f64,
+    /// With `epsilon_greedy`, a training run lowers ε linearly from `epsilon` to 0 over this
+    /// many policy steps, then acts greedily ([`AgentConfig::epsilon_at`]); 0 (the default) keeps
+    /// ε constant.
+    pub epsilon_decay_steps: u64,
     /// Temperature of `softmax`, > 0.
     pub temperature: f64,
     /// Watkins's Q(λ): cut all traces when a non-greedy action is taken.
@@ -92,6 +96,7 @@ impl Default for AgentConfig {
             bootstrap_on_failure: false,
             policy: PolicyKind::Greedy,
             epsilon: 0.1,
+            epsilon_decay_steps: 0,
             temperature: 1.0,
             watkins_cut: false,
         }
@@ -103,6 +108,21 @@ fn check(ok: bool, field: &'static str, value: impl std::fmt::Display, reason: &
 }
 
 impl AgentConfig {
+    /// ε at policy step `step` of a run: `epsilon · max(0, 1 − step / epsilon_decay_steps)`, or
+    /// `epsilon` when `epsilon_decay_steps` is 0.
+    pub fn epsilon_at(&self, step: u64) -> f64 {
+        if self.epsilon_decay_steps == 0 {
+            return self.epsilon;
+        }
+        let left = 1.0 - step as f64 / self.epsilon_decay_steps as f64;
+        self.epsilon * left.max(0.0)
+    }
+
+    /// Sets ε (what a schedule does each step), clamped to [0, 1]; NaN sets 0.
+    pub fn set_epsilon(&mut self, epsilon: f64) {
+        self.epsilon = if epsilon.is_nan() { 0.0 } else { epsilon.clamp(0.0, 1.0) };
+    }
+
     /// Checks every field against DESIGN.md's ranges and the sizes against their
     /// [`limits`](crate::limits) ([`MAX_CLUSTERS`], [`MAX_INPUTS`], [`MAX_ACTIONS`], and the
     /// Kohonen agent's tables within [`MAX_TABLE_BYTES`](crate::limits::MAX_TABLE_BYTES)); the
@@ -150,6 +170,20 @@ mod tests {
         assert_eq!(c.policy, PolicyKind::Greedy);
         assert!(!c.bootstrap_on_failure);
         c.validate().expect("defaults are valid");
+    }
+
+    #[test]
+    fn epsilon_decays_linearly_to_zero_and_stays() {
+        let mut c = AgentConfig { epsilon: 0.1, epsilon_decay_steps: 80_000, ..AgentConfig::default() };
+        assert_eq!(c.epsilon_at(0), 0.1);
+        assert!((c.epsilon_at(40_000) - 0.05).abs() < 1e-15);
+        assert_eq!((c.epsilon_at(80_000), c.epsilon_at(u64::MAX)), (0.0, 0.0));
+        c.epsilon_decay_steps = 0;
+        assert_eq!(c.epsilon_at(1_000_000), 0.1);
+        c.set_epsilon(f64::NAN);
+        assert_eq!(c.epsilon, 0.0);
+        c.set_epsilon(7.0);
+        assert_eq!(c.epsilon, 1.0);
     }
 
     #[test]

@@ -98,6 +98,11 @@ pub trait Learner {
     /// Ends a trial without a terminal update: traces zero, no previous step.
     fn reset_traces(&mut self);
 
+    /// Sets the exploration probability of `epsilon_greedy` ([`AgentConfig::set_epsilon`]): what
+    /// an ε schedule calls as training goes on (sonarq's loop sets the configured value back at
+    /// the end, so a checkpoint matches its run's config).
+    fn set_epsilon(&mut self, epsilon: f64);
+
     /// The greedy action for `x` and its state, without learning or random draws (evaluation);
     /// `td_error` is `None`.
     fn act(&mut self, x: &[f64]) -> Result<Decision>;

@@ -20,7 +20,8 @@
 //! - [`learner`]: the [`Learner`] trait, [`Decision`], [`FailureUpdate`], [`LearnerKind`];
 //! - [`td`] (the Q(λ) update every tabular learner shares), [`policy`] (greedy, ε-greedy,
 //!   softmax), [`qtable`], [`kohonen`] (the layer) and [`screen`] (the f32 pre-filter of its
-//!   winner search), [`coding`], [`input`] (the input and reward checks);
+//!   winner search), [`coding`], [`range_filter`] (the min-of-last-k input filter), [`input`]
+//!   (the input and reward checks);
 //! - [`config`] (parameters and validation), [`limits`] (the bound on every size that
 //!   allocates), `matrix` (private: matrices as rows, checked, stored flat), [`error`].
 
@@ -36,13 +37,14 @@ pub mod limits;
 mod matrix;
 pub mod policy;
 pub mod qtable;
+pub mod range_filter;
 pub mod screen;
 pub mod td;
 
 pub use checkpoint::{
     CHECKPOINT_FORMAT, CHECKPOINT_VERSION, LEARNER_FORMAT, LEARNER_VERSION, MAX_CHECKPOINT_BYTES,
 };
-pub use coding::{CoarseCoder, RANGE_MAX_M, RANGE_MIN_M};
+pub use coding::{CoarseCoder, CodingScale, MAX_MIN_OF_LAST, RANGE_MAX_M, RANGE_MIN_M};
 pub use config::{AgentConfig, PolicyKind};
 pub use error::{LearnError, Result};
 pub use kohonen::KohonenLayer;
@@ -55,3 +57,4 @@ pub use limits::{
     MAX_TILINGS,
 };
 pub use qtable::{QTable, TRACE_FLOOR};
+pub use range_filter::RangeFilter;

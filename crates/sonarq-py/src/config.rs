@@ -69,7 +69,10 @@ pub enum Keywords {
 /// The top-level keys `Agent(...)` takes as themselves rather than as `[agent]` keys.
 const AGENT_TOP_LEVEL: [&str; 6] = ["learner", "seed", "agent", "grid", "linear", "grow"];
 
-/// The layers of `config=` and `keywords`, in that order (keywords win).
+/// The keyword naming a preset: its layer goes under `config=` and the other keywords.
+const PRESET_KEYWORD: &str = "preset";
+
+/// The layers of `preset=`, `config=` and the other keywords, in that order (later ones win).
 pub fn layers(
     py: Python<'_>,
     config: Option<&Bound<'_, PyAny>>,
@@ -77,6 +80,14 @@ pub fn layers(
     shape: Keywords,
 ) -> BindResult<ConfigLayers> {
     let mut layers = ConfigLayers::new();
+    let preset =
+        keywords.map(|k| k.get_item(PRESET_KEYWORD)).transpose().map_err(BindError::Python)?.flatten();
+    if let Some(preset) = preset.filter(|p| !p.is_none()) {
+        let name: String = preset
+            .extract()
+            .map_err(|_| BindError::Type("`preset` must be a preset's name, e.g. \"wander\"".into()))?;
+        layers.add_preset(&name).map_err(from_facade)?;
+    }
     if let Some(config) = config.filter(|c| !c.is_none()) {
         if let Ok(dict) = config.cast::<PyDict>() {
             layers.add_tree(to_value(dict.as_any(), "config")?, "config").map_err(from_facade)?;
@@ -89,6 +100,9 @@ pub fn layers(
     }
     for (key, value) in keywords.into_iter().flat_map(pyo3::types::PyDictMethods::iter) {
         let key: String = key.extract().map_err(|_| BindError::Type("keywords must be strings".into()))?;
+        if key == PRESET_KEYWORD {
+            continue;
+        }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
         let dotted = match shape {

@@ -25,6 +25,7 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyVecEnv>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
+    m.add_function(wrap_pyfunction!(train::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(train::config, m)?)?;
     m.add_function(wrap_pyfunction!(train::cli, m)?)?;
     Ok(())

@@ -1,14 +1,17 @@
-//! `sonarq.train` and `sonarq.config`: the Rust training loop at full speed, and the effective
-//! configuration, from the one schema.
+//! `sonarq.train`, `sonarq.evaluate` and `sonarq.config`: the Rust loop at full speed, and the
+//! effective configuration, from the one schema.
 
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use sonarq::job::config_for_learner;
+use sonarq::learn::AnyLearner;
 use sonarq::run_dir::default_out_base;
-use sonarq::{AnyJob, Mode, RunDir};
+use sonarq::{AnyJob, LoadedWorld, Mode, RunDir, ValidConfig};
 
+use crate::agent::PyAgent;
 use crate::config::{Keywords, layers, valid_config};
 use crate::error::{BindError, BindResult, from_facade};
 use crate::world::world_arg;
@@ -18,8 +21,8 @@ use crate::world::world_arg;
 /// `world` is a `World`, a path or a shipped name, or a list of them (trained over in turn,
 /// `worlds={"switch_every": K}`).
 ///
-/// `config` (a TOML file's path, or a dict shaped like one) is the base; keywords are the config
-/// file's top-level keys (`steps`, `seed`, `learner`, `agent={...}`, `env={...}`, ...) and win
+/// `preset="wander"` is the base layer; `config` (a TOML file's path, or a dict shaped like one)
+/// goes over it; keywords are the config file's top-level keys (`steps`, `seed`, `learner`, `agent={...}`, `env={...}`, ...) and win
 /// key by key. With `out`, every output is written there (a folder holding an earlier run's
 /// files needs `overwrite=True`); `out=True` picks a fresh `runs/<world>-<seed>-<time>` folder.
 #[pyfunction]
@@ -32,20 +35,74 @@ pub fn train(
     config: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
+    let worlds = worlds_arg(world)?;
+    let config = valid_config(py, config, keywords, Keywords::Run)?;
+    run_job(py, worlds, config, Mode::Train, None, out, overwrite)
+}
+
+/// Evaluates a trained agent greedily (no learning) with the Rust loop and returns
+/// `summary.json` as a dict: what the `eval` command does.
+///
+/// `agent` is an `Agent` or a checkpoint's path; the run takes its learner and `[agent]` keys
+/// from it (setting one to something else is an error; a preset's give way). `world`, `out`,
+/// `overwrite`, `config` and the keywords are those of `train` (e.g. `preset="wander"`, or the
+/// training run's `config.toml`, so the eval senses and moves as training did).
+#[pyfunction]
+#[pyo3(signature = (*, world, agent, out = None, overwrite = false, config = None, **keywords))]
+pub fn evaluate(
+    py: Python<'_>,
+    world: &Bound<'_, PyAny>,
+    agent: &Bound<'_, PyAny>,
+    out: Option<&Bound<'_, PyAny>>,
+    overwrite: bool,
+    config: Option<&Bound<'_, PyAny>>,
+    keywords: Option<&Bound<'_, PyDict>>,
+) -> BindResult<Py<PyAny>> {
+    let worlds = worlds_arg(world)?;
+    let learner = if let Ok(a) = agent.cast::<PyAgent>() {
+        a.borrow().inner.clone()
+    } else {
+        let path: PathBuf = agent
+            .extract()
+            .map_err(|_| BindError::Type("`agent` must be an Agent or a checkpoint's path".into()))?;
+        AnyLearner::load(&path)?
+    };
+    let layers = layers(py, config, keywords, Keywords::Run)?;
+    let config =
+        config_for_learner(&layers, &learner).map_err(from_facade)?.validate().map_err(from_facade)?;
+    run_job(py, worlds, config, Mode::Eval, Some(learner), out, overwrite)
+}
+
+/// `world` as a list of loaded worlds: one world (a `World`, a path or a name) or a list of them.
+fn worlds_arg(world: &Bound<'_, PyAny>) -> BindResult<Vec<LoadedWorld>> {
     let worlds = if let Ok(list) = world.cast::<pyo3::types::PyList>() {
         list.iter().map(|w| world_arg(&w)).collect::<BindResult<Vec<_>>>()?
     } else {
         vec![world_arg(world)?]
     };
-    let Some(first) = worlds.first() else {
+    if worlds.is_empty() {
         return Err(BindError::Value("`world` is an empty list: give at least one world".into()));
-    };
-    let config = valid_config(py, config, keywords, Keywords::Run)?;
+    }
+    Ok(worlds)
+}
+
+/// Runs one job with the GIL released, its run folder from `out` (a path, `True` for a fresh
+/// `runs/...` folder, or `None`); `summary.json` as a dict.
+fn run_job(
+    py: Python<'_>,
+    worlds: Vec<LoadedWorld>,
+    config: ValidConfig,
+    mode: Mode,
+    agent: Option<AnyLearner>,
+    out: Option<&Bound<'_, PyAny>>,
+    overwrite: bool,
+) -> BindResult<Py<PyAny>> {
     let out = match out.filter(|o| !o.is_none()) {
         None => None,
         Some(o) if o.is_instance_of::<pyo3::types::PyBool>() => match o.extract::<bool>() {
             Ok(true) => {
-                Some(RunDir::fresh(&default_out_base(&first.stem(), config.seed)).map_err(from_facade)?)
+                let stem = worlds.first().map_or_else(|| "run".to_owned(), LoadedWorld::stem);
+                Some(RunDir::fresh(&default_out_base(&stem, config.seed)).map_err(from_facade)?)
             }
             _ => None,
         },
@@ -56,7 +113,7 @@ pub fn train(
             Some(RunDir::prepare(&dir, overwrite).map_err(from_facade)?)
         }
     };
-    let job = AnyJob { worlds, config, mode: Mode::Train, agent: None, out };
+    let job = AnyJob { worlds, config, mode, agent, out };
     let stop = AtomicBool::new(false);
     let result = py.detach(|| job.execute(&stop, &mut |_| {})).map_err(from_facade)?;
     pythonize::pythonize(py, &result.summary).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))

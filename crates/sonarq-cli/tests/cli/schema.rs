@@ -34,6 +34,7 @@ fn other(key: &str, value: &Value) -> Value {
         ("env.sonar.reduction", "mean"),
         ("env.sonar.caster", "query_pipeline"),
         ("record.compression", "lz4"),
+        ("coding.scale", "log"),
     ];
     match value {
         Value::Bool(b) => Value::Bool(!b),
@@ -46,6 +47,8 @@ fn other(key: &str, value: &Value) -> Value {
             let alt = alternatives.iter().find(|(k, _)| *k == key);
             Value::String(alt.unwrap_or_else(|| panic!("no alternative listed for {key}")).1.to_owned())
         }
+        // An empty list (no reward terms) gets one value per default action.
+        Value::Array(items) if items.is_empty() => Value::from(vec![0.01, 0.0, 0.0]),
         Value::Array(items) => {
             let mut items = items.clone();
             items[0] = other(key, &items[0]);

@@ -374,3 +374,56 @@ fn several_worlds_are_trained_in_turn_and_reported_each() {
     assert_eq!(sum("free_cells"), s["free_cells"].as_f64().unwrap(), "cells of both worlds");
     assert_eq!(s["world"], "corridor loop + ring");
 }
+
+#[test]
+fn the_wander_preset_is_a_layer_under_the_flags_and_its_agent_evaluates() {
+    let shown = |args: &[&str]| {
+        let o = train(&[&["--print-config"], args].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        toml::from_str::<toml::Table>(&String::from_utf8(o.stdout).unwrap()).unwrap()
+    };
+    let c = shown(&["--preset", "wander"]);
+    assert_eq!(c["agent"]["n_actions"].as_integer(), Some(4));
+    assert_eq!(c["coding"]["scale"].as_str(), Some("log"));
+    assert_eq!(c["worlds"]["restart_every"].as_integer(), Some(5000));
+    assert_eq!(c["env"]["actions"].as_array().map(Vec::len), Some(4));
+    let c = shown(&["--preset", "wander", "--set", "agent.gamma=0.9", "--policy", "greedy"]);
+    assert_eq!(c["agent"]["gamma"].as_float(), Some(0.9), "flags override the preset");
+    assert_eq!(c["agent"]["policy"].as_str(), Some("greedy"));
+    let err = one_error_line(&train(&["--preset", "fast", "--print-config"]));
+    assert!(err.contains("fast") && err.contains("wander"), "{err}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = train(&[
+        "--preset",
+        "wander",
+        "--steps",
+        "3000",
+        "--set",
+        "agent.epsilon_decay_steps=2000",
+        "--set",
+        "worlds.restart_every=1000",
+        "--record",
+        "off",
+        "--quiet",
+        "--out",
+        &out_arg(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let agent = out_arg(&run.join("agent.json"));
+    let text = std::fs::read_to_string(run.join("agent.json")).unwrap();
+    let checkpoint: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let epsilon = |v: &serde_json::Value| v.pointer("/config/epsilon").and_then(serde_json::Value::as_f64);
+    assert_eq!(epsilon(&checkpoint), Some(0.1), "the checkpoint keeps the configured ε: {text:.300}");
+    for extra in [&["--preset", "wander"][..], &["--config", &out_arg(&run.join("config.toml"))][..]] {
+        let out = dir.path().join(format!("eval{}", extra[0]));
+        let out_text = out_arg(&out);
+        let args =
+            [&["--agent", &agent, "--steps", "300", "--quiet", "--record", "off", "--out", &out_text], extra]
+                .concat();
+        let o = eval(&args);
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(summary(&out)["policy"], "greedy");
+    }
+}

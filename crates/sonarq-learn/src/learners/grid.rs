@@ -251,6 +251,10 @@ impl Learner for GridQ {
         self.previous = None;
     }
 
+    fn set_epsilon(&mut self, epsilon: f64) {
+        self.config.set_epsilon(epsilon);
+    }
+
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         let cluster = self.cell(x)?;
         Ok(Decision { action: self.table.greedy(cluster), cluster, td_error: None })

@@ -271,6 +271,10 @@ impl Learner for GrowQ {
         self.previous = None;
     }
 
+    fn set_epsilon(&mut self, epsilon: f64) {
+        self.config.set_epsilon(epsilon);
+    }
+
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         self.load_input(x)?;
         let cluster = self.layer.winner(&self.x_hat);

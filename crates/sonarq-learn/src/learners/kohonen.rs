@@ -285,6 +285,10 @@ impl Learner for Agent {
         Agent::reset_traces(self);
     }
 
+    fn set_epsilon(&mut self, epsilon: f64) {
+        self.config.set_epsilon(epsilon);
+    }
+
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         let cluster = self.winner(x)?;
         Ok(Decision { action: self.table().greedy(cluster), cluster, td_error: None })

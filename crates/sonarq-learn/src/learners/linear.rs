@@ -485,6 +485,10 @@ impl Learner for LinearQ {
         self.previous = None;
     }
 
+    fn set_epsilon(&mut self, epsilon: f64) {
+        self.config.set_epsilon(epsilon);
+    }
+
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         check_input(x, self.config.n_inputs)?;
         self.load(x);

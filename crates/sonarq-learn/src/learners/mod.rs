@@ -121,6 +121,10 @@ impl Learner for AnyLearner {
         each!(self, l => Learner::reset_traces(l));
     }
 
+    fn set_epsilon(&mut self, epsilon: f64) {
+        each!(self, l => Learner::set_epsilon(l, epsilon));
+    }
+
     fn act(&mut self, x: &[f64]) -> Result<Decision> {
         each!(self, l => Learner::act(l, x))
     }
