@@ -18,7 +18,7 @@ import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -110,8 +110,13 @@ def _ray_available() -> bool:
     return True
 
 
-def run_all(specs: list[RunSpec], args: argparse.Namespace) -> list[dict[str, Any]]:
-    """Runs every spec on Ray or a process pool (see the module doc); results in spec order.
+def run_all(
+    specs: list[RunSpec],
+    args: argparse.Namespace,
+    job: Callable[[RunSpec], dict[str, Any]] = run_one,
+) -> list[dict[str, Any]]:
+    """Runs ``job`` (by default one training run) on every spec on Ray or a process pool (see
+    the module doc); results in spec order.
 
     Everything the script will need afterwards is checked first (matplotlib for the figures, a
     reachable Ray cluster), so a missing piece fails at once, not after the sweep."""
@@ -128,9 +133,9 @@ def run_all(specs: list[RunSpec], args: argparse.Namespace) -> list[dict[str, An
             file=sys.stderr,
         )
     if args.runner != "pool" and (want_ray or _ray_available()):
-        return _run_on_ray(specs, args.address)
+        return _run_on_ray(specs, args.address, job)
     with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, args.workers)) as pool:
-        return list(pool.map(run_one, specs))
+        return list(pool.map(job, specs))
 
 
 def check_reachable(address: str, timeout_s: float = 5.0) -> None:
@@ -151,12 +156,14 @@ def check_reachable(address: str, timeout_s: float = 5.0) -> None:
         )
 
 
-def _run_on_ray(specs: list[RunSpec], address: str | None) -> list[dict[str, Any]]:
+def _run_on_ray(
+    specs: list[RunSpec], address: str | None, job: Callable[[RunSpec], dict[str, Any]]
+) -> list[dict[str, Any]]:
     import ray
 
     ray.init(address=address, ignore_reinit_error=True, log_to_driver=False)
     print(f"running {len(specs)} runs on Ray ({address or 'local instance'})", file=sys.stderr)
-    remote = ray.remote(run_one)
+    remote = ray.remote(job)
     try:
         return list(ray.get([remote.remote(s) for s in specs]))
     finally:

@@ -19,7 +19,7 @@ from typing import Any
 from common import REPO, fmt, parser, runner_args
 
 HERE = Path(__file__).resolve().parent
-SCRIPTS = ["paper_setting.py", "learning_curves.py", "sensitivity.py"]
+SCRIPTS = ["paper_setting.py", "learning_curves.py", "sensitivity.py", "wander_suite.py"]
 
 
 def overlap(a: list[float], b: list[float]) -> bool:
@@ -179,6 +179,17 @@ The claim that discrete Kohonen coding converges faster, tested on `{curves["wor
 
 {(out / "sensitivity.md").read_text()}
 {sensitivity_notes(sens)}
+## 4. Wandering on unseen worlds: the suite
+
+`experiments/wander_suite.py` trains every variant on every world of the suite (the shipped
+worlds, the public maps that step fast, generated worlds) for each seed, clean and with 2 % range
+noise and 5 % dropouts, then evaluates the agent greedily for {suite_eval_steps(out)} steps from
+the world's start pose; each evaluation is classed by `summary.json`'s `behaviour` (stuck, circle,
+wander, unreliable; see the README). The target is ≥ 9 of 10 seeds wandering on every world, with
+and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
+
+{(out / "wander_suite.md").read_text().replace("`suite_", "`" + rel + "/suite_")}
+{SUITE_READING}
 ## How to reproduce
 
 ```sh
@@ -220,10 +231,30 @@ def sensitivity_notes(sens: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def suite_eval_steps(out: Path) -> str:
+    """The suite's greedy evaluation length, from its runs."""
+    runs = json.loads((out / "wander_suite.json").read_text())["runs"]
+    return f"{runs[0]['run']['eval_steps']:,}" if runs else "–"
+
+
+SUITE_READING = """How to read the suite (true whatever the numbers above):
+
+- A class comes from the greedy evaluation only, never from training: the last 10 % of training
+  can look clean while the agent, started afresh from the world's start pose, fails hundreds of
+  times per 100 m or circles.
+- The wander preset was put together in `experiments/wander_lab/` on the shipped worlds and on
+  generated worlds of other seeds; the public maps and the suite's generated worlds are unseen.
+- Escapes (the simulator's failure-loop escape) are counted inside the failures they follow;
+  a stuck run is one the escape could not break.
+"""
+
+
 def estimate_minutes(curves: dict[str, Any]) -> str:
     """A rough wall-time figure for the whole page from the measured runs."""
     per_run = sum(r["wall_time_s"][0] for r in curves["learners"]) / len(curves["learners"])
-    runs = 80 + 50 + 190  # paper setting, learning curves, sensitivity at the full budget
+    # paper setting, learning curves, sensitivity, and the suite (5 variants × 18 worlds × 2
+    # noises × 10 seeds, each 1.2 trainings long) at the full budget
+    runs = 80 + 50 + 190 + 5 * 18 * 2 * 10 * 1.2
     minutes = max(1, round(per_run * runs / 2 / 60 * 1.5))
     return f"{minutes} minute{'s' if minutes > 1 else ''}"
 
