@@ -50,7 +50,7 @@ pub enum Error {
     Record(#[from] sonarq_record::RecordError),
     /// A world argument is neither a file nor a shipped world's name.
     #[error(
-        "unknown world {spec:?}: no such file, and not a shipped world ({shipped}); world files have one of the extensions {extensions}"
+        "unknown world {spec:?}: no such file, and not a shipped world ({shipped}); world files have one of the extensions {extensions}; generated worlds are gen:<kind>:<seed>[:key=value...] (kinds: {kinds})"
     )]
     UnknownWorld {
         /// The argument as given.
@@ -59,6 +59,8 @@ pub enum Error {
         shipped: String,
         /// The supported file extensions.
         extensions: String,
+        /// The kinds of generated worlds.
+        kinds: String,
     },
     /// An output folder holds files already.
     #[error("{}: the output folder is not empty ({found}): {hint}", path.display())]

@@ -1,10 +1,11 @@
 //! The worlds shipped in `worlds/`, built into the binary, and the one place a world argument
-//! (a file of any supported format, or a shipped name) becomes a loaded [`World`] value.
+//! (a file of any supported format, a shipped name, or a generated world's spec
+//! `gen:<kind>:<seed>[:key=value...]`) becomes a loaded [`World`] value.
 
 use std::path::Path;
 use std::sync::Arc;
 
-use sonarq_sim::{World, supported_extensions};
+use sonarq_sim::{GenKind, GenSpec, World, supported_extensions};
 
 use crate::error::{Error, Result};
 
@@ -23,7 +24,8 @@ pub const SHIPPED_WORLDS: [(&str, &str); 7] = [
 pub const DEFAULT_WORLD: &str = "corridor";
 
 /// A loaded world and an unambiguous label of where it came from: `shipped:<name>` for a
-/// shipped world, the canonical path of a file, or the label a caller gave a world it built.
+/// shipped world, the canonical path of a file, the canonical spec of a generated world
+/// (`gen:maze:3:width=1.4`), or the label a caller gave a world it built.
 #[derive(Debug, Clone)]
 pub struct LoadedWorld {
     /// The world, shared by every environment and metric of a run.
@@ -38,9 +40,19 @@ impl LoadedWorld {
         Self { world, source: source.into() }
     }
 
-    /// Loads `spec`: an existing file (TOML or any importer's format), else a shipped world's
-    /// name. Anything else is an error that lists the shipped names and the file formats.
+    /// A generated world (see [`World::generate`]), labelled with its canonical spec.
+    pub fn generated(spec: &GenSpec) -> Result<Self> {
+        Ok(Self::new(Arc::new(spec.generate()?), spec.to_string()))
+    }
+
+    /// Loads `spec`: a generated world's spec (`gen:<kind>:<seed>[:key=value...]`), an existing
+    /// file (TOML or any importer's format), else a shipped world's name. Anything else is an
+    /// error that lists the shipped names and the file formats; a family of generated worlds
+    /// (`gen:<kind>:<a>..<b>`) is one too ([`Self::resolve_all`] expands it).
     pub fn resolve(spec: &str) -> Result<Self> {
+        if GenSpec::is_spec(spec) {
+            return Self::generated(&spec.parse()?);
+        }
         let path = Path::new(spec);
         if path.exists() || path.is_symlink() {
             let world = World::load(path)?;
@@ -65,11 +77,28 @@ impl LoadedWorld {
             spec: spec.to_owned(),
             shipped: shipped_names().join(", "),
             extensions: supported_extensions().iter().map(|e| format!(".{e}")).collect::<Vec<_>>().join(", "),
+            kinds: GenKind::names(),
         })
     }
 
-    /// The world's short name for folder names: the shipped name, or the file's stem.
+    /// Loads every world `spec` names: each seed of a family of generated worlds
+    /// (`gen:<kind>:<a>..<b>`, `b` excluded, or `gen:<kind>:<a>..=<b>`), else the one world of
+    /// [`Self::resolve`].
+    pub fn resolve_all(spec: &str) -> Result<Vec<Self>> {
+        if GenSpec::is_spec(spec) {
+            return GenSpec::parse_family(spec)?.iter().map(Self::generated).collect();
+        }
+        Ok(vec![Self::resolve(spec)?])
+    }
+
+    /// The world's short name for folder names: the shipped name, a file's stem, or a generated
+    /// world's spec with every character but letters, digits, `.`, `=` and `_` made `-`
+    /// (`gen-maze-3-width=1.4`).
     pub fn stem(&self) -> String {
+        if GenSpec::is_spec(&self.source) {
+            let safe = |c: char| c.is_ascii_alphanumeric() || matches!(c, '.' | '=' | '_');
+            return self.source.chars().map(|c| if safe(c) { c } else { '-' }).collect();
+        }
         let source = self.source.strip_prefix("shipped:").unwrap_or(&self.source);
         Path::new(source).file_stem().map_or_else(|| "world".into(), |s| s.to_string_lossy().into_owned())
     }
@@ -101,6 +130,27 @@ mod tests {
         assert!(msg.contains(".toml") && msg.contains(".yaml"), "{msg}");
         let msg = LoadedWorld::resolve("missing/floor.yaml").unwrap_err().to_string();
         assert!(msg.contains("missing/floor.yaml") && msg.to_lowercase().contains("not found"), "{msg}");
+    }
+
+    #[test]
+    fn a_generated_world_is_labelled_by_its_canonical_spec_and_has_a_file_safe_stem() {
+        let loaded = LoadedWorld::resolve("gen:maze:3:width=1.40").unwrap();
+        assert_eq!(loaded.source, "gen:maze:3:width=1.4");
+        assert_eq!(loaded.world.name(), "gen:maze:3:width=1.4");
+        assert_eq!(loaded.stem(), "gen-maze-3-width=1.4");
+        let msg = LoadedWorld::resolve("gen:maze:0..2").unwrap_err().to_string();
+        assert!(msg.contains("several worlds"), "{msg}");
+    }
+
+    #[test]
+    fn a_family_resolves_to_one_world_per_seed_and_anything_else_to_one() {
+        let family = LoadedWorld::resolve_all("gen:network:4..=6").unwrap();
+        let sources: Vec<&str> = family.iter().map(|w| w.source.as_str()).collect();
+        assert_eq!(sources, ["gen:network:4", "gen:network:5", "gen:network:6"]);
+        let one = LoadedWorld::resolve_all("corridor").unwrap();
+        assert_eq!(one.len(), 1);
+        let msg = LoadedWorld::resolve_all("gen:tunnel:1..3").unwrap_err().to_string();
+        assert!(msg.contains("\"tunnel\"") && msg.contains("maze, rooms, hall, network"), "{msg}");
     }
 
     #[test]

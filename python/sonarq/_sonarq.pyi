@@ -87,10 +87,21 @@ class World:
 
     @staticmethod
     def load(path: _Path) -> World:
-        """Load a world file of any supported format, or a shipped world by name."""
+        """Load a world file of any supported format, a shipped world by name, or a generated
+        world by its spec (``gen:maze:3:width=1.4``)."""
     @staticmethod
     def from_toml(text: str, *, source: str = "<string>") -> World:
         """Parse a world in the native TOML format."""
+    @staticmethod
+    def generate(kind: str, seed: int, **params: float) -> World:
+        """Generate a world of ``kind`` (maze, rooms, hall, network) from ``seed``.
+
+        Keywords are the kind's parameters (``width=1.4``, ``cols=8``, ...); the same arguments
+        give the same world bit for bit, named by its canonical spec (``gen:maze:3:width=1.4``).
+        """
+    @staticmethod
+    def generated_kinds() -> dict[str, dict[str, tuple[float, float, float]]]:
+        """The generated kinds and their parameters: ``{kind: {key: (default, min, max)}}``."""
     @staticmethod
     def shipped() -> list[str]:
         """The names of the worlds shipped with sonarq."""
@@ -99,7 +110,8 @@ class World:
         """The world's name."""
     @property
     def source(self) -> str:
-        """Where it came from: ``shipped:<name>``, a file's canonical path, or its ``source``."""
+        """Where it came from: ``shipped:<name>``, a file's canonical path, a generated world's
+        spec, or its ``source``."""
     @property
     def bounds(self) -> npt.NDArray[np.float64]:
         """``[x_min, y_min, x_max, y_max]`` in metres."""
@@ -204,13 +216,17 @@ class VecEnv:
 
 def train(
     *,
-    world: _World,
+    world: _World | list[_World],
     out: _Path | bool | None = None,
     overwrite: bool = False,
     config: _Path | dict[str, Any] | None = None,
     **keywords: Any,
 ) -> dict[str, Any]:
     """Train with the Rust loop (GIL released); the run's ``summary.json`` as a dict.
+
+    ``world`` is a World, a path, a shipped name or a generated world's spec, or a list of them
+    (trained over in turn); a spec ``gen:<kind>:<a>..<b>`` is one world per seed ``a`` to
+    ``b - 1``.
 
     ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
     (``steps``, ``seed``, ``learner``, ``window``, ``agent={...}``, ``env={...}``,

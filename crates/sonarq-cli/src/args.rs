@@ -33,10 +33,12 @@ pub struct RunArgs {
     #[arg(
         long,
         default_value = DEFAULT_WORLD,
-        value_name = "PATH|NAME",
-        help = "World: a file (.toml, .wld, .map, ROS .yaml) or a shipped world's name \
-                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag); repeat it \
-                to train over several worlds in turn ([worlds] switch_every)"
+        value_name = "PATH|NAME|gen:KIND:SEED",
+        help = "World: a file (.toml, .wld, .map, ROS .yaml), a shipped world's name \
+                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag), or a \
+                generated world gen:<kind>:<seed>[:key=value...] (kinds maze, rooms, hall, \
+                network; gen:<kind>:<a>..<b> is seeds a to b-1); repeat it to train over \
+                several worlds in turn ([worlds] switch_every)"
     )]
     pub world: Vec<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).

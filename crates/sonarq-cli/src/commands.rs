@@ -117,7 +117,10 @@ fn run_job(args: &RunArgs, config: ValidConfig, mode: Mode, agent: Option<AnyLea
         print!("{}", config.to_toml_string()?);
         return Ok(());
     }
-    let worlds = args.world.iter().map(|w| LoadedWorld::resolve(w)).collect::<Result<Vec<_>, _>>()?;
+    let mut worlds = Vec::new();
+    for spec in &args.world {
+        worlds.extend(LoadedWorld::resolve_all(spec)?);
+    }
     let stem = match worlds.as_slice() {
         [one] => one.stem(),
         many => format!(

@@ -11,12 +11,13 @@ use sonarq::{AnyJob, Mode, RunDir};
 
 use crate::config::{Keywords, layers, valid_config};
 use crate::error::{BindError, BindResult, from_facade};
-use crate::world::world_arg;
+use crate::world::worlds_arg;
 
 /// Trains an agent with the Rust loop (GIL released) and returns `summary.json` as a dict.
 ///
-/// `world` is a `World`, a path or a shipped name, or a list of them (trained over in turn,
-/// `worlds={"switch_every": K}`).
+/// `world` is a `World`, a path, a shipped name or a generated world's spec, or a list of them
+/// (trained over in turn, `worlds={"switch_every": K}`); a spec `gen:<kind>:<a>..<b>` is one
+/// world per seed.
 ///
 /// `config` (a TOML file's path, or a dict shaped like one) is the base; keywords are the config
 /// file's top-level keys (`steps`, `seed`, `learner`, `agent={...}`, `env={...}`, ...) and win
@@ -32,11 +33,7 @@ pub fn train(
     config: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
-    let worlds = if let Ok(list) = world.cast::<pyo3::types::PyList>() {
-        list.iter().map(|w| world_arg(&w)).collect::<BindResult<Vec<_>>>()?
-    } else {
-        vec![world_arg(world)?]
-    };
+    let worlds = worlds_arg(world)?;
     let Some(first) = worlds.first() else {
         return Err(BindError::Value("`world` is an empty list: give at least one world".into()));
     };

@@ -5,9 +5,9 @@ use std::sync::Arc;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyDict, PyList, PyString};
 use sonarq::LoadedWorld;
-use sonarq::sim::World;
+use sonarq::sim::{GenKind, GenParams, GenSpec, World};
 use sonarq::worlds::shipped_names;
 
 use crate::arrays::rows_to_array;
@@ -19,22 +19,46 @@ pub struct PyWorld {
     pub(crate) inner: LoadedWorld,
 }
 
-/// A world argument: a `World` (used as it is, never re-read), or a path / shipped name as
-/// `str` or `os.PathLike`.
+/// A world argument: a `World` (used as it is, never re-read), or a path / shipped name /
+/// generated world's spec as `str` or `os.PathLike`.
 pub fn world_arg(world: &Bound<'_, PyAny>) -> BindResult<LoadedWorld> {
     if let Ok(w) = world.cast::<PyWorld>() {
         return Ok(w.get().inner.clone());
     }
+    LoadedWorld::resolve(&spec_arg(world)?).map_err(from_facade)
+}
+
+/// The worlds of a `train(world=...)` argument: one world argument ([`world_arg`]) or a list of
+/// them, where every `str` may also name a family of generated worlds (`gen:maze:0..4`).
+pub fn worlds_arg(world: &Bound<'_, PyAny>) -> BindResult<Vec<LoadedWorld>> {
+    let one = |w: &Bound<'_, PyAny>| -> BindResult<Vec<LoadedWorld>> {
+        if w.cast::<PyWorld>().is_ok() {
+            return Ok(vec![world_arg(w)?]);
+        }
+        LoadedWorld::resolve_all(&spec_arg(w)?).map_err(from_facade)
+    };
+    match world.cast::<PyList>() {
+        Ok(list) => list.iter().try_fold(Vec::new(), |mut all, w| {
+            all.extend(one(&w)?);
+            Ok(all)
+        }),
+        Err(_) => one(world),
+    }
+}
+
+/// A world argument that is not a `World`, as text: a `str`, or an `os.PathLike`'s path.
+fn spec_arg(world: &Bound<'_, PyAny>) -> BindResult<String> {
     let spec = if let Ok(s) = world.cast::<PyString>() {
         s.to_string()
     } else if let Ok(path) = world.extract::<PathBuf>() {
         path.display().to_string()
     } else {
         return Err(BindError::Type(
-            "`world` must be a sonarq.World, a path or a shipped world's name".into(),
+            "`world` must be a sonarq.World, a path, a shipped world's name or a gen:<kind>:<seed> spec"
+                .into(),
         ));
     };
-    LoadedWorld::resolve(&spec).map_err(from_facade)
+    Ok(spec)
 }
 
 #[pymethods]
@@ -51,6 +75,41 @@ impl PyWorld {
     fn from_toml(text: &str, source: &str) -> BindResult<Self> {
         let world = World::from_toml_str(text, source)?;
         Ok(Self { inner: LoadedWorld::new(Arc::new(world), source) })
+    }
+
+    /// Generates a world of `kind` (`maze`, `rooms`, `hall`, `network`) from `seed`; keywords
+    /// are the kind's parameters (`width=1.4`, `cols=8`, ...). The same arguments give the same
+    /// world bit for bit; its name and source are the canonical spec (`gen:maze:3:width=1.4`).
+    #[staticmethod]
+    #[pyo3(signature = (kind, seed, **params))]
+    fn generate(kind: &str, seed: u64, params: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
+        let kind: GenKind = kind.parse()?;
+        let mut values = GenParams::new();
+        for (key, value) in params.map(|p| p.iter()).into_iter().flatten() {
+            let key: String =
+                key.extract().map_err(|_| BindError::Type("parameter names must be str".into()))?;
+            let number: f64 = value.extract().map_err(|_| {
+                BindError::Type(format!("parameter {kind}.{key} must be a number, got {value}"))
+            })?;
+            values.set(key, number);
+        }
+        let spec = GenSpec { kind, seed, params: values };
+        Ok(Self { inner: LoadedWorld::generated(&spec).map_err(from_facade)? })
+    }
+
+    /// The kinds of generated worlds and their parameters, in the order of the docs:
+    /// `{kind: {key: (default, min, max)}}`.
+    #[staticmethod]
+    fn generated_kinds(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let kinds = PyDict::new(py);
+        for kind in GenKind::ALL {
+            let params = PyDict::new(py);
+            for d in kind.params() {
+                params.set_item(d.key, (d.default, d.min, d.max))?;
+            }
+            kinds.set_item(kind.name(), params)?;
+        }
+        Ok(kinds)
     }
 
     /// The names of the worlds shipped with sonarq.

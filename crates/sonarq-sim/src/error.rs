@@ -122,6 +122,18 @@ pub enum SimError {
         start: Option<(f64, f64)>,
     },
 
+    /// A generated-world spec (`gen:<kind>:<seed>[:key=value...]`) is malformed: unknown kind,
+    /// bad seed or seed range, a parameter that is not `key=number`.
+    #[error(
+        "generated world {spec:?}: {message} (the form is gen:<kind>:<seed>[:key=value...], or gen:<kind>:<a>..<b> for seeds a to b - 1)"
+    )]
+    GenSpec {
+        /// The spec as given.
+        spec: String,
+        /// What is wrong.
+        message: String,
+    },
+
     /// A configuration value is out of range.
     #[error("invalid configuration: {field} = {value}: {reason}")]
     Config {

@@ -2,6 +2,7 @@
 
 mod common;
 mod convert;
+mod generated;
 mod learners;
 mod schema;
 mod train;

@@ -19,7 +19,7 @@
 //! limit.
 
 pub mod aria;
-mod cell_merge;
+pub(crate) mod cell_merge;
 mod options;
 pub mod ros;
 mod text;
