@@ -85,7 +85,7 @@ impl PyWorld {
     fn generate(kind: &str, seed: u64, params: Option<&Bound<'_, PyDict>>) -> BindResult<Self> {
         let kind: GenKind = kind.parse()?;
         let mut values = GenParams::new();
-        for (key, value) in params.map(|p| p.iter()).into_iter().flatten() {
+        for (key, value) in params.iter().flat_map(|p| p.iter()) {
             let key: String =
                 key.extract().map_err(|_| BindError::Type("parameter names must be str".into()))?;
             let number: f64 = value.extract().map_err(|_| {

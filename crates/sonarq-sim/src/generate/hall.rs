@@ -6,13 +6,10 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use super::params::{ParamDef, table_mismatch};
-use super::raster::{Layout, Rect, walls_around};
+use super::raster::{Layout, Rect, WALL_M, walls_around};
 use crate::error::Result;
 use crate::pose::Pose;
 use crate::world::Obstacle;
-
-/// Wall thickness around the hall (m).
-const WALL_M: f64 = 0.2;
 
 /// Least free gap between two obstacles, or an obstacle and a wall (m).
 const GAP_M: f64 = 1.0;

@@ -6,12 +6,8 @@ use rand_chacha::ChaCha8Rng;
 
 use super::lattice::{extra_edges, heading, spanning_tree};
 use super::params::{ParamDef, table_mismatch, too_large};
-use super::raster::{Layout, Rect, walls_around};
+use super::raster::{Layout, Squares, WALL_M, walls_around};
 use crate::error::Result;
-use crate::pose::Pose;
-
-/// Wall thickness around the corridors (m).
-const WALL_M: f64 = 0.2;
 
 /// Least solid wall between two parallel corridors (m): `spacing − width`.
 const MIN_GAP_M: f64 = 0.5;
@@ -47,20 +43,11 @@ pub(super) fn layout(values: &[f64], rng: &mut ChaCha8Rng, label: &str) -> Resul
         ));
     }
     let (cols, rows) = (cols as usize, rows as usize);
-    let corner = |x: usize, y: usize| [WALL_M + x as f64 * spacing, WALL_M + y as f64 * spacing];
+    let squares = Squares { origin: WALL_M, pitch: spacing, side: width };
     let tree = spanning_tree(cols, rows, rng);
     let links = extra_edges(cols, rows, &tree, extra, rng);
-    let free: Vec<Rect> = tree
-        .iter()
-        .chain(&links)
-        .map(|&(a, b)| {
-            let [x0, y0] = corner(a.0.min(b.0), a.1.min(b.1));
-            let [x1, y1] = corner(a.0.max(b.0), a.1.max(b.1));
-            Rect::new(x0, y0, x1 + width, y1 + width)
-        })
-        .collect();
+    let free: Vec<_> = tree.iter().chain(&links).map(|&e| squares.span(e)).collect();
     let obstacles = walls_around(&free, WALL_M, label)?;
-    let [x, y] = corner(0, 0);
     let theta = tree.first().map_or(0.0, |&(a, b)| heading(a, b));
-    Ok(Layout { obstacles, start: Pose::new(x + width / 2.0, y + width / 2.0, theta) })
+    Ok(Layout { obstacles, start: squares.start(theta) })
 }

@@ -49,6 +49,53 @@ impl Rect {
     }
 }
 
+/// Wall thickness of the kinds that do not set it (m).
+pub(crate) const WALL_M: f64 = 0.2;
+
+/// Squares `side` metres wide at the nodes of a lattice `pitch` apart, the first with its
+/// lower-left corner at (`origin`, `origin`): maze cells, rooms, corridor junctions.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Squares {
+    /// Where the first square starts, on both axes (m).
+    pub origin: f64,
+    /// Distance between neighbouring squares' corners (m).
+    pub pitch: f64,
+    /// Side of a square (m).
+    pub side: f64,
+}
+
+impl Squares {
+    /// The lower-left corner of square (`x`, `y`).
+    pub fn corner(&self, (x, y): (usize, usize)) -> [f64; 2] {
+        [self.origin + x as f64 * self.pitch, self.origin + y as f64 * self.pitch]
+    }
+
+    /// The square (`x`, `y`).
+    pub fn square(&self, node: (usize, usize)) -> Rect {
+        let [x0, y0] = self.corner(node);
+        Rect::new(x0, y0, x0 + self.side, y0 + self.side)
+    }
+
+    /// Every square of a `cols × rows` lattice, row by row.
+    pub fn all(&self, cols: usize, rows: usize) -> Vec<Rect> {
+        (0..rows).flat_map(|y| (0..cols).map(move |x| self.square((x, y)))).collect()
+    }
+
+    /// The squares of two lattice nodes in a row or column and everything between them: a
+    /// passage of the squares' width.
+    pub fn span(&self, (a, b): ((usize, usize), (usize, usize))) -> Rect {
+        let [x0, y0] = self.corner((a.0.min(b.0), a.1.min(b.1)));
+        let [x1, y1] = self.corner((a.0.max(b.0), a.1.max(b.1)));
+        Rect::new(x0, y0, x1 + self.side, y1 + self.side)
+    }
+
+    /// The start pose at the centre of square (0, 0), facing `theta`.
+    pub fn start(&self, theta: f64) -> Pose {
+        let [x, y] = self.corner((0, 0));
+        Pose::new(x + self.side / 2.0, y + self.side / 2.0, theta)
+    }
+}
+
 /// Edges closer than this (metres) are one edge, so rounding leaves no slivers.
 const SAME_EDGE_M: f64 = 1e-9;
 

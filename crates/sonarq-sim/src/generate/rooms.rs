@@ -8,13 +8,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::lattice::{extra_edges, spanning_tree};
 use super::params::{ParamDef, table_mismatch, too_large};
-use super::raster::{Layout, Rect, walls_around};
+use super::raster::{Layout, Rect, Squares, WALL_M, walls_around};
 use crate::error::Result;
-use crate::pose::Pose;
 use crate::world::Obstacle;
-
-/// Wall thickness between rooms (m).
-const WALL_M: f64 = 0.2;
 
 /// Least distance from a doorway to a room's corner (m).
 const DOOR_CORNER_M: f64 = 0.5;
@@ -57,19 +53,13 @@ pub(super) fn layout(values: &[f64], rng: &mut ChaCha8Rng, label: &str) -> Resul
     }
     let (cols, rows) = (cols as usize, rows as usize);
     let pitch = size + WALL_M;
-    let corner = |x: usize, y: usize| [WALL_M + x as f64 * pitch, WALL_M + y as f64 * pitch];
-    let mut free: Vec<Rect> = Vec::with_capacity(3 * cols * rows);
-    for y in 0..rows {
-        for x in 0..cols {
-            let [x0, y0] = corner(x, y);
-            free.push(Rect::new(x0, y0, x0 + size, y0 + size));
-        }
-    }
+    let squares = Squares { origin: WALL_M, pitch, side: size };
+    let mut free = squares.all(cols, rows);
     let tree = spanning_tree(cols, rows, rng);
     let links = extra_edges(cols, rows, &tree, extra, rng);
     let mut doors: Vec<Rect> = Vec::with_capacity(tree.len() + links.len());
     for &(a, b) in tree.iter().chain(&links) {
-        let [x0, y0] = corner(a.0.min(b.0), a.1.min(b.1));
+        let [x0, y0] = squares.corner((a.0.min(b.0), a.1.min(b.1)));
         let along = rng.random_range(DOOR_CORNER_M..=size - DOOR_CORNER_M - door);
         doors.push(if a.1 == b.1 {
             Rect::new(x0 + size, y0 + along, x0 + pitch, y0 + along + door)
@@ -79,14 +69,13 @@ pub(super) fn layout(values: &[f64], rng: &mut ChaCha8Rng, label: &str) -> Resul
     }
     free.extend_from_slice(&doors);
     let mut obstacles = walls_around(&free, WALL_M, label)?;
-    let furniture = place_boxes(boxes as usize, (cols, rows), size, &corner, &doors, rng);
+    let furniture = place_boxes(boxes as usize, (cols, rows), &squares, &doors, rng);
     obstacles.extend(furniture.iter().map(|r| Obstacle::Box {
         center: [f64::midpoint(r.x0, r.x1), f64::midpoint(r.y0, r.y1)],
         size: [r.x1 - r.x0, r.y1 - r.y0],
         angle_deg: 0.0,
     }));
-    let [x, y] = corner(0, 0);
-    Ok(Layout { obstacles, start: Pose::new(x + size / 2.0, y + size / 2.0, 0.0) })
+    Ok(Layout { obstacles, start: squares.start(0.0) })
 }
 
 /// Up to `count` boxes flush against a wall of a random room other than (0, 0), each at least
@@ -94,11 +83,11 @@ pub(super) fn layout(values: &[f64], rng: &mut ChaCha8Rng, label: &str) -> Resul
 fn place_boxes(
     count: usize,
     (cols, rows): (usize, usize),
-    size: f64,
-    corner: &impl Fn(usize, usize) -> [f64; 2],
+    squares: &Squares,
     doors: &[Rect],
     rng: &mut ChaCha8Rng,
 ) -> Vec<Rect> {
+    let size = squares.side;
     let mut placed: Vec<Rect> = Vec::with_capacity(count);
     for _ in 0..count {
         for _ in 0..BOX_TRIES {
@@ -109,7 +98,7 @@ fn place_boxes(
             if room == 0 {
                 continue;
             }
-            let [x0, y0] = corner(room % cols, room / cols);
+            let [x0, y0] = squares.corner((room % cols, room / cols));
             let (x1, y1) = (x0 + size, y0 + size);
             let (a, h) = (along - long / 2.0, long);
             let r = match side {
