@@ -27,6 +27,7 @@ def test_parameters_are_keywords_and_the_spec_names_them() -> None:
     assert np.array_equal(w.segments, again.segments)
     x_min, y_min, x_max, y_max = w.bounds
     assert x_max - x_min == pytest.approx(8 * 1.4 + 9 * 0.2)
+    assert y_max - y_min == pytest.approx(5 * 1.4 + 6 * 0.2), "rows keeps its default, 5"
     assert set(sonarq.World.generated_kinds()) == set(KINDS)
     assert sonarq.World.generated_kinds()["maze"]["width"] == (2.0, 1.0, 5.0)
 
