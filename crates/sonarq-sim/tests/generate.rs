@@ -71,22 +71,32 @@ fn one_seed_gives_the_same_world_and_other_seeds_other_worlds() {
     }
 }
 
+/// FNV-1a of the obstacles' debug text (every f64 in its exact shortest form): no trigonometry,
+/// so the same on every platform.
+fn fingerprint(world: &World) -> u64 {
+    format!("{:?}{:?}", world.obstacles(), world.start())
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
 #[test]
 fn generation_is_pinned_bit_for_bit() {
-    // The outline of gen:maze:0, summed with its coordinates weighted by position, pins the
-    // RNG stream and the layout: a change to either must be deliberate.
-    let world = generate(GenKind::Maze, 0, &GenParams::new());
-    let fingerprint: f64 = world
-        .segments()
+    // Each kind's seed-0 world pins the RNG stream and the layout: a change to either (or a
+    // platform that drew differently) fails here.
+    let pinned: [(GenKind, usize, u64); 4] = [
+        (GenKind::Maze, 19, 7_787_900_545_114_774_719),
+        (GenKind::Rooms, 20, 4_453_543_126_036_207_721),
+        (GenKind::Hall, 18, 17_961_316_167_180_955_341),
+        (GenKind::Network, 7, 5_774_741_317_543_943_101),
+    ];
+    let got: Vec<(GenKind, usize, u64)> = pinned
         .iter()
-        .enumerate()
-        .map(|(i, s)| (i as f64 + 1.0) * (s[0] + 2.0 * s[1] + 3.0 * s[2] + 4.0 * s[3]))
-        .sum();
-    assert_eq!(
-        (world.segments().len(), fingerprint.to_bits()),
-        (76, 4_686_235_229_508_914_382),
-        "fingerprint {fingerprint}"
-    );
+        .map(|&(kind, _, _)| {
+            let world = generate(kind, 0, &GenParams::new());
+            (kind, world.obstacles().len(), fingerprint(&world))
+        })
+        .collect();
+    assert_eq!(got, pinned);
 }
 
 #[test]
