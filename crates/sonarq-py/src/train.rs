@@ -14,16 +14,17 @@ use sonarq::{AnyJob, LoadedWorld, Mode, RunDir, ValidConfig};
 use crate::agent::PyAgent;
 use crate::config::{Keywords, layers, valid_config};
 use crate::error::{BindError, BindResult, from_facade};
-use crate::world::world_arg;
+use crate::world::worlds_arg;
 
 /// Trains an agent with the Rust loop (GIL released) and returns `summary.json` as a dict.
 ///
-/// `world` is a `World`, a path or a shipped name, or a list of them (trained over in turn,
-/// `worlds={"switch_every": K}`).
+/// `world` is a `World`, a path, a shipped name or a generated world's spec, or a list of them
+/// (trained over in turn, `worlds={"switch_every": K}`); a spec `gen:<kind>:<a>..<b>` is one
+/// world per seed.
 ///
 /// `preset="wander"` is the base layer; `config` (a TOML file's path, or a dict shaped like one)
-/// goes over it; keywords are the config file's top-level keys (`steps`, `seed`, `learner`, `agent={...}`, `env={...}`, ...) and win
-/// key by key. With `out`, every output is written there (a folder holding an earlier run's
+/// goes over it; keywords are the config file's top-level keys (`steps`, `seed`, `learner`,
+/// `agent={...}`, `env={...}`, ...) and win key by key. With `out`, every output is written there (a folder holding an earlier run's
 /// files needs `overwrite=True`); `out=True` picks a fresh `runs/<world>-<seed>-<time>` folder.
 #[pyfunction]
 #[pyo3(signature = (*, world, out = None, overwrite = false, config = None, **keywords))]
@@ -71,19 +72,6 @@ pub fn evaluate(
     let config =
         config_for_learner(&layers, &learner).map_err(from_facade)?.validate().map_err(from_facade)?;
     run_job(py, worlds, config, Mode::Eval, Some(learner), out, overwrite)
-}
-
-/// `world` as a list of loaded worlds: one world (a `World`, a path or a name) or a list of them.
-fn worlds_arg(world: &Bound<'_, PyAny>) -> BindResult<Vec<LoadedWorld>> {
-    let worlds = if let Ok(list) = world.cast::<pyo3::types::PyList>() {
-        list.iter().map(|w| world_arg(&w)).collect::<BindResult<Vec<_>>>()?
-    } else {
-        vec![world_arg(world)?]
-    };
-    if worlds.is_empty() {
-        return Err(BindError::Value("`world` is an empty list: give at least one world".into()));
-    }
-    Ok(worlds)
 }
 
 /// Runs one job with the GIL released, its run folder from `out` (a path, `True` for a fresh
