@@ -8,6 +8,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Lower, Result, SimError, check_within};
+use crate::escape::{self, Escape, EscapeConfig, EscapeMemory};
 use crate::motion::{self, Action, AfterStoppedTurn, TurnThenDrive};
 use crate::pose::Pose;
 use crate::recovery::{Bump, RecoveryMove, RecoveryOutcome, RecoveryRules, RecoveryState};
@@ -48,6 +49,10 @@ pub const MAX_RECOVERY_MOVES: usize = 100_000;
 /// beam_width_deg = 15
 /// max_range_m = 5
 /// reduction = "nearest"
+/// [escape]
+/// enabled = false
+/// failures = 3
+/// within_m = 1.0
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -71,6 +76,8 @@ pub struct EnvConfig {
     pub recovery_back_off_m: f64,
     /// Angle of a recovery turn, degrees. Default 30.
     pub recovery_turn_deg: f64,
+    /// The failure-loop escape ([`crate::escape`]; default off).
+    pub escape: EscapeConfig,
 }
 
 impl Default for EnvConfig {
@@ -85,6 +92,7 @@ impl Default for EnvConfig {
             max_recovery_moves: 200,
             recovery_back_off_m: 0.10,
             recovery_turn_deg: 30.0,
+            escape: EscapeConfig::default(),
         }
     }
 }
@@ -134,7 +142,8 @@ impl EnvConfig {
             (0.0, Lower::Open),
             MAX_RECOVERY_BACK_OFF_M,
         )?;
-        check_within("recovery_turn_deg", self.recovery_turn_deg, (0.0, Lower::Open), MAX_RECOVERY_TURN_DEG)
+        check_within("recovery_turn_deg", self.recovery_turn_deg, (0.0, Lower::Open), MAX_RECOVERY_TURN_DEG)?;
+        self.escape.validate(max)
     }
 }
 
@@ -194,6 +203,9 @@ pub struct Env {
     scratch: Vec<f64>,
     failed: bool,
     bump: Option<Bump>,
+    /// Path length driven by policy actions since the start, metres (the escape's odometer).
+    driven_m: f64,
+    escape: EscapeMemory,
 }
 
 impl Env {
@@ -229,6 +241,8 @@ impl Env {
             scratch: vec![0.0; n],
             failed: false,
             bump: None,
+            driven_m: 0.0,
+            escape: EscapeMemory::default(),
         };
         env.reset()?;
         Ok(env)
@@ -273,6 +287,7 @@ impl Env {
         self.clearance = None;
         self.failed = false;
         self.bump = None;
+        self.escape.clear();
         self.sense();
     }
 
@@ -290,8 +305,16 @@ impl Env {
         let Some(a) = self.config.actions.get(action).copied() else {
             return Err(SimError::InvalidAction { action, count: self.config.actions.len() });
         };
-        let turn_rad = a.turn_deg.to_radians();
-        let moved = self.execute((turn_rad, a.forward_m), AfterStoppedTurn::Stop);
+        let outcome = self.act((a.turn_deg.to_radians(), a.forward_m));
+        self.driven_m += outcome.distance_m;
+        Ok(outcome)
+    }
+
+    /// Turns then drives (`turn_rad`, `forward_m`; a stopped turn ends the move), senses, and
+    /// judges the result: a failure (bumper or a reading under the danger zone) sets the
+    /// failure state and the bump the recovery starts from.
+    fn act(&mut self, (turn_rad, forward_m): (f64, f64)) -> StepOutcome {
+        let moved = self.execute((turn_rad, forward_m), AfterStoppedTurn::Stop);
         let m = moved.motion;
         self.bump = if moved.turn_bumped {
             Some(Bump::Turn { dir: turn_rad.signum() })
@@ -302,27 +325,55 @@ impl Env {
         let danger = self.readings.iter().any(|&r| r < danger_zone);
         let failure = m.bumped || danger;
         self.failed = failure;
-        Ok(StepOutcome {
+        StepOutcome {
             reward: if failure { -1.0 } else { 0.0 },
             failure,
             bumped: m.bumped,
             danger,
             distance_m: m.distance_m,
-        })
+        }
     }
 
     /// Runs the recovery rules until the readings are in the safe zone (see
     /// [`crate::recovery`]); after `max_recovery_moves` moves the robot is placed at a seeded
-    /// random free pose instead (`external_reset`). Clears the failure state. Safe to call
-    /// when not failed (it then only moves the robot if its readings are not safe).
+    /// random free pose instead (`external_reset`). Then, when the escape is enabled and this
+    /// recovery followed a failure, the failure-loop escape ([`crate::escape`]) may run its
+    /// manoeuvre or place the robot at a random free pose (`escape_reset`). Clears the failure
+    /// state and ends in the safe zone (or at a random free pose). Safe to call when not failed
+    /// (it then only moves the robot if its readings are not safe).
     pub fn recover(&mut self) -> Result<RecoveryOutcome> {
+        let failed = self.failed;
+        let mut outcome = RecoveryOutcome::default();
+        self.run_rules(&mut outcome)?;
+        if failed && self.config.escape.enabled && !outcome.external_reset {
+            match self.escape.after_failure(&self.config.escape, self.driven_m) {
+                Some(Escape::Reset) => {
+                    let pose = self.random_safe_pose()?;
+                    self.place(pose);
+                    outcome.escape_reset = true;
+                }
+                Some(Escape::Manoeuvre) => {
+                    outcome.escaped = true;
+                    self.manoeuvre(&mut outcome)?;
+                }
+                None => {}
+            }
+        }
+        Ok(outcome)
+    }
+
+    /// The recovery rules from the current bump and readings, adding their moves (and an
+    /// external reset) to `outcome`; clears the failure state.
+    fn run_rules(&mut self, outcome: &mut RecoveryOutcome) -> Result<()> {
         let mut state = RecoveryState::after(self.bump.take());
         let mut moves = 0;
         while state.has_forced() || !self.rules.is_safe(&self.readings) {
             if moves >= self.config.max_recovery_moves {
                 let pose = self.random_safe_pose()?;
                 self.place(pose);
-                return Ok(RecoveryOutcome { moves, external_reset: true });
+                outcome.moves += moves;
+                outcome.external_reset = true;
+                return Ok(());
             }
             let mv = self.rules.decide(&self.readings, &mut state);
             let (turn_forward, after) = self.recovery_motion(mv);
@@ -330,7 +381,50 @@ impl Env {
             moves += 1;
         }
         self.failed = false;
-        Ok(RecoveryOutcome { moves, external_reset: false })
+        outcome.moves += moves;
+        Ok(())
+    }
+
+    /// The escape manoeuvre ([`crate::escape`]): scan, turn to the most open heading, drive
+    /// while the front is open; a failing move is recovered and ends it. Ends in the safe zone.
+    fn manoeuvre(&mut self, outcome: &mut RecoveryOutcome) -> Result<()> {
+        let c = self.config.escape;
+        let turn = c.scan_turn_rad();
+        let mut scanned = Vec::with_capacity(c.scan_turns);
+        for _ in 0..c.scan_turns {
+            scanned.push(self.rules.front_min(&self.readings));
+            if self.escape_move((turn, 0.0), outcome)? {
+                return Ok(());
+            }
+        }
+        let (dir, turns) = escape::turn_to_scanned(escape::most_open(scanned), c.scan_turns);
+        for _ in 0..turns {
+            if self.escape_move((dir * turn, 0.0), outcome)? {
+                return Ok(());
+            }
+        }
+        for _ in 0..c.drive_moves {
+            if self.rules.front_min(&self.readings) < c.drive_clearance_m {
+                break;
+            }
+            if self.escape_move((0.0, c.drive_move_m), outcome)? {
+                return Ok(());
+            }
+        }
+        self.run_rules(outcome)
+    }
+
+    /// One move of the escape manoeuvre, counted in `outcome`; a failure is counted and
+    /// recovered by the normal rules. Whether it failed.
+    fn escape_move(&mut self, turn_forward: (f64, f64), outcome: &mut RecoveryOutcome) -> Result<bool> {
+        let moved = self.act(turn_forward);
+        outcome.escape_moves += 1;
+        if moved.failure {
+            outcome.escape_failures += 1;
+            outcome.escape_collisions += usize::from(moved.bumped);
+            self.run_rules(outcome)?;
+        }
+        Ok(moved.failure)
     }
 
     /// A recovery move as a turn (radians) then drive (metres), with the recovery's turn angle

@@ -5,6 +5,7 @@ mod narrow;
 
 pub mod env;
 pub mod error;
+pub mod escape;
 pub mod formats;
 pub mod metrics;
 pub mod motion;
@@ -17,6 +18,7 @@ pub mod world;
 
 pub use env::{Env, EnvConfig, StepOutcome};
 pub use error::{Result, SimError};
+pub use escape::EscapeConfig;
 pub use formats::{ImportOptions, supported_extensions};
 pub use metrics::{Coverage, MetricsSummary, RunMetrics};
 pub use motion::{Action, Motion, default_actions};

@@ -1,6 +1,7 @@
 //! Run metrics as DESIGN.md "Training runs" defines them: distance, failures, collisions,
 //! danger-zone failures, external resets, mean distance between failures, coverage, and the
-//! rates derived from them. [`MetricsSummary`] is the one shape these figures take everywhere
+//! rates derived from them; and what the failure-loop escape ([`crate::escape`]) did. Failures
+//! count every failure, those of escape manoeuvres included (also counted on their own). [`MetricsSummary`] is the one shape these figures take everywhere
 //! (`summary.json`, each `metrics.csv` row, the `/metrics` topic).
 
 use std::sync::Arc;
@@ -75,7 +76,7 @@ pub struct MetricsSummary {
     pub steps: u64,
     /// Path length driven by policy actions, metres (recovery moves excluded).
     pub distance_m: f64,
-    /// Failures: bumper plus danger zone.
+    /// Failures: bumper plus danger zone, of policy steps and of escape moves.
     pub failures: u64,
     /// Failures in which the bumper fired.
     pub collisions: u64,
@@ -85,6 +86,14 @@ pub struct MetricsSummary {
     pub external_resets: u64,
     /// Recovery moves executed.
     pub recovery_moves: u64,
+    /// Escape manoeuvres run.
+    pub escapes: u64,
+    /// Escapes that placed the robot at a random free pose instead of a manoeuvre.
+    pub escape_resets: u64,
+    /// Failures of escape moves (part of `failures` too).
+    pub escape_failures: u64,
+    /// Escape manoeuvre moves executed.
+    pub escape_moves: u64,
     /// `distance_m / max(failures, 1)`.
     pub mean_distance_between_failures_m: f64,
     /// Fraction of the world's free cells the robot's centre visited.
@@ -115,6 +124,10 @@ pub struct RunMetrics {
     danger_zone: u64,
     external_resets: u64,
     recovery_moves: u64,
+    escapes: u64,
+    escape_resets: u64,
+    escape_failures: u64,
+    escape_moves: u64,
     coverage: Vec<Coverage>,
     current: usize,
 }
@@ -135,6 +148,10 @@ impl RunMetrics {
             danger_zone: 0,
             external_resets: 0,
             recovery_moves: 0,
+            escapes: 0,
+            escape_resets: 0,
+            escape_failures: 0,
+            escape_moves: 0,
             coverage: worlds.iter().map(|w| Coverage::new(Arc::clone(w))).collect(),
             current: 0,
         }
@@ -169,12 +186,20 @@ impl RunMetrics {
         self.visit(pose);
     }
 
-    /// Adds one recovery that ended at `pose`.
+    /// Adds one recovery that ended at `pose`, with the escape it ran (its failures count as
+    /// failures: collisions when the bumper fired, danger zone otherwise).
     pub fn record_recovery(&mut self, outcome: &RecoveryOutcome, pose: Pose) {
         self.recovery_moves += outcome.moves as u64;
-        if outcome.external_reset {
-            self.external_resets += 1;
-        }
+        self.external_resets += u64::from(outcome.external_reset);
+        self.escapes += u64::from(outcome.escaped);
+        self.escape_resets += u64::from(outcome.escape_reset);
+        self.escape_moves += outcome.escape_moves as u64;
+        let failed = outcome.escape_failures as u64;
+        let bumped = (outcome.escape_collisions as u64).min(failed);
+        self.escape_failures += failed;
+        self.failures += failed;
+        self.collisions += bumped;
+        self.danger_zone += failed - bumped;
         self.visit(pose);
     }
 
@@ -200,6 +225,10 @@ impl RunMetrics {
             danger_zone: self.danger_zone,
             external_resets: self.external_resets,
             recovery_moves: self.recovery_moves,
+            escapes: self.escapes,
+            escape_resets: self.escape_resets,
+            escape_failures: self.escape_failures,
+            escape_moves: self.escape_moves,
             mean_distance_between_failures_m: self.mean_distance_between_failures_m(),
             coverage: if free == 0 { 0.0 } else { visited as f64 / free as f64 },
             visited_cells: visited,
@@ -218,6 +247,10 @@ impl RunMetrics {
         self.danger_zone = 0;
         self.external_resets = 0;
         self.recovery_moves = 0;
+        self.escapes = 0;
+        self.escape_resets = 0;
+        self.escape_failures = 0;
+        self.escape_moves = 0;
         self.coverage.iter_mut().for_each(Coverage::clear);
     }
 }
@@ -296,7 +329,10 @@ mod tests {
         for o in [ok, ok, bump, danger] {
             m.record_step(&o, Pose::new(0.5, 0.5, 0.0));
         }
-        m.record_recovery(&RecoveryOutcome { moves: 3, external_reset: true }, Pose::new(1.5, 0.5, 0.0));
+        m.record_recovery(
+            &RecoveryOutcome { moves: 3, external_reset: true, ..RecoveryOutcome::default() },
+            Pose::new(1.5, 0.5, 0.0),
+        );
         let s = m.summary();
         assert_eq!((s.steps, s.failures, s.collisions, s.danger_zone), (4, 2, 1, 1));
         assert_eq!((s.external_resets, s.recovery_moves), (1, 3));
@@ -306,6 +342,7 @@ mod tests {
         assert_eq!((s.visited_cells, s.free_cells), (2, 8));
         assert!((s.failures_per_100m - 100.0 * 2.0 / 0.35).abs() < 1e-9);
         assert!((s.failures_per_1000_steps - 500.0).abs() < 1e-12);
+        assert_eq!((s.escapes, s.escape_resets, s.escape_failures, s.escape_moves), (0, 0, 0, 0));
         m.clear();
         let cleared = m.summary();
         assert_eq!(cleared, MetricsSummary { free_cells: 8, ..MetricsSummary::default() });
@@ -314,5 +351,28 @@ mod tests {
             (0.0, 0.0),
             "no division by 0"
         );
+    }
+
+    #[test]
+    fn escape_failures_count_as_failures_and_on_their_own() {
+        let mut m = RunMetrics::new(world());
+        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.0 };
+        m.record_step(&bump, Pose::new(0.5, 0.5, 0.0));
+        let escape = RecoveryOutcome {
+            moves: 4,
+            escaped: true,
+            escape_moves: 7,
+            escape_failures: 1,
+            escape_collisions: 0,
+            ..RecoveryOutcome::default()
+        };
+        m.record_recovery(&escape, Pose::new(0.5, 0.5, 0.0));
+        let reset = RecoveryOutcome { escape_reset: true, ..RecoveryOutcome::default() };
+        m.record_recovery(&reset, Pose::new(1.5, 0.5, 0.0));
+        let s = m.summary();
+        assert_eq!((s.failures, s.collisions, s.danger_zone), (2, 1, 1), "the escape's danger-zone failure");
+        assert_eq!((s.escapes, s.escape_resets, s.escape_failures, s.escape_moves), (1, 1, 1, 7));
+        assert_eq!((s.external_resets, s.recovery_moves), (0, 4), "an escape reset is not an external one");
+        assert!((s.failures_per_1000_steps - 2000.0).abs() < 1e-9, "per policy step");
     }
 }

@@ -38,6 +38,17 @@ pub struct RecoveryOutcome {
     pub moves: usize,
     /// Whether the rules gave up and the robot was placed at a random free pose.
     pub external_reset: bool,
+    /// Whether the failure-loop escape ran its manoeuvre ([`crate::escape`]).
+    pub escaped: bool,
+    /// Whether the failure-loop escape placed the robot at a random free pose instead (the
+    /// `escape.resets_after`-th escape within `escape.within_m` of policy driving).
+    pub escape_reset: bool,
+    /// Moves of the escape manoeuvre (the recovery moves after its failure are in `moves`).
+    pub escape_moves: usize,
+    /// Escape moves that failed (bumper or danger zone); each ends its manoeuvre.
+    pub escape_failures: usize,
+    /// Escape failures in which the bumper fired.
+    pub escape_collisions: usize,
 }
 
 /// One recovery move.
@@ -192,6 +203,11 @@ impl RecoveryRules {
             && self.front.iter().filter_map(|&i| readings.get(i)).all(|&r| r > self.front_clearance_m)
     }
 
+    /// The smallest front reading (`f64::INFINITY` for a ring with no front sonar).
+    pub(crate) fn front_min(&self, readings: &[f64]) -> f64 {
+        min_of(readings, &self.front)
+    }
+
     /// The more open side: `+1.0` (left) when the readings of left-pointing sonars sum to at
     /// least those of right-pointing ones, else `-1.0`.
     fn open_dir(&self, readings: &[f64]) -> f64 {
@@ -207,7 +223,7 @@ impl RecoveryRules {
                 Forced::TurnOpen => state.turn(self.open_dir(readings), false),
             };
         }
-        let front = min_of(readings, &self.front);
+        let front = self.front_min(readings);
         if front <= self.front_clearance_m {
             let open = self.open_dir(readings);
             return match state.last {
