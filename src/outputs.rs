@@ -155,7 +155,7 @@ impl Summary {
 }
 
 /// The columns of `metrics.csv`, in order.
-pub const METRICS_COLUMNS: [&str; 16] = [
+pub const METRICS_COLUMNS: [&str; 20] = [
     "window",
     "end_step",
     "steps",
@@ -165,6 +165,10 @@ pub const METRICS_COLUMNS: [&str; 16] = [
     "danger_zone",
     "external_resets",
     "recovery_moves",
+    "escapes",
+    "escape_resets",
+    "escape_failures",
+    "escape_moves",
     "mean_distance_between_failures_m",
     "coverage",
     "visited_cells",
@@ -182,7 +186,7 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
         let f = &w.figures;
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             w.window,
             w.end_step,
             f.steps,
@@ -192,6 +196,10 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
             f.danger_zone,
             f.external_resets,
             f.recovery_moves,
+            f.escapes,
+            f.escape_resets,
+            f.escape_failures,
+            f.escape_moves,
             f.mean_distance_between_failures_m,
             f.coverage,
             f.visited_cells,

@@ -172,7 +172,7 @@ pub fn run<L: Learner>(
             if logged {
                 log.after_recovery(step, env, &outcome, &recovery)?;
             }
-            reset = recovery.external_reset;
+            reset = recovery.external_reset || recovery.escape_reset;
         }
         let due = switch_every > 0 && (step + 1).is_multiple_of(switch_every);
         if worlds.len() > 1 && (reset || due) {

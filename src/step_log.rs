@@ -121,6 +121,52 @@ fn failure_events(step: u64, outcome: &StepOutcome, recovery: &RecoveryOutcome) 
             kind: EventKind::Failure { bumped: outcome.bumped, danger: outcome.danger },
             detail: String::new(),
         },
-        Event { step, kind: after, detail: String::new() },
+        Event { step, kind: after, detail: escape_detail(recovery) },
     ]
+}
+
+/// What the failure-loop escape did in `recovery`, for the recovery event's detail (empty when
+/// it did nothing).
+fn escape_detail(recovery: &RecoveryOutcome) -> String {
+    let failures = match recovery.escape_failures {
+        0 => String::new(),
+        1 => ", 1 failure".to_owned(),
+        n => format!(", {n} failures"),
+    };
+    if recovery.escape_reset {
+        "failure loop: escape reset to a random free pose".to_owned()
+    } else if recovery.escaped {
+        format!("failure loop: escape manoeuvre of {} moves{failures}", recovery.escape_moves)
+    } else {
+        String::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_recovery_event_tells_what_the_escape_did() {
+        let failed =
+            StepOutcome { reward: -1.0, failure: true, bumped: true, danger: false, distance_m: 0.0 };
+        let plain = RecoveryOutcome { moves: 2, ..RecoveryOutcome::default() };
+        assert_eq!(failure_events(5, &failed, &plain)[1].detail, "", "no escape, no detail");
+        let escaped = RecoveryOutcome {
+            moves: 3,
+            escaped: true,
+            escape_moves: 19,
+            escape_failures: 1,
+            ..RecoveryOutcome::default()
+        };
+        let [failure, recovery] = failure_events(5, &failed, &escaped);
+        assert_eq!(failure.kind, EventKind::Failure { bumped: true, danger: false });
+        assert_eq!(recovery.kind, EventKind::Recovery { moves: 3 });
+        assert_eq!(recovery.detail, "failure loop: escape manoeuvre of 19 moves, 1 failure");
+        let reset = RecoveryOutcome { escape_reset: true, ..RecoveryOutcome::default() };
+        assert_eq!(
+            failure_events(5, &failed, &reset)[1].detail,
+            "failure loop: escape reset to a random free pose"
+        );
+    }
 }

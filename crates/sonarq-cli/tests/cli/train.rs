@@ -36,6 +36,10 @@ fn a_short_run_writes_every_output_and_they_agree() {
         "collisions",
         "danger_zone",
         "external_resets",
+        "escapes",
+        "escape_resets",
+        "escape_failures",
+        "escape_moves",
         "mean_distance_between_failures_m",
         "coverage",
         "last_window",
@@ -58,13 +62,45 @@ fn a_short_run_writes_every_output_and_they_agree() {
     assert_eq!(sum("steps"), 3000.0);
     assert_eq!(sum("failures"), s["failures"].as_f64().unwrap());
     assert_eq!(sum("collisions"), s["collisions"].as_f64().unwrap());
-    assert_eq!(sum("external_resets"), s["external_resets"].as_f64().unwrap());
+    for key in ["external_resets", "escapes", "escape_resets", "escape_failures", "escape_moves"] {
+        assert_eq!(sum(key), s[key].as_f64().unwrap(), "{key}: the windows add up to the run");
+    }
     assert!((sum("distance_m") - s["distance_m"].as_f64().unwrap()).abs() < 1e-6);
     let f = s["failures"].as_f64().unwrap();
     assert_eq!(f, s["collisions"].as_f64().unwrap() + s["danger_zone"].as_f64().unwrap());
     let mdbf = s["distance_m"].as_f64().unwrap() / f.max(1.0);
     assert!((s["mean_distance_between_failures_m"].as_f64().unwrap() - mdbf).abs() < 1e-9);
     assert_eq!(s["last_window"]["steps"], 300, "the final 10 % of the steps");
+}
+
+#[test]
+fn an_enabled_failure_loop_escape_is_counted_in_the_summary_and_every_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&[
+        "--steps",
+        "3000",
+        "--window",
+        "500",
+        "--seed",
+        "3",
+        "--quiet",
+        "--set",
+        "env.escape.enabled=true",
+        "--out",
+        &out_arg(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let n = |key: &str| s[key].as_f64().unwrap();
+    assert!(n("escapes") >= 1.0 && n("escape_moves") >= 1.0, "early training gets pinned: {s}");
+    assert!(n("escape_failures") >= 1.0, "seed 3 has a failing escape move: {s}");
+    assert_eq!(n("failures"), n("collisions") + n("danger_zone"), "escape failures are failures: {s}");
+    let (header, rows) = metrics(&out);
+    for key in ["failures", "escapes", "escape_resets", "escape_failures", "escape_moves"] {
+        let sum: f64 = column(&header, &rows, key).iter().sum();
+        assert_eq!(sum, n(key), "{key}: the windows add up to the run");
+    }
 }
 
 #[test]
