@@ -132,7 +132,8 @@ class Env:
     def step(self, action: int) -> tuple[npt.NDArray[np.float64], float, bool, dict[str, Any]]:
         """Execute an action: ``(ranges, reward, failure, {"bumped", "danger", "distance"})``."""
     def recover(self) -> npt.NDArray[np.float64]:
-        """Run the recovery rules after a failure; the new ranges."""
+        """Run the recovery rules (and the failure-loop escape, when enabled) after a failure;
+        the new ranges. ``last_recovery`` tells what it did."""
     def set_pose(self, x: float, y: float, theta: float) -> npt.NDArray[np.float64]:
         """Place the robot (metres, radians); the ranges there."""
     def outline(self) -> npt.NDArray[np.float64]:
@@ -154,6 +155,19 @@ class Env:
     @property
     def external_resets(self) -> int:
         """Recoveries that gave up and placed the robot at a random free pose."""
+    @property
+    def escapes(self) -> int:
+        """Failure-loop escape manoeuvres run (``env={"escape": {"enabled": True}}``)."""
+    @property
+    def escape_resets(self) -> int:
+        """Failure-loop escapes that placed the robot at a random free pose."""
+    @property
+    def escape_failures(self) -> int:
+        """Failures of escape moves (bumper or danger zone during a manoeuvre)."""
+    @property
+    def last_recovery(self) -> dict[str, int | bool]:
+        """What the latest ``recover()`` did: ``moves``, ``external_reset``, ``escaped``,
+        ``escape_reset``, ``escape_moves``, ``escape_failures``, ``escape_collisions``."""
     @property
     def n_actions(self) -> int:
         """Number of actions."""

@@ -3,7 +3,8 @@
 Importing this module registers ``sonarq/World-v0`` (pass ``world=``) and one id per shipped
 world (``sonarq/Corridor-v0``, ``sonarq/LCorridor-v0``, ...). The task is the paper's continuing
 one: ``terminated`` is true on a failure, and the next ``reset()`` runs the recovery rules and
-continues from where the robot is; ``reset(seed=s)`` restarts from scratch (start pose, RNG
+continues from where the robot is (its info's ``"recovery"`` is ``Env.last_recovery``, the
+failure-loop escape included); ``reset(seed=s)`` restarts from scratch (start pose, RNG
 reseeded); ``options={"restart": True}`` asks for a seeded random free pose.
 """
 
@@ -87,17 +88,19 @@ class SonarqEnv(gymnasium.Env):
         unknown = set(options) - {"restart"}
         if unknown:
             raise ValueError(f"unknown reset options: {sorted(unknown)}")
+        info: dict[str, Any] = {}
         if seed is not None or not self._started:
             ranges = self._env.reset(seed=self._seed if seed is None else seed)
         elif self._needs_recovery:
             ranges = self._env.recover()
+            info["recovery"] = self._env.last_recovery
         else:
             ranges = self._env.ranges
         if options.get("restart"):
             ranges = self._env.reset_random()
         self._started = True
         self._needs_recovery = False
-        return self._obs(ranges), {}
+        return self._obs(ranges), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if not self._started:

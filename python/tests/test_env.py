@@ -243,3 +243,52 @@ def test_config_dicts_files_and_keywords_mean_the_same(box: sonarq.World, tmp_pa
     np.testing.assert_array_equal(runs[0], runs[2])
     merged = sonarq.Env(box, config=file, env={"sonar": {"rays": 1}})
     assert merged.seed == 4, "keywords win key by key, the rest of config= stays"
+
+
+DOORWAY = """
+name = "doorway"
+[[wall]]
+points = [[0, 0], [5, 0], [5, 4], [0, 4]]
+closed = true
+[[wall]]
+points = [[2.5, 0], [2.5, 1.6]]
+[[wall]]
+points = [[2.5, 2.4], [2.5, 4]]
+"""
+
+
+def test_the_failure_loop_escape_is_reported_by_recover() -> None:
+    """A wall-seeking policy at a doorway jamb is pinned; the escape (issue 14) frees it."""
+    world = sonarq.World.from_toml(DOORWAY)
+
+    def run(enabled: bool) -> tuple[sonarq.Env, int, list[dict]]:
+        env = sonarq.Env(world, seed=3, env={"escape": {"enabled": enabled}})
+        ranges = env.set_pose(2.0, 1.3, 0.0)
+        failures, recoveries = 0, []
+        for _ in range(1500):
+            action = 1 if ranges[0] + ranges[1] < ranges[6] + ranges[7] else 2
+            ranges, _, failure, _ = env.step(action)
+            if failure:
+                failures += 1
+                ranges = env.recover()
+                recoveries.append(env.last_recovery)
+        return env, failures, recoveries
+
+    off, off_failures, off_recoveries = run(False)
+    on, on_failures, on_recoveries = run(True)
+    assert off.escapes == 0 and not any(r["escaped"] for r in off_recoveries)
+    assert on.escapes == sum(r["escaped"] for r in on_recoveries) > 0
+    assert on.escape_resets == sum(r["escape_reset"] for r in on_recoveries)
+    assert on.escape_failures == sum(r["escape_failures"] for r in on_recoveries)
+    assert 2 * on_failures < off_failures, (on_failures, off_failures)
+    escaped = next(r for r in on_recoveries if r["escaped"])
+    assert set(escaped) == {
+        "moves",
+        "external_reset",
+        "escaped",
+        "escape_reset",
+        "escape_moves",
+        "escape_failures",
+        "escape_collisions",
+    }
+    assert isinstance(escaped["escaped"], bool) and escaped["escape_moves"] >= 1

@@ -50,7 +50,9 @@ def test_terminated_on_failure_and_reset_recovers_in_place() -> None:
     before = env.sim.pose
     with pytest.raises(RuntimeError):
         env.step(0)
-    obs, _ = env.reset()
+    obs, info = env.reset()
+    assert info["recovery"] == env.sim.last_recovery and info["recovery"]["moves"] >= 1, info
+    assert not info["recovery"]["escaped"], "the failure-loop escape is off by default"
     after = env.sim.pose
     assert np.hypot(after[0] - before[0], after[1] - before[1]) < 2.0, "recovery continues nearby"
     assert obs.min() > 0.25 - 1e-6

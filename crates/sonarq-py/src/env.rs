@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods, ToPyArr
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::sim::{Env, Pose, SimError, VecEnv};
+use sonarq::sim::{Env, Pose, RecoveryOutcome, SimError, VecEnv};
 
 use crate::arrays::float_array;
 use crate::config::{Keywords, valid_config};
@@ -72,6 +72,10 @@ pub struct PyEnv {
     inner: Env,
     seed: u64,
     external_resets: u64,
+    escapes: u64,
+    escape_resets: u64,
+    escape_failures: u64,
+    last_recovery: RecoveryOutcome,
 }
 
 #[pymethods]
@@ -90,7 +94,15 @@ impl PyEnv {
         let config = valid_config(py, config, keywords, Keywords::Run)?;
         let seed = config.seed;
         let env = Env::new(world.world, config.into_inner().env, seed)?;
-        Ok(Self { inner: env, seed, external_resets: 0 })
+        Ok(Self {
+            inner: env,
+            seed,
+            external_resets: 0,
+            escapes: 0,
+            escape_resets: 0,
+            escape_failures: 0,
+            last_recovery: RecoveryOutcome::default(),
+        })
     }
 
     /// Back to the start pose (or a seeded random free pose); `seed` first reseeds the RNG.
@@ -120,11 +132,32 @@ impl PyEnv {
         Ok((PyArray1::from_slice(py, self.inner.readings()), outcome.reward, outcome.failure, info))
     }
 
-    /// Runs the recovery rules after a failure and returns the new ranges.
+    /// Runs the recovery rules (and the failure-loop escape, when enabled) after a failure and
+    /// returns the new ranges; `last_recovery` tells what it did.
     fn recover<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let outcome = self.inner.recover()?;
         self.external_resets += u64::from(outcome.external_reset);
+        self.escapes += u64::from(outcome.escaped);
+        self.escape_resets += u64::from(outcome.escape_reset);
+        self.escape_failures += outcome.escape_failures as u64;
+        self.last_recovery = outcome;
         Ok(PyArray1::from_slice(py, self.inner.readings()))
+    }
+
+    /// What the latest `recover()` did: `moves`, `external_reset`, `escaped`, `escape_reset`,
+    /// `escape_moves`, `escape_failures`, `escape_collisions` (all 0 / false before the first).
+    #[getter]
+    fn last_recovery<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = &self.last_recovery;
+        let d = PyDict::new(py);
+        d.set_item(intern!(py, "moves"), r.moves)?;
+        d.set_item(intern!(py, "external_reset"), r.external_reset)?;
+        d.set_item(intern!(py, "escaped"), r.escaped)?;
+        d.set_item(intern!(py, "escape_reset"), r.escape_reset)?;
+        d.set_item(intern!(py, "escape_moves"), r.escape_moves)?;
+        d.set_item(intern!(py, "escape_failures"), r.escape_failures)?;
+        d.set_item(intern!(py, "escape_collisions"), r.escape_collisions)?;
+        Ok(d)
     }
 
     /// Places the robot at `(x, y, theta)` and returns the ranges there.
@@ -167,6 +200,24 @@ impl PyEnv {
     #[getter]
     fn external_resets(&self) -> u64 {
         self.external_resets
+    }
+
+    /// Failure-loop escape manoeuvres run.
+    #[getter]
+    fn escapes(&self) -> u64 {
+        self.escapes
+    }
+
+    /// Failure-loop escapes that placed the robot at a random free pose.
+    #[getter]
+    fn escape_resets(&self) -> u64 {
+        self.escape_resets
+    }
+
+    /// Failures of escape moves (bumper or danger zone during a manoeuvre).
+    #[getter]
+    fn escape_failures(&self) -> u64 {
+        self.escape_failures
     }
 
     /// Number of actions.
