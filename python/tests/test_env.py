@@ -245,21 +245,9 @@ def test_config_dicts_files_and_keywords_mean_the_same(box: sonarq.World, tmp_pa
     assert merged.seed == 4, "keywords win key by key, the rest of config= stays"
 
 
-DOORWAY = """
-name = "doorway"
-[[wall]]
-points = [[0, 0], [5, 0], [5, 4], [0, 4]]
-closed = true
-[[wall]]
-points = [[2.5, 0], [2.5, 1.6]]
-[[wall]]
-points = [[2.5, 2.4], [2.5, 4]]
-"""
-
-
-def test_the_failure_loop_escape_is_reported_by_recover() -> None:
+def test_the_failure_loop_escape_is_reported_by_recover(repo) -> None:
     """A wall-seeking policy at a doorway jamb is pinned; the escape (issue 14) frees it."""
-    world = sonarq.World.from_toml(DOORWAY)
+    world = sonarq.World.load(repo / "crates" / "sonarq-sim" / "tests" / "data" / "doorway.toml")
 
     def run(enabled: bool) -> tuple[sonarq.Env, int, list[dict]]:
         env = sonarq.Env(world, seed=3, env={"escape": {"enabled": enabled}})

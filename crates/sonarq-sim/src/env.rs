@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Lower, Result, SimError, check_within};
+use crate::error::{Lower, Result, SimError, check_clearance, check_count, check_within};
 use crate::escape::{self, Escape, EscapeConfig, EscapeMemory};
 use crate::motion::{self, Action, AfterStoppedTurn, TurnThenDrive};
 use crate::pose::Pose;
@@ -121,21 +121,8 @@ impl EnvConfig {
                 ),
             ));
         }
-        check_within("front_clearance_m", self.front_clearance_m, (0.0, Lower::Closed), MAX_ZONE_M)?;
-        if self.front_clearance_m >= max {
-            return Err(SimError::config(
-                "front_clearance_m",
-                self.front_clearance_m,
-                format!("must be within [0, sonar.max_range_m = {max})"),
-            ));
-        }
-        if !(1..=MAX_RECOVERY_MOVES).contains(&self.max_recovery_moves) {
-            return Err(SimError::config(
-                "max_recovery_moves",
-                self.max_recovery_moves,
-                format!("must be within [1, {MAX_RECOVERY_MOVES}]"),
-            ));
-        }
+        check_clearance("front_clearance_m", self.front_clearance_m, MAX_ZONE_M, max)?;
+        check_count("max_recovery_moves", self.max_recovery_moves, 1, MAX_RECOVERY_MOVES)?;
         check_within(
             "recovery_back_off_m",
             self.recovery_back_off_m,

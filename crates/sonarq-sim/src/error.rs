@@ -242,3 +242,27 @@ pub(crate) fn check_within(field: &str, value: f64, (lo, lower): (f64, Lower), h
         Err(SimError::config(field, value, format!("must be within {bracket}{lo}, {hi}]")))
     }
 }
+
+/// Checks that the count `value` of config field `field` lies within `[lo, hi]`, naming field,
+/// value and range otherwise.
+pub(crate) fn check_count(field: &str, value: usize, lo: usize, hi: usize) -> Result<()> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(SimError::config(field, value, format!("must be within [{lo}, {hi}]")))
+    }
+}
+
+/// Checks a clearance `value` (metres) of config field `field`: within `[0, limit_m]` and under
+/// the sonar's `max_range_m` (else no reading could ever clear it).
+pub(crate) fn check_clearance(field: &str, value: f64, limit_m: f64, max_range_m: f64) -> Result<()> {
+    check_within(field, value, (0.0, Lower::Closed), limit_m)?;
+    if value >= max_range_m {
+        return Err(SimError::config(
+            field,
+            value,
+            format!("must be within [0, sonar.max_range_m = {max_range_m})"),
+        ));
+    }
+    Ok(())
+}

@@ -27,7 +27,7 @@ use std::collections::VecDeque;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Lower, Result, SimError, check_within};
+use crate::error::{Lower, Result, check_clearance, check_count, check_within};
 
 /// Largest accepted `escape.failures` (K) and `escape.resets_after`.
 pub const MAX_ESCAPE_COUNT: usize = 1000;
@@ -98,15 +98,6 @@ impl Default for EscapeConfig {
     }
 }
 
-/// `value` within `[lo, hi]`, or an error naming `escape.<field>`.
-fn check_count(field: &str, value: usize, lo: usize, hi: usize) -> Result<()> {
-    if (lo..=hi).contains(&value) {
-        Ok(())
-    } else {
-        Err(SimError::config(format!("escape.{field}"), value, format!("must be within [{lo}, {hi}]")))
-    }
-}
-
 impl EscapeConfig {
     /// The scan's turn between headings, radians.
     pub fn scan_turn_rad(&self) -> f64 {
@@ -117,21 +108,13 @@ impl EscapeConfig {
     /// its value and the limit; `max_range_m` is the sonar's range (`drive_clearance_m` must be
     /// under it).
     pub fn validate(&self, max_range_m: f64) -> Result<()> {
-        check_count("failures", self.failures, 1, MAX_ESCAPE_COUNT)?;
+        check_count("escape.failures", self.failures, 1, MAX_ESCAPE_COUNT)?;
         check_within("escape.within_m", self.within_m, (0.0, Lower::Open), MAX_ESCAPE_WITHIN_M)?;
-        check_count("resets_after", self.resets_after, 1, MAX_ESCAPE_COUNT)?;
-        check_count("scan_turns", self.scan_turns, 2, MAX_SCAN_TURNS)?;
-        check_count("drive_moves", self.drive_moves, 0, MAX_DRIVE_MOVES)?;
+        check_count("escape.resets_after", self.resets_after, 1, MAX_ESCAPE_COUNT)?;
+        check_count("escape.scan_turns", self.scan_turns, 2, MAX_SCAN_TURNS)?;
+        check_count("escape.drive_moves", self.drive_moves, 0, MAX_DRIVE_MOVES)?;
         check_within("escape.drive_move_m", self.drive_move_m, (0.0, Lower::Open), MAX_DRIVE_MOVE_M)?;
-        check_within("escape.drive_clearance_m", self.drive_clearance_m, (0.0, Lower::Closed), max_range_m)?;
-        if self.drive_clearance_m >= max_range_m {
-            return Err(SimError::config(
-                "escape.drive_clearance_m",
-                self.drive_clearance_m,
-                format!("must be within [0, sonar.max_range_m = {max_range_m})"),
-            ));
-        }
-        Ok(())
+        check_clearance("escape.drive_clearance_m", self.drive_clearance_m, max_range_m, max_range_m)
     }
 }
 

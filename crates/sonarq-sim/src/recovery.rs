@@ -38,7 +38,7 @@ pub struct RecoveryOutcome {
     pub moves: usize,
     /// Whether the rules gave up and the robot was placed at a random free pose.
     pub external_reset: bool,
-    /// Whether the failure-loop escape ran its manoeuvre ([`crate::escape`]).
+    /// Whether the failure-loop escape (`EnvConfig::escape`) ran its manoeuvre.
     pub escaped: bool,
     /// Whether the failure-loop escape placed the robot at a random free pose instead (the
     /// `escape.resets_after`-th escape within `escape.within_m` of policy driving).

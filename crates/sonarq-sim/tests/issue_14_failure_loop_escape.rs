@@ -15,16 +15,7 @@ use sonarq_sim::{
 };
 
 /// A 5 x 4 m room split by a wall at x = 2.5 with a 0.8 m doorway (y 1.6 to 2.4).
-const DOORWAY: &str = r#"
-name = "doorway"
-[[wall]]
-points = [[0, 0], [5, 0], [5, 4], [0, 4]]
-closed = true
-[[wall]]
-points = [[2.5, 0], [2.5, 1.6]]
-[[wall]]
-points = [[2.5, 2.4], [2.5, 4]]
-"#;
+const DOORWAY: &str = include_str!("data/doorway.toml");
 
 /// Facing the lower jamb of the doorway, 0.5 m from it.
 const AT_THE_JAMB: Pose = Pose::new(2.0, 1.3, 0.0);
