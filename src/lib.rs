@@ -9,7 +9,7 @@
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
 //! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
 //!   stuck or unreliable), [`run`] (the training/evaluation
-//!   loop), [`reward`] (reward terms beyond the paper's), [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`]
+//!   loop) and [`outcome`] (what it produces), [`reward`] (reward terms beyond the paper's), [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`]
 //!   (one whole run), [`worlds`] (shipped worlds and loading a world argument), [`scene`]
 //!   (plain-data views for the recorder), [`error`].
 //!
@@ -20,6 +20,7 @@ pub mod behaviour;
 pub mod config;
 pub mod error;
 pub mod job;
+pub mod outcome;
 pub mod outputs;
 pub mod reward;
 pub mod run;

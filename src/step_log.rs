@@ -8,7 +8,7 @@ use sonarq_record::{Event, EventKind, RecordConfig, RecordStats, Recorder, StepR
 use sonarq_sim::{Env, RecoveryOutcome, StepOutcome};
 
 use crate::error::Result;
-use crate::run::WindowRow;
+use crate::outcome::WindowRow;
 use crate::scene::scene_info;
 
 /// The run's log, if recording is on.

@@ -8,7 +8,7 @@ use sonarq_record::RecordStats;
 use sonarq_sim::{Pose, RecoveryOutcome, RunMetrics, StepOutcome, World};
 
 use crate::config::RunConfig;
-use crate::run::{Progress, RunOutcome, WindowRow};
+use crate::outcome::{Progress, RunOutcome, WindowRow};
 
 /// The figures of a run as it goes: every accumulator counts towards the world the robot is in.
 pub(crate) struct Tally {

@@ -1,0 +1,83 @@
+//! What a run produces before it is written: per-window rows, progress reports and the whole
+//! outcome. Its own module so that the loop ([`crate::run`]) and its helpers (the tally, the
+//! step log) share these types without importing each other.
+
+use serde::Serialize;
+use sonarq_learn::Agent;
+use sonarq_record::RecordStats;
+use sonarq_sim::MetricsSummary;
+
+/// The figures of one learning-curve window (one `metrics.csv` row).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WindowRow {
+    /// 0-based window index.
+    pub window: u64,
+    /// Policy steps completed at the window's end.
+    pub end_step: u64,
+    /// Distance driven by policy actions since the run began, metres.
+    pub cumulative_distance_m: f64,
+    /// The window's own figures.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+}
+
+/// Progress reported to the caller once per window (and at the end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Policy steps done.
+    pub step: u64,
+    /// Policy steps planned.
+    pub total: u64,
+    /// Failures so far.
+    pub failures: u64,
+    /// Metres per failure in the latest window.
+    pub window_m_per_failure: f64,
+}
+
+/// Everything a finished (or interrupted) run produced, before it is written to disk.
+///
+/// `L` is the learner (the paper's Kohonen [`Agent`] by default).
+#[derive(Debug, Clone)]
+pub struct RunOutcome<L = Agent> {
+    /// The learner after the run.
+    pub agent: L,
+    /// Whole-run figures.
+    pub total: MetricsSummary,
+    /// Figures of the final 10 % of the planned steps (`None` if the run stopped before them).
+    pub last_window: Option<MetricsSummary>,
+    /// Whole-run figures of each world, in the order given.
+    pub per_world: Vec<MetricsSummary>,
+    /// The world the run ended in (its index).
+    pub last_world: usize,
+    /// One row per completed (or final partial) window.
+    pub windows: Vec<WindowRow>,
+    /// The robot centre over the last `trajectory_steps` steps (those in the last world).
+    pub trajectory: Vec<[f64; 2]>,
+    /// Where failures happened within those steps.
+    pub failure_points: Vec<[f64; 2]>,
+    /// Wall-clock seconds spent in the loop.
+    pub wall_time_s: f64,
+    /// Whether the stop flag ended the run early.
+    pub interrupted: bool,
+    /// What the MCAP recorder wrote, if recording was on.
+    pub record_stats: Option<RecordStats>,
+}
+
+impl<L> RunOutcome<L> {
+    /// The same outcome with the learner converted (e.g. into an `AnyLearner`).
+    pub fn map_agent<M>(self, f: impl FnOnce(L) -> M) -> RunOutcome<M> {
+        RunOutcome {
+            agent: f(self.agent),
+            total: self.total,
+            last_window: self.last_window,
+            per_world: self.per_world,
+            last_world: self.last_world,
+            windows: self.windows,
+            trajectory: self.trajectory,
+            failure_points: self.failure_points,
+            wall_time_s: self.wall_time_s,
+            interrupted: self.interrupted,
+            record_stats: self.record_stats,
+        }
+    }
+}
