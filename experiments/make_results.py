@@ -252,9 +252,9 @@ SUITE_READING = """How to read the suite (true whatever the numbers above):
 def estimate_minutes(curves: dict[str, Any]) -> str:
     """A rough wall-time figure for the whole page from the measured runs."""
     per_run = sum(r["wall_time_s"][0] for r in curves["learners"]) / len(curves["learners"])
-    # paper setting, learning curves, sensitivity, and the suite (5 variants × 18 worlds × 2
+    # paper setting, learning curves, sensitivity, and the suite (2 variants × 18 worlds × 2
     # noises × 10 seeds, each 1.2 trainings long) at the full budget
-    runs = 80 + 50 + 190 + 5 * 18 * 2 * 10 * 1.2
+    runs = 80 + 50 + 190 + 2 * 18 * 2 * 10 * 1.2
     minutes = max(1, round(per_run * runs / 2 / 60 * 1.5))
     return f"{minutes} minute{'s' if minutes > 1 else ''}"
 

@@ -82,7 +82,9 @@ VARIANTS = {
         ),
     ]
 }
-DEFAULT_VARIANTS = ["paper", "wander", "wander-no-escape", "wander-no-terms", "paper+escape"]
+# What `make results` runs: the paper's agent and the preset (the ablations take as long again
+# each; run them with --variants).
+DEFAULT_VARIANTS = ["paper", "wander"]
 
 
 def shared_maps() -> Path:
@@ -273,7 +275,7 @@ def main() -> None:
     p.add_argument(
         "--variants",
         default=",".join(DEFAULT_VARIANTS),
-        help=f"comma-separated, of: {', '.join(VARIANTS)} [default: all]",
+        help=f"comma-separated, of: {', '.join(VARIANTS)} [default: {','.join(DEFAULT_VARIANTS)}]",
     )
     args = p.parse_args()
     variants = [v.strip() for v in args.variants.split(",") if v.strip()]
