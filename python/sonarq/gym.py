@@ -4,8 +4,11 @@ Importing this module registers ``sonarq/World-v0`` (pass ``world=``) and one id
 world (``sonarq/Corridor-v0``, ``sonarq/LCorridor-v0``, ...). The task is the paper's continuing
 one: ``terminated`` is true on a failure, and the next ``reset()`` runs the recovery rules and
 continues from where the robot is (its info's ``"recovery"`` is ``Env.last_recovery``, the
-failure-loop escape included); ``reset(seed=s)`` restarts from scratch (start pose, RNG
-reseeded); ``options={"restart": True}`` asks for a seeded random free pose.
+failure-loop escape included); ``reset(seed=s)`` restarts from scratch: the RNG reseeded
+with ``s`` and, with ``start="random"`` (the default), the robot at a free pose drawn from
+that RNG, so two seeds give two different rollouts and one seed repeats exactly
+(``start="fixed"``: the world's start pose). ``options={"restart": True}`` asks for a new
+random free pose without reseeding.
 """
 
 from __future__ import annotations
@@ -40,8 +43,10 @@ class SonarqEnv(gymnasium.Env):
     """A sonar robot in a world; reward -1 on a failure (bumper or danger zone), else 0.
 
     Observations are the sonar ranges in metres (``observation="ranges"``) or their coarse
-    coding in [-1, 1] (``observation="coded"``). Keywords other than those below go to
-    ``sonarq.Env`` (robot, sonar_rays, noise_std, ...).
+    coding in [-1, 1] (``observation="coded"``). ``start`` is where ``reset(seed=...)`` puts the
+    robot: ``"random"`` (a free pose drawn from the seed) or ``"fixed"`` (the world's start
+    pose). Keywords other than those below go to ``sonarq.Env`` (``config=``, ``preset=``, or
+    any config key: ``env={"sonar": {"dropout_prob": 0.05}}``, ...).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
@@ -53,10 +58,14 @@ class SonarqEnv(gymnasium.Env):
         observation: str = "ranges",
         render_mode: str | None = None,
         seed: int = 0,
+        start: str = "random",
         **env_options: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if start not in ("random", "fixed"):
+            raise ValueError(f"start must be 'random' or 'fixed', got {start!r}")
+        self._start = start
         self._env = Env(world, seed=seed, **env_options)
         self._seed = seed
         self._observation = observation
@@ -91,6 +100,8 @@ class SonarqEnv(gymnasium.Env):
         info: dict[str, Any] = {}
         if seed is not None or not self._started:
             ranges = self._env.reset(seed=self._seed if seed is None else seed)
+            if self._start == "random":
+                ranges = self._env.reset_random()
         elif self._needs_recovery:
             ranges = self._env.recover()
             info["recovery"] = self._env.last_recovery

@@ -169,3 +169,26 @@ def test_a_bad_reset_seed_is_a_value_error() -> None:
         sonarq.Env("corridor").reset(seed=2**64)
     with pytest.raises(TypeError, match="seed"):
         sonarq.Env("corridor").reset(seed="x")  # type: ignore[arg-type]
+
+
+def test_reset_seeds_draw_different_starts_and_one_seed_repeats() -> None:
+    env = gymnasium.make("sonarq/Office-v0")
+
+    def rollout(seed: int) -> list[float]:
+        obs, _ = env.reset(seed=seed)
+        out = [float(obs.sum())]
+        for _ in range(20):
+            obs, _, terminated, _, _ = env.step(0)
+            out.append(float(obs.sum()))
+            if terminated:
+                env.reset()
+        return out
+
+    assert rollout(3) == rollout(3), "one seed repeats exactly"
+    assert rollout(3) != rollout(4), "two seeds differ"
+    fixed = sgym.SonarqEnv("office", start="fixed")
+    a, _ = fixed.reset(seed=3)
+    b, _ = fixed.reset(seed=4)
+    np.testing.assert_array_equal(a, b)  # the world's start pose, noiseless
+    with pytest.raises(ValueError, match="start"):
+        sgym.SonarqEnv("office", start="anywhere")
