@@ -69,6 +69,10 @@ pub fn expected_cell(
     c: [f64; 2],
 ) -> Expected {
     const TIE: f64 = 1e-7;
+    // A negative reading is ignored (not an echo just behind the transducer).
+    if reading < 0.0 {
+        return Expected::Untouched;
+    }
     let [x, y, theta] = pose;
     let (s, co) = theta.sin_cos();
     let apex = [x + co * beam.x_m - s * beam.y_m, y + s * beam.x_m + co * beam.y_m];
