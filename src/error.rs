@@ -48,6 +48,9 @@ pub enum Error {
     /// An error of the recorder or the plots.
     #[error(transparent)]
     Record(#[from] sonarq_record::RecordError),
+    /// An error of the mapper (`[map]`) or of writing the map's files.
+    #[error(transparent)]
+    Map(#[from] sonarq_map::MapError),
     /// A world argument is neither a file nor a shipped world's name.
     #[error(
         "unknown world {spec:?}: no such file, and not a shipped world ({shipped}); world files have one of the extensions {extensions}"

@@ -7,10 +7,12 @@
 //!   traces, [`Agent`](learn::Agent) and its checkpoints;
 //! - [`sim`] (`sonarq-sim`): worlds, the robot, sonars, motion, failure, recovery, `Env`, `VecEnv`;
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
+//! - [`map`] (`sonarq-map`): the sonar occupancy-grid mapper, its files and metrics;
 //! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
 //!   stuck or unreliable), [`run`] (the training/evaluation
 //!   loop), [`reward`] (reward terms beyond the paper's), [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`]
-//!   (one whole run), [`worlds`] (shipped worlds and loading a world argument), [`scene`]
+//!   (one whole run), [`worlds`] (shipped worlds and loading a world argument), [`mapping`]
+//!   (map building in a run: the mapper fed from the simulator, scored against its world), [`scene`]
 //!   (plain-data views for the recorder), [`error`].
 //!
 //! The command line lives in the `sonarq-cli` crate, not here: this library has no clap,
@@ -20,6 +22,7 @@ pub mod behaviour;
 pub mod config;
 pub mod error;
 pub mod job;
+pub mod mapping;
 pub mod outputs;
 pub mod reward;
 pub mod run;
@@ -31,6 +34,7 @@ pub mod worlds;
 
 pub use sonarq_io as io;
 pub use sonarq_learn as learn;
+pub use sonarq_map as map;
 pub use sonarq_record as record;
 pub use sonarq_sim as sim;
 

@@ -1,5 +1,6 @@
-//! A run's files: `agent.json`, `metrics.csv`, `summary.json`, `trajectory.png`, `learning.png`
-//! (`run.mcap` is written during the run). Every file is written atomically.
+//! A run's files: `agent.json`, `metrics.csv`, `summary.json`, `trajectory.png`, `learning.png`,
+//! with `map.enabled` `map.yaml`, `map.pgm` and `map.png` (`run.mcap` is written during the
+//! run). Every file is written atomically.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -13,6 +14,7 @@ use sonarq_sim::MetricsSummary;
 use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
+use crate::mapping::{MapOutcome, MapSummary};
 use crate::run::{Mode, RunOutcome, WindowRow};
 use crate::worlds::LoadedWorld;
 
@@ -32,8 +34,17 @@ pub mod files {
     pub const MCAP: &str = "run.mcap";
     /// The effective configuration.
     pub const CONFIG: &str = "config.toml";
+    /// The map's metadata, as ROS `map_saver` writes it (`map.enabled`).
+    pub const MAP_YAML: &str = "map.yaml";
+    /// The map's trinary image, binary PGM (`map.enabled`).
+    pub const MAP_PGM: &str = "map.pgm";
+    /// The map with the true walls over it (`map.enabled`).
+    pub const MAP_PNG: &str = "map.png";
+    /// The stem of `map.yaml` and `map.pgm`.
+    pub const MAP_STEM: &str = "map";
     /// Every file a run may write (what `--overwrite` removes before a new run).
-    pub const ALL: [&str; 7] = [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG];
+    pub const ALL: [&str; 10] =
+        [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG, MAP_YAML, MAP_PGM, MAP_PNG];
 }
 
 /// `summary.json`.
@@ -81,6 +92,9 @@ pub struct Summary {
     pub record: Option<RecordStats>,
     /// Each world's name, source and whole-run figures (one entry for a one-world run).
     pub worlds: Vec<WorldFigures>,
+    /// The map of the first world and its figures, if `map.enabled` (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSummary>,
 }
 
 /// One world's part of a run.
@@ -142,6 +156,7 @@ impl Summary {
                     behaviour: Behaviour::of(f, None),
                 })
                 .collect(),
+            map: outcome.map.as_ref().map(|m| m.summary.clone()),
         }
     }
 
@@ -252,8 +267,19 @@ pub fn write_outputs<L: Learner>(
         .collect();
     let title = format!("{}: {} ({} seed {})", world.name(), mode_name(mode), summary.policy, config.seed);
     plot_learning(&dir.join(files::LEARNING), &points, &title)?;
+    if let (Some(map), Some(first)) = (&outcome.map, worlds.first()) {
+        write_map(dir, map, &first.world)?;
+    }
     write(dir, files::SUMMARY, summary.to_json().as_bytes())?;
     Ok(summary)
+}
+
+/// `map.pgm`, `map.yaml` (ROS `map_saver`'s pair) and `map.png` (the true walls of `world`
+/// over the map).
+fn write_map(dir: &Path, map: &MapOutcome, world: &sonarq_sim::World) -> Result<()> {
+    map.mapper.write_ros_map(dir, files::MAP_STEM)?;
+    map.mapper.write_png(&dir.join(files::MAP_PNG), world.segments())?;
+    Ok(())
 }
 
 fn mode_name(mode: Mode) -> &'static str {

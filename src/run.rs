@@ -13,6 +13,7 @@ use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, World, env_rng};
 
 use crate::config::ValidConfig;
 use crate::error::{Error, Result};
+use crate::mapping::{MapOutcome, RunMap};
 use crate::step_log::StepLog;
 use crate::tally::Tally;
 
@@ -80,6 +81,8 @@ pub struct RunOutcome<L = Agent> {
     pub interrupted: bool,
     /// What the MCAP recorder wrote, if recording was on.
     pub record_stats: Option<RecordStats>,
+    /// The map of the first world and its figures, if `map.enabled`.
+    pub map: Option<MapOutcome>,
 }
 
 impl<L> RunOutcome<L> {
@@ -97,6 +100,7 @@ impl<L> RunOutcome<L> {
             wall_time_s: self.wall_time_s,
             interrupted: self.interrupted,
             record_stats: self.record_stats,
+            map: self.map,
         }
     }
 }
@@ -116,7 +120,8 @@ pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
 /// `agent.epsilon_decay_steps`, and learns from the `[reward]` terms; the readings pass through
 /// the `coding.min_of_last` filter (cleared after every recovery and jump) before coding.
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
-/// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
+/// `mcap_path` turns recording on (with `config.record`); `map.enabled` maps the first world
+/// ([`crate::mapping`]); `stop` is polled every step (Ctrl-C);
 /// `progress` is called after every window.
 pub fn run<L: Learner>(
     worlds: &[Arc<World>],
@@ -143,6 +148,7 @@ pub fn run<L: Learner>(
     let mut filter = RangeFilter::new(coder.min_of_last, envs[0].num_sonars())?;
     let mut log = StepLog::open(mcap_path, &config.record, &envs[0])?;
     let mut tally = Tally::new(worlds, config);
+    let mut map = RunMap::open(config, &envs[0])?;
     let mut x = coder.code(filter.apply(envs[0].readings())?)?;
     // The reward of the previous action, which `step` learns from (0 after a failure's update).
     let mut reward = 0.0;
@@ -164,6 +170,7 @@ pub fn run<L: Learner>(
         let logged = log.before_step(step, current, env);
         let outcome = env.step(d.action)?;
         tally.record_step(step, &outcome, env.pose());
+        map.observe(current, env)?;
         if logged {
             log.after_step(step, env, &d, agent.q_row(d.cluster), &outcome, &x)?;
         }
@@ -181,6 +188,7 @@ pub fn run<L: Learner>(
             reward = 0.0;
             let recovery = env.recover()?;
             tally.record_recovery(&recovery, env.pose());
+            map.observe(current, env)?;
             filter.clear();
             coder.code_into(filter.apply(env.readings())?, &mut x)?;
             if logged {
@@ -205,6 +213,7 @@ pub fn run<L: Learner>(
             reward = 0.0;
             filter.clear();
             coder.code_into(filter.apply(envs[current].readings())?, &mut x)?;
+            map.placed(current, &envs[current])?;
         }
         if let Some(row) = tally.end_of_step(step) {
             log.window(&row)?;
@@ -220,7 +229,9 @@ pub fn run<L: Learner>(
         progress(&tally.progress(tally.steps(), &row));
     }
     let record_stats = log.finish()?;
-    Ok(tally.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
+    let mut outcome = tally.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats);
+    outcome.map = map.finish()?;
+    Ok(outcome)
 }
 
 /// Moves the robot on to the world after `current`, at its start pose (or a seeded random free

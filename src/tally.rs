@@ -146,6 +146,8 @@ impl Tally {
             wall_time_s,
             interrupted,
             record_stats,
+            // The loop adds its map, which the tally does not keep.
+            map: None,
         }
     }
 }

@@ -36,6 +36,9 @@
 //!
 //! [worlds]                 # several worlds: switch_every; restarts: restart_every
 //! switch_every = 10000
+//!
+//! [map]                    # sonarq_map::MapConfig: occupancy-grid mapping (train --map)
+//! enabled = false          # resolution_m, l_free, l_occ, ..., [map.odometry] noise
 //! ```
 //!
 //! A preset ([`presets`], `--preset wander`) is a layer under the file and the flags.
@@ -48,6 +51,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
+use sonarq_map::{MapConfig, MapError};
 use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
@@ -90,6 +94,9 @@ pub struct RunConfig {
     pub record: RecordConfig,
     /// How a run moves between worlds, and its restarts.
     pub worlds: WorldsConfig,
+    /// Map building while the robot drives (`enabled`, the grid, the sensor model, odometry
+    /// noise): `map.yaml`, `map.pgm`, `map.png` and `summary.json`'s `map`.
+    pub map: MapConfig,
 }
 
 /// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
@@ -135,6 +142,7 @@ impl Default for RunConfig {
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
             worlds: WorldsConfig::default(),
+            map: MapConfig::default(),
         }
     }
 }
@@ -173,6 +181,7 @@ impl RunConfig {
         self.env.validate().map_err(|e| sim_field("env", e))?;
         self.reward.validate(self.env.actions.len(), self.env.danger_zone_m)?;
         self.record.validate().map_err(|e| record_field("record", e))?;
+        self.map.validate().map_err(map_field)?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {
             return Err(Error::invalid(
@@ -263,6 +272,14 @@ fn record_field(table: &str, err: RecordError) -> Error {
     }
 }
 
+/// A mapper validation error (its fields are already dotted: `map.resolution_m`).
+fn map_field(err: MapError) -> Error {
+    match err {
+        MapError::Config { field, value, reason } => Error::invalid(&dotted("map", field), value, reason),
+        other => Error::Map(other),
+    }
+}
+
 /// `table.field`, unless `field` already starts with the table (or carries a `Type::` prefix).
 fn dotted(table: &str, field: &str) -> String {
     let field = field.rsplit("::").next().unwrap_or(field);
@@ -335,5 +352,24 @@ mod tests {
         c.record.chunk_bytes = 1;
         let msg = c.validate().unwrap_err().to_string();
         assert!(msg.contains("`record.chunk_bytes` = 1"), "{msg}");
+        let mut c = RunConfig::default();
+        c.map.resolution_m = 0.0;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`map.resolution_m` = 0"), "{msg}");
+        let mut c = RunConfig::default();
+        c.map.odometry.rot_per_m = -1.0;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`map.odometry.rot_per_m` = -1"), "{msg}");
+    }
+
+    #[test]
+    fn the_map_table_parses_with_defaults_for_missing_keys() {
+        let c =
+            RunConfig::from_toml_str("[map]\nenabled = true\n[map.odometry]\ntrans_per_m = 0.05\n", "c.toml")
+                .unwrap();
+        assert!(c.map.enabled);
+        assert_eq!((c.map.resolution_m, c.map.odometry.trans_per_m), (0.05, 0.05));
+        let err = RunConfig::from_toml_str("[map]\nresolution = 0.1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("c.toml:2:") && err.contains("resolution"), "{err}");
     }
 }

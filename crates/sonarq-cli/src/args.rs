@@ -14,7 +14,7 @@ use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 9] = [
+pub const FLAG_KEYS: [(&str, &str); 10] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -24,10 +24,12 @@ pub const FLAG_KEYS: [(&str, &str); 9] = [
     ("--learner", "learner"),
     ("--robot", "env.robot.preset"),
     ("--record", "record.every"),
+    ("--map", "map.enabled"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
 #[derive(Debug, Clone, Args)]
+#[expect(clippy::struct_excessive_bools, reason = "clap switches, each independent of the others")]
 pub struct RunArgs {
     /// The worlds to run in (repeatable).
     #[arg(
@@ -96,6 +98,10 @@ pub struct RunArgs {
     /// [default: every 10].
     #[arg(long, value_name = "off|every|K", value_parser = parse_record)]
     pub record: Option<u64>,
+    /// Build an occupancy-grid map of the (first) world from the sonars (map.enabled):
+    /// `map.yaml` + `map.pgm` (ROS `map_server`), `map.png`, and summary.json's `map` figures.
+    #[arg(long)]
+    pub map: bool,
     /// Any config key, as KEY=VALUE with a TOML value (e.g. `--set agent.eta=0.02 --set
     /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -156,6 +162,7 @@ impl RunArgs {
         push("--learner", self.learner.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
+        push("--map", self.map.then_some(Value::Bool(true)));
         v
     }
 }

@@ -125,6 +125,17 @@ pub fn print_summary(summary: &Summary, out: &Path, quiet: bool) {
         );
     }
     eprintln!("behaviour: {}", summary.behaviour.name());
+    if let Some(map) = &summary.map {
+        let pct = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{:.0} %", 100.0 * v));
+        let m = &map.metrics;
+        eprintln!(
+            "map of {}: occupied precision {}, recall {}, {} of the free space explored",
+            map.world,
+            pct(m.occupied_precision),
+            pct(m.occupied_recall),
+            pct(m.explored_free_fraction)
+        );
+    }
     eprintln!("outputs in {}", out.display());
 }
 

@@ -34,6 +34,9 @@ pub const MAX_THICKNESS_M: f64 = 10.0;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MapConfig {
+    /// Whether a run builds a map (`train --map`); the [`crate::Mapper`] itself ignores it.
+    /// Default false.
+    pub enabled: bool,
     /// Side of a square cell in metres, within [`MIN_RESOLUTION_M`, `MAX_RESOLUTION_M`].
     /// Default 0.05.
     pub resolution_m: f64,
@@ -71,6 +74,7 @@ pub struct MapConfig {
 impl Default for MapConfig {
     fn default() -> Self {
         Self {
+            enabled: false,
             resolution_m: 0.05,
             margin_m: 0.5,
             l_free: -0.4,

@@ -20,7 +20,7 @@ pub struct MapMetrics {
     pub occupied_recall: Option<f64>,
     /// `explored_free_cells / true_free_cells`: the share of the true free space the map knows
     /// (mapped free or occupied).
-    pub explored_fraction: Option<f64>,
+    pub explored_free_fraction: Option<f64>,
     /// Cells the map calls occupied.
     pub mapped_occupied_cells: u64,
     /// Cells the map calls free.
@@ -64,7 +64,7 @@ impl MapMetrics {
         Ok(Self {
             occupied_precision: ratio(matched_occupied_cells, mapped_occupied_cells),
             occupied_recall: ratio(matched_boundary_cells, truth.boundary_cells()),
-            explored_fraction: ratio(explored_free_cells, truth.free_cells()),
+            explored_free_fraction: ratio(explored_free_cells, truth.free_cells()),
             mapped_occupied_cells,
             mapped_free_cells: cells.iter().filter(|&&c| c == Occupancy::Free).count() as u64,
             matched_occupied_cells,

@@ -1,6 +1,8 @@
 //! [`Truth`]: the real world on the map's grid — the cells the obstacles' outline passes
 //! through, and the free cells — for [`crate::MapMetrics`].
 
+use std::collections::VecDeque;
+
 use crate::error::{MapError, Result};
 use crate::grid::GridSpec;
 use crate::raster::segments_mask;
@@ -15,7 +17,9 @@ use crate::raster::segments_mask;
 /// grid (0.5 m cells, reachable free space):
 /// `|x, y| fg.cell_of(x, y).is_some_and(|i| fg.is_free(i))` with `fg = world.free_grid()`, one
 /// lookup per map cell; `world.point_clearance(x, y) > 0.0` is exact at the map's resolution but
-/// costs a distance query per cell.
+/// costs a distance query per cell. [`Truth::from_reachable`] needs neither: the free space is
+/// what a flood from points known to be free reaches without crossing a boundary cell, exact
+/// at the map's resolution for worlds whose walls are outlines (zero-thickness polylines).
 #[derive(Debug, Clone)]
 pub struct Truth {
     grid: GridSpec,
@@ -43,6 +47,37 @@ impl Truth {
             })
             .collect();
         Self::from_free_cells(grid, segments, free)
+    }
+
+    /// The truth on `grid` whose free space is every cell reached from the cells of `seeds`
+    /// (points in metres known to be free, e.g. the centres of a simulator's reachable coverage
+    /// cells) by steps to the four side neighbours that never enter a boundary cell. A
+    /// segment's cells are a side-connected chain, so the flood never crosses a wall; boundary
+    /// cells are not free. Seeds off the grid or on a boundary cell are skipped.
+    ///
+    /// # Errors
+    /// [`MapError::Input`] for a non-finite segment.
+    pub fn from_reachable(grid: &GridSpec, segments: &[[f64; 4]], seeds: &[[f64; 2]]) -> Result<Self> {
+        let boundary = segments_mask(grid, segments)?;
+        let mut free = vec![false; grid.len()];
+        let mut queue = VecDeque::new();
+        for &[x, y] in seeds {
+            if let Some(i) = grid.cell_of(x, y).filter(|&i| !boundary[i] && !free[i]) {
+                free[i] = true;
+                queue.push_back(i);
+            }
+        }
+        let w = grid.width();
+        while let Some(i) = queue.pop_front() {
+            let (ix, iy) = ((i % w) as i64, (i / w) as i64);
+            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+                if let Some(j) = grid.index(ix + dx, iy + dy).filter(|&j| !boundary[j] && !free[j]) {
+                    free[j] = true;
+                    queue.push_back(j);
+                }
+            }
+        }
+        Ok(Self { grid: *grid, boundary_cells: count(&boundary), free_cells: count(&free), boundary, free })
     }
 
     /// The truth on `grid` with free space given as one flag per cell, in [`GridSpec`]'s cell

@@ -21,7 +21,7 @@ fn a_map_that_is_the_truth_scores_one_everywhere() {
     let m = MapMetrics::compute(&truth, &cells).expect("same grid");
     assert_eq!(m.occupied_precision, Some(1.0));
     assert_eq!(m.occupied_recall, Some(1.0));
-    assert_eq!(m.explored_fraction, Some(1.0));
+    assert_eq!(m.explored_free_fraction, Some(1.0));
     assert_eq!(m.mapped_occupied_cells, truth.boundary_cells());
     assert_eq!(m.true_free_cells, 80 * 60, "the 4 m × 3 m room's cells");
     // The walls' cells: two rows of 80 and two columns of 60 cells, sharing corners, plus the
@@ -37,7 +37,7 @@ fn an_empty_map_has_no_precision_no_recall_and_nothing_explored() {
     let m = map.metrics(&truth).expect("same grid");
     assert_eq!(m.occupied_precision, None, "no occupied cell: precision undefined");
     assert_eq!(m.occupied_recall, Some(0.0));
-    assert_eq!(m.explored_fraction, Some(0.0));
+    assert_eq!(m.explored_free_fraction, Some(0.0));
     assert_eq!((m.mapped_occupied_cells, m.mapped_free_cells, m.explored_free_cells), (0, 0, 0));
     let json = serde_json::to_string(&m).expect("serialises");
     assert!(json.contains("\"occupied_precision\":null"), "{json}");
@@ -57,7 +57,7 @@ fn occupied_cells_one_cell_off_still_match_and_two_off_do_not() {
     assert_eq!((near.occupied_precision, near.occupied_recall), (Some(1.0), Some(1.0)));
     let far = MapMetrics::compute(&truth, &row(22)).expect("same grid");
     assert_eq!((far.occupied_precision, far.occupied_recall), (Some(0.0), Some(0.0)));
-    assert_eq!(far.explored_fraction, Some(40.0 / 1600.0), "one known row of 40 cells");
+    assert_eq!(far.explored_free_fraction, Some(40.0 / 1600.0), "one known row of 40 cells");
 }
 
 #[test]
@@ -69,8 +69,11 @@ fn a_scanned_box_room_finds_every_wall_and_most_occupied_cells_are_on_one() {
     let (map, walls) = scanned_box_room(&MapConfig::default(), 4.0, 3.0, &poses);
     let truth = Truth::from_free_fn(map.grid(), &walls, inside_room).expect("truth");
     let m = map.metrics(&truth).expect("same grid");
-    let (p, r, e) =
-        (m.occupied_precision.expect("p"), m.occupied_recall.expect("r"), m.explored_fraction.expect("e"));
+    let (p, r, e) = (
+        m.occupied_precision.expect("p"),
+        m.occupied_recall.expect("r"),
+        m.explored_free_fraction.expect("e"),
+    );
     // A 15° cone marks its whole arc at the nearest echo, so walls seen obliquely leave arcs in
     // the room that only later free passes erase: sonar maps are blurrier than the truth.
     assert!(p > 0.6, "precision {p}: {m:?}");
@@ -111,4 +114,21 @@ fn segments_are_clipped_to_the_grid_and_diagonals_stay_connected() {
         let neighbours = cells.iter().filter(|d| (d[0] - c[0]).abs() + (d[1] - c[1]).abs() == 1).count();
         assert!(neighbours >= 1, "{c:?} is isolated in {cells:?}");
     }
+}
+
+#[test]
+fn the_reachable_truth_floods_the_room_and_stops_at_its_walls() {
+    let grid = room_grid();
+    let walls = box_walls(0.0, 0.0, 4.0, 3.0);
+    let truth = Truth::from_reachable(&grid, &walls, &[[2.0, 1.5]]).expect("truth");
+    let by_fn = Truth::from_free_fn(&grid, &walls, inside_room).expect("truth");
+    let inside_not_wall =
+        by_fn.free().iter().zip(by_fn.boundary()).filter(|&(&f, &b)| f && !b).count() as u64;
+    assert_eq!(truth.free_cells(), inside_not_wall, "the room's cells but its wall cells");
+    assert!(truth.free().iter().zip(truth.boundary()).all(|(&f, &b)| !(f && b)), "no wall cell is free");
+    let [x, y] = [4.3, 1.5];
+    let outside = grid.cell_of(x, y).expect("on the map");
+    assert!(!truth.free()[outside], "the flood does not cross the wall to ({x}, {y})");
+    let none = Truth::from_reachable(&grid, &walls, &[[-9.0, 0.0], [0.0, 0.0]]).expect("truth");
+    assert_eq!(none.free_cells(), 0, "seeds off the map or on a wall are skipped");
 }

@@ -7,6 +7,7 @@ use pyo3::exceptions::{
 };
 use sonarq::config::KeyProblem;
 use sonarq::learn::LearnError;
+use sonarq::map::MapError;
 use sonarq::record::RecordError;
 use sonarq::sim::SimError;
 
@@ -22,6 +23,9 @@ pub enum BindError {
     /// An error of the recorder or the plots.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// An error of the mapper or of writing a map.
+    #[error(transparent)]
+    Map(#[from] MapError),
     /// An argument with the right type but a bad value (shape, range, name).
     #[error("{0}")]
     Value(String),
@@ -69,12 +73,15 @@ impl From<BindError> for PyErr {
             BindError::Learn(LearnError::Io { source, .. })
             | BindError::Sim(SimError::Io { source, .. })
             | BindError::Record(RecordError::Io { source, .. })
+            | BindError::Map(MapError::Io { source, .. })
             | BindError::Io { source, .. }
             | BindError::Os(source) => io_error(message, source.kind()),
             BindError::Sim(SimError::NeedsRecovery) | BindError::State(_) => PyRuntimeError::new_err(message),
-            BindError::Learn(_) | BindError::Sim(_) | BindError::Record(_) | BindError::Value(_) => {
-                PyValueError::new_err(message)
-            }
+            BindError::Learn(_)
+            | BindError::Sim(_)
+            | BindError::Record(_)
+            | BindError::Map(_)
+            | BindError::Value(_) => PyValueError::new_err(message),
             BindError::Type(_) => PyTypeError::new_err(message),
             BindError::Python(err) => err,
         }
@@ -89,6 +96,7 @@ pub fn from_facade(err: sonarq::Error) -> BindError {
         sonarq::Error::Learn(e) => BindError::Learn(e),
         sonarq::Error::Sim(e) => BindError::Sim(e),
         sonarq::Error::Record(e) => BindError::Record(e),
+        sonarq::Error::Map(e) => BindError::Map(e),
         sonarq::Error::Io { path, source } => BindError::Io { path: path.display().to_string(), source },
         sonarq::Error::Key { problem: KeyProblem::Unknown | KeyProblem::Type, .. } => {
             BindError::Type(err.to_string())

@@ -116,12 +116,19 @@ fn every_parameter_flag_is_its_key() {
         ("--learner", "grow"),
         ("--robot", "disc"),
         ("--record", "3"),
+        // A switch: no value, it sets its key to true.
+        ("--map", ""),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
         let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map(|(_, k)| *k).expect("listed");
-        let by_flag = print_config(&[flag, value]);
-        let literal = if value.parse::<f64>().is_ok() { value.to_owned() } else { format!("\"{value}\"") };
+        let (by_flag, literal) = if value.is_empty() {
+            (print_config(&[flag]), "true".to_owned())
+        } else {
+            let literal =
+                if value.parse::<f64>().is_ok() { value.to_owned() } else { format!("\"{value}\"") };
+            (print_config(&[flag, value]), literal)
+        };
         assert_eq!(by_flag, print_config(&["--set", &format!("{key}={literal}")]), "{flag} = {key}");
     }
 }

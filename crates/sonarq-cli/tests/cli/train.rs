@@ -214,7 +214,7 @@ fn ctrl_c_ends_the_run_with_every_output_valid() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
-        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .args(["--steps", "100000000", "--map", "--quiet", "--out", &out_arg(&out)])
         .spawn()
         .unwrap();
     // Wait until the run is under way (run.mcap is created at the start), then interrupt it.
@@ -240,6 +240,8 @@ fn ctrl_c_ends_the_run_with_every_output_valid() {
     sonarq::learn::Agent::load(&out.join("agent.json")).expect("a valid checkpoint");
     let mcap = std::fs::read(out.join("run.mcap")).unwrap();
     assert!(mcap.ends_with(b"\x89MCAP0\r\n"), "the MCAP footer was written");
+    assert!(s["map"]["occupied_recall"].as_f64().is_some(), "the map's figures: {}", s["map"]);
+    sonarq::LoadedWorld::resolve(&out.join("map.yaml").display().to_string()).expect("the map is whole");
 }
 
 #[test]
@@ -288,7 +290,7 @@ fn two_runs_on_one_folder_do_not_mix_the_second_fails_at_once() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
-        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .args(["--steps", "100000000", "--map", "--quiet", "--out", &out_arg(&out)])
         .spawn()
         .unwrap();
     let started = std::time::Instant::now();
