@@ -7,6 +7,7 @@ Q-table with replacing eligibility traces learns which move to make (Macek, Petr
 from sonarq._sonarq import (
     Agent,
     Env,
+    Mapper,
     VecEnv,
     World,
     __version__,
@@ -19,6 +20,7 @@ from sonarq._sonarq import (
 __all__ = [
     "Agent",
     "Env",
+    "Mapper",
     "VecEnv",
     "World",
     "__version__",

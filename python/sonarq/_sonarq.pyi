@@ -1,5 +1,6 @@
 """Type stubs of the native module ``sonarq._sonarq``."""
 
+import pathlib
 from os import PathLike
 from typing import Any, final
 
@@ -7,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "cli", "coarse_code", "config", "train"]
+__all__ = ["Agent", "Env", "Mapper", "VecEnv", "World", "__version__", "cli", "coarse_code", "config", "train"]
 __version__: str
 
 _Path = str | PathLike[str]
@@ -170,6 +171,41 @@ class Env:
     @property
     def world(self) -> World:
         """The world."""
+
+@final
+class Mapper:
+    """A log-odds occupancy grid built from an ``Env``'s sonar readings (``train --map``'s mapper).
+
+    ``world_or_bounds`` is a world (``World``, path or shipped name: its bounds) or
+    ``[x_min, y_min, x_max, y_max]`` in metres; keywords are the ``[map]`` table's keys
+    (``resolution_m=0.05``, ``l_occ``, ``l_free``, ...).
+    """
+
+    def __new__(cls, world_or_bounds: _World | npt.ArrayLike, **keywords: Any) -> Self: ...
+    def update(self, env: Env, *, pose: tuple[float, float, float] | None = None) -> None:
+        """Add ``env``'s latest readings at its pose (or at ``pose``, metres and radians)."""
+    def to_numpy(self, *, log_odds: bool = False) -> npt.NDArray[np.float32]:
+        """Occupancy probabilities (or natural log-odds), shape ``shape``, row 0 the bottom row."""
+    def save(self, path: _Path) -> tuple[pathlib.Path, pathlib.Path]:
+        """Write ``<stem>.yaml`` + ``<stem>.pgm`` as ROS ``map_saver`` does; the two paths."""
+    def save_png(self, path: _Path, *, world: _World | None = None) -> None:
+        """Write the map as a PNG, with ``world``'s true walls over it when given."""
+    def metrics(self, world: _World) -> dict[str, Any]:
+        """Occupied precision and recall, explored free fraction, and their cell counts."""
+    def clear(self) -> None:
+        """Forget everything: every cell back to unknown."""
+    @property
+    def resolution_m(self) -> float:
+        """Cell side, metres."""
+    @property
+    def origin(self) -> tuple[float, float]:
+        """The lower-left corner of cell (0, 0), metres."""
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(height, width)`` in cells."""
+    @property
+    def updates(self) -> int:
+        """How many updates were applied."""
 
 @final
 class VecEnv:

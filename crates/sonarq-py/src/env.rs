@@ -69,7 +69,7 @@ type StepResult<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, Bound<'py, PyDict>
 /// One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
 #[pyclass(name = "Env", module = "sonarq._sonarq")]
 pub struct PyEnv {
-    inner: Env,
+    pub(crate) inner: Env,
     seed: u64,
     external_resets: u64,
 }

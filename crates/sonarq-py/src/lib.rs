@@ -1,7 +1,7 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
 //! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`](mod@env)
-//! (`Env`, `VecEnv`), [`train`] (`train`, `config`), [`config`] (keywords → the one config
+//! (`Env`, `VecEnv`), [`mapper`] (`Mapper`), [`train`] (`train`, `config`), [`config`] (keywords → the one config
 //! schema), [`arrays`] (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 
 use pyo3::prelude::*;
@@ -12,6 +12,7 @@ pub mod coding;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod mapper;
 pub mod train;
 pub mod world;
 
@@ -23,6 +24,7 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::PyWorld>()?;
     m.add_class::<env::PyEnv>()?;
     m.add_class::<env::PyVecEnv>()?;
+    m.add_class::<mapper::PyMapper>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::evaluate, m)?)?;
