@@ -8,7 +8,19 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["Agent", "Env", "Mapper", "VecEnv", "World", "__version__", "cli", "coarse_code", "config", "train"]
+__all__ = [
+    "Agent",
+    "Env",
+    "Mapper",
+    "VecEnv",
+    "World",
+    "__version__",
+    "cli",
+    "coarse_code",
+    "config",
+    "evaluate",
+    "train",
+]
 __version__: str
 
 _Path = str | PathLike[str]

@@ -24,14 +24,14 @@ def box() -> sonarq.World:
     return sonarq.World.from_toml(BOX, source="box.toml")
 
 
-def scanned(world: sonarq.World, turns: int = 72) -> sonarq.Mapper:
-    """A map of ``world`` from its start pose, turning in place in 5 degree steps."""
+def scanned(world: sonarq.World, spots: tuple[tuple[float, float], ...] = ((2.0, 1.5),)) -> sonarq.Mapper:
+    """A map of ``world`` from each of ``spots``, turning in place in 5 degree steps there."""
     env = sonarq.Env(world)
     mapper = sonarq.Mapper(world)
-    x, y, _ = env.pose
-    for k in range(turns):
-        env.set_pose(x, y, np.deg2rad(5.0 * k))
-        mapper.update(env)
+    for x, y in spots:
+        for k in range(72):
+            env.set_pose(x, y, np.deg2rad(5.0 * k))
+            mapper.update(env)
     return mapper
 
 
@@ -60,7 +60,8 @@ def test_updates_free_the_room_and_mark_its_walls(box: sonarq.World) -> None:
     lo = mapper.to_numpy(log_odds=True)
     np.testing.assert_allclose(p, 1.0 - 1.0 / (1.0 + np.exp(lo)), rtol=1e-6, atol=1e-7)
     m = mapper.metrics(box)
-    assert m["occupied_recall"] > 0.9 and m["explored_free_fraction"] > 0.9, m
+    # One spot, turning: the front cones reach every wall, the corners least.
+    assert m["occupied_recall"] > 0.8 and m["explored_free_fraction"] > 0.9, m
     assert 0.0 < m["occupied_precision"] <= 1.0, m
 
 
@@ -73,21 +74,31 @@ def test_a_given_pose_overrides_the_envs(box: sonarq.World) -> None:
 
 
 def test_the_saved_map_loads_back_as_a_world(box: sonarq.World, tmp_path) -> None:
-    mapper = scanned(box)
+    # From four spots, so that the cells under the robot at the room's centre are seen too (an
+    # unknown cell is an obstacle of the loaded world, as in ROS).
+    mapper = scanned(box, ((1.2, 1.0), (2.8, 1.0), (1.2, 2.0), (2.8, 2.0)))
     yaml, pgm = mapper.save(tmp_path / "room")
     assert (yaml.name, pgm.name) == ("room.yaml", "room.pgm")
     assert pgm.read_bytes().startswith(b"P5\n# CREATOR: map_saver.cpp 0.050 m/pix\n")
     assert mapper.save(tmp_path / "again.yaml")[0] == tmp_path / "again.yaml"
     world = sonarq.World.load(yaml)
     assert len(world.segments) > 0
-    x0, y0, x1, y1 = world.bounds
-    assert -0.2 <= x0 and x1 <= 4.2 and -0.2 <= y0 and y1 <= 3.2, world.bounds
+    np.testing.assert_allclose(world.bounds, [-0.5, -0.5, 4.5, 3.5], atol=0.051)
+    # The mapped room is free space of the loaded world, its wall where the true one is.
+    env = sonarq.Env(world)
+    ranges = env.set_pose(2.0, 1.5, 0.0)
+    ahead = ranges[3:5]  # the two forward sonars of the p2dx ring, 0.17 m ahead of the centre
+    # Within 0.25 m: a 15 degree cone marks its whole arc at the nearest echo, so a sonar map's
+    # walls are blurred inwards, and the loaded world's sonars see the nearest such arc.
+    np.testing.assert_allclose(ahead, 4.0 - 2.0 - 0.17, atol=0.25)
     mapper.save_png(tmp_path / "room.png", world=box)
     assert (tmp_path / "room.png").read_bytes().startswith(b"\x89PNG")
 
 
 def test_train_with_map_reports_the_maps_figures(tmp_path) -> None:
-    summary = sonarq.train(world="corridor", steps=2000, record={"every": 0}, map={"enabled": True}, out=tmp_path / "run")
+    summary = sonarq.train(
+        world="corridor", steps=2000, record={"every": 0}, map={"enabled": True}, out=tmp_path / "run"
+    )
     m = summary["map"]
     assert m["world"] == "corridor loop"
     for key in ("occupied_precision", "occupied_recall", "explored_free_fraction"):
