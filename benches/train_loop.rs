@@ -3,6 +3,9 @@
 //! with the default `RunConfig` (p2dx robot, 5-ray 15° sonar cones, N = 30) on
 //! `worlds/corridor.toml`, recording off, in steady state after a 100 000-step warm-up.
 //!
+//! `corridor_map` is the same loop with `map.enabled` (issue 19: the mapper updated after every
+//! step and recovery, its truth and metrics once per call): target ≤ 2× `corridor_default`.
+//!
 //! Run: `cargo bench --bench train_loop`. Target (issue 8): ≥ 150 000 steps/s on one core.
 //! As in `env_step`, the time measured is the benchmark thread's CPU time (see `common`; the
 //! loop is single-threaded), so other load on a shared machine does not inflate it.
@@ -49,14 +52,17 @@ fn train_loop(c: &mut Criterion) {
     let mut group = c.benchmark_group("train_loop");
     group.throughput(Throughput::Elements(STEPS_PER_CALL));
     group.sample_size(30);
-    group.bench_function("corridor_default", |b| {
-        b.iter_custom(|iters| {
-            common::time_on_cpu(iters, || {
-                let a = agent.take().expect("the agent is put back after every call");
-                agent = Some(train(&world, &mut config, a, STEPS_PER_CALL));
-            })
+    for (name, map) in [("corridor_default", false), ("corridor_map", true)] {
+        config.map.enabled = map;
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                common::time_on_cpu(iters, || {
+                    let a = agent.take().expect("the agent is put back after every call");
+                    agent = Some(train(&world, &mut config, a, STEPS_PER_CALL));
+                })
+            });
         });
-    });
+    }
     group.finish();
 }
 
