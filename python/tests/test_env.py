@@ -12,22 +12,6 @@ import sonarq
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-BOX = """
-name = "box"
-[start]
-x = 2.0
-y = 1.5
-theta_deg = 0
-[[wall]]
-points = [[0, 0], [4, 0], [4, 3], [0, 3]]
-closed = true
-"""
-
-
-@pytest.fixture
-def box() -> sonarq.World:
-    return sonarq.World.from_toml(BOX, source="box.toml")
-
 
 def test_world_geometry(box: sonarq.World) -> None:
     np.testing.assert_allclose(box.bounds, [0, 0, 4, 3])

@@ -7,22 +7,6 @@ import numpy as np
 import pytest
 import sonarq
 
-BOX = """
-name = "box"
-[start]
-x = 2.0
-y = 1.5
-theta_deg = 0
-[[wall]]
-points = [[0, 0], [4, 0], [4, 3], [0, 3]]
-closed = true
-"""
-
-
-@pytest.fixture
-def box() -> sonarq.World:
-    return sonarq.World.from_toml(BOX, source="box.toml")
-
 
 def scanned(world: sonarq.World, spots: tuple[tuple[float, float], ...] = ((2.0, 1.5),)) -> sonarq.Mapper:
     """A map of ``world`` from each of ``spots``, turning in place in 5 degree steps there."""
