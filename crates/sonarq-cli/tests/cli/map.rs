@@ -3,7 +3,7 @@
 
 use sonarq::LoadedWorld;
 
-use crate::common::{summary, train};
+use crate::common::{eval, summary, train};
 
 #[test]
 fn train_map_writes_a_ros_map_that_loads_back_as_a_world() {
@@ -58,4 +58,27 @@ fn a_bad_map_key_names_it() {
     let o = train(&["--map", "--set", "map.resolution_m=0", "--steps", "10", "--print-config"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("`map.resolution_m` = 0"), "{err}");
+}
+
+#[test]
+fn eval_map_maps_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = eval(&[
+        "--untrained",
+        "--map",
+        "--steps",
+        "500",
+        "--record",
+        "off",
+        "--quiet",
+        "--out",
+        &out.display().to_string(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("map.yaml").exists() && out.join("map.png").exists());
+    assert_eq!(
+        summary(&out)["map"]["updates"].as_u64(),
+        Some(1 + 500 + summary(&out)["failures"].as_u64().unwrap())
+    );
 }
