@@ -1,11 +1,13 @@
 //! What a run produces before it is written: per-window rows, progress reports and the whole
-//! outcome. Its own module so that the loop ([`crate::run`]) and its helpers (the tally, the
+//! outcome. Its own module so that the loop (`run`) and its helpers (the tally, the
 //! step log) share these types without importing each other.
 
 use serde::Serialize;
 use sonarq_learn::Agent;
 use sonarq_record::RecordStats;
 use sonarq_sim::MetricsSummary;
+
+use crate::mapping::MapOutcome;
 
 /// The figures of one learning-curve window (one `metrics.csv` row).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -61,6 +63,8 @@ pub struct RunOutcome<L = Agent> {
     pub interrupted: bool,
     /// What the MCAP recorder wrote, if recording was on.
     pub record_stats: Option<RecordStats>,
+    /// The map of the first world and its figures, if `map.enabled`.
+    pub map: Option<MapOutcome>,
 }
 
 impl<L> RunOutcome<L> {
@@ -78,6 +82,7 @@ impl<L> RunOutcome<L> {
             wall_time_s: self.wall_time_s,
             interrupted: self.interrupted,
             record_stats: self.record_stats,
+            map: self.map,
         }
     }
 }

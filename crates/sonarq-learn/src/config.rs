@@ -75,7 +75,9 @@ pub struct AgentConfig {
     pub epsilon: f64,
     /// With `epsilon_greedy`, a training run lowers ε linearly from `epsilon` to 0 over this
     /// many policy steps, then acts greedily ([`AgentConfig::epsilon_at`]); 0 (the default) keeps
-    /// ε constant.
+    /// ε constant. Not written when 0, so checkpoints and configs of runs without a schedule
+    /// stay byte for byte what earlier versions wrote and read.
+    #[serde(skip_serializing_if = "is_zero")]
     pub epsilon_decay_steps: u64,
     /// Temperature of `softmax`, > 0.
     pub temperature: f64,
@@ -101,6 +103,12 @@ impl Default for AgentConfig {
             watkins_cut: false,
         }
     }
+}
+
+/// Whether `n` is 0 (serde's `skip_serializing_if` takes a reference).
+#[expect(clippy::trivially_copy_pass_by_ref, reason = "serde passes fields by reference")]
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 fn check(ok: bool, field: &'static str, value: impl std::fmt::Display, reason: &'static str) -> Result<()> {

@@ -4,5 +4,6 @@ mod common;
 mod convert;
 mod generated;
 mod learners;
+mod map;
 mod schema;
 mod train;
