@@ -50,6 +50,18 @@ impl Part {
     }
 }
 
+impl Part {
+    /// Calls `f` with every straight edge of the part's boundary: a segment's one edge, a
+    /// polygon's edges in order; none for a disc.
+    pub(crate) fn for_each_edge(&self, mut f: impl FnMut(P2, P2)) {
+        match self {
+            Part::Segment(a, b) => f(*a, *b),
+            Part::Convex(pts) => (0..pts.len()).for_each(|i| f(pts[i], pts[(i + 1) % pts.len()])),
+            Part::Disc(..) => {}
+        }
+    }
+}
+
 fn sub(a: P2, b: P2) -> P2 {
     [a[0] - b[0], a[1] - b[1]]
 }
@@ -421,13 +433,8 @@ impl RaySet {
         self.pending.clear();
         for part in parts {
             match part {
-                Part::Segment(a, b) => self.push_edge(*a, *b),
-                Part::Convex(pts) => {
-                    for i in 0..pts.len() {
-                        self.push_edge(pts[i], pts[(i + 1) % pts.len()]);
-                    }
-                }
                 Part::Disc(c, r) => self.discs.push([c[0], c[1], r * r]),
+                _ => part.for_each_edge(|a, b| self.push_edge(a, b)),
             }
         }
         self.pending.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -500,17 +507,7 @@ impl RaySet {
         let (lanes, remaining_near) = (&self.lanes, &self.remaining_near);
         self.arch.dispatch(ScanLanes { lanes, remaining_near, offset, o, dirs, best, out: &mut *out });
         for (d, slot) in dirs.iter().zip(out.iter_mut()) {
-            let mut nearest = *slot;
-            for &[cx, cy, r2] in &self.discs {
-                let (fx, fy) = (o[0] - cx, o[1] - cy);
-                let bb = fx * d[0] + fy * d[1];
-                let disc = bb * bb - (fx * fx + fy * fy - r2);
-                let t = -bb - disc.max(0.0).sqrt();
-                if disc >= 0.0 && t >= 0.0 && t < nearest {
-                    nearest = t;
-                }
-            }
-            *slot = nearest;
+            *slot = nearest_disc(&self.discs, o, *d, *slot);
         }
     }
 
@@ -527,6 +524,21 @@ impl RaySet {
     pub(crate) fn len(&self) -> usize {
         self.pending.len() + self.discs.len()
     }
+}
+
+/// The least of `nearest` and the distance along the unit ray `o + t d` to the first disc
+/// `[cx, cy, r²]` of `discs` it enters (a ray starting inside a disc does not hit it).
+pub(crate) fn nearest_disc(discs: &[[f64; 3]], o: P2, d: P2, mut nearest: f64) -> f64 {
+    for &[cx, cy, r2] in discs {
+        let (fx, fy) = (o[0] - cx, o[1] - cy);
+        let bb = fx * d[0] + fy * d[1];
+        let disc = bb * bb - (fx * fx + fy * fy - r2);
+        let t = -bb - disc.max(0.0).sqrt();
+        if disc >= 0.0 && t >= 0.0 && t < nearest {
+            nearest = t;
+        }
+    }
+    nearest
 }
 
 /// Whether `p` lies inside (or on) a solid part (segments are not solid).

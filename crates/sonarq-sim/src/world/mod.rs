@@ -7,6 +7,7 @@
 //! | `spec` | [`Obstacle`], [`NamedPoint`], [`Bounds`], and the spec every importer produces |
 //! | `build` | validation, size limits, colliders, exact parts, outline segments |
 //! | `query` | the scene: ray casts, clearances, sonar ray sets, random free poses |
+//! | `edge_grid` | the uniform grid of a large scene's edges that sonar rays walk in ray order |
 //! | `grid` | [`FreeGrid`], the free-cell grid (coverage, the region reachable from the start) |
 //!
 //! A world must be *closed*: the free space the robot can reach — from the start pose, or, in a
@@ -16,7 +17,10 @@
 //! their centres crosses no obstacle), when the world is built.
 
 mod build;
+mod edge_grid;
 mod grid;
+#[cfg(test)]
+mod index_tests;
 mod query;
 mod spec;
 

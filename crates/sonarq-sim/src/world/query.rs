@@ -11,6 +11,7 @@ use rapier2d::geometry::{BroadPhaseBvh, ColliderSet};
 use rapier2d::math::Vector;
 use rapier2d::pipeline::{QueryFilter, QueryPipeline};
 
+use super::edge_grid::{EdgeGrid, GRID_MIN_EDGES};
 use super::grid::{FreeGrid, FreeSpace};
 use super::spec::Bounds;
 use crate::geom::{P2, points_box};
@@ -38,8 +39,32 @@ pub(crate) struct Scene {
     parts: Vec<Part>,
     /// Every part's bounding box `[min_x, min_y, max_x, max_y]`.
     part_boxes: Vec<[f64; 4]>,
-    /// Every part's boundary, ready for the beam-parallel sonar scan.
+    /// Every part's boundary, ready for the beam-parallel sonar scan (empty when `index` is
+    /// used instead).
     rays: RaySet,
+    /// For a scene of more than [`GRID_MIN_EDGES`] edges: the grid its sonar rays walk.
+    index: Option<EdgeGrid>,
+}
+
+/// Where a sonar reading's rays are cast: a gathered set of boundaries (the beam-parallel
+/// scan), or the scene's edge grid.
+#[derive(Clone, Copy)]
+pub(crate) enum Rays<'a> {
+    /// The boundaries within the reading's reach, scanned nearest first.
+    Scan(&'a RaySet),
+    /// The whole scene's edge grid, walked along each ray.
+    Grid(&'a EdgeGrid),
+}
+
+impl Rays<'_> {
+    /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
+    /// boundary each meets, or `max` when none is closer (see `RaySet::cast_fan`).
+    pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
+        match self {
+            Rays::Scan(set) => set.cast_fan(o, dirs, max, out),
+            Rays::Grid(grid) => grid.cast_fan(o, dirs, max, out),
+        }
+    }
 }
 
 impl Scene {
@@ -51,8 +76,18 @@ impl Scene {
         for (handle, collider) in colliders.iter() {
             broad_phase.set_aabb(&params, handle, collider.compute_aabb());
         }
+        let mut edges = 0_usize;
+        for part in &parts {
+            part.for_each_edge(|_, _| edges += 1);
+        }
         let mut rays = RaySet::default();
-        rays.rebuild([bounds.min_x + bounds.width() / 2.0, bounds.min_y + bounds.height() / 2.0], &parts);
+        let index = if edges > GRID_MIN_EDGES {
+            Some(EdgeGrid::new(&parts, [bounds.min_x, bounds.min_y], [bounds.max_x, bounds.max_y]))
+        } else {
+            let center = [bounds.min_x + bounds.width() / 2.0, bounds.min_y + bounds.height() / 2.0];
+            rays.rebuild(center, &parts);
+            None
+        };
         Self {
             id: NEXT_SCENE_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             bounds,
@@ -62,6 +97,7 @@ impl Scene {
             part_boxes: parts.iter().map(narrow::Part::bounding_box).collect(),
             parts,
             rays,
+            index,
         }
     }
 
@@ -160,21 +196,25 @@ impl Scene {
         }
     }
 
-    /// The boundaries a sonar scan from within `reach` metres of `center` can meet: the whole
-    /// scene's set when the reach covers the bounds, else `scratch` — reused when it was
+    /// Where a sonar reading from within `reach` metres of `center` casts its rays: the scene's
+    /// edge grid when it has one; else the whole scene's set when the reach covers the bounds,
+    /// else `scratch` — reused when it was
     /// gathered for this scene and already covers the reach, otherwise refilled with the parts
     /// rapier's BVH finds in the (slightly enlarged) reach's bounding box.
-    pub(crate) fn ray_set<'a>(&'a self, center: P2, reach: f64, scratch: &'a mut RaySet) -> &'a RaySet {
+    pub(crate) fn ray_set<'a>(&'a self, center: P2, reach: f64, scratch: &'a mut RaySet) -> Rays<'a> {
+        if let Some(index) = &self.index {
+            return Rays::Grid(index);
+        }
         let b = self.bounds;
         let covers = center[0] - reach <= b.min_x
             && center[1] - reach <= b.min_y
             && center[0] + reach >= b.max_x
             && center[1] + reach >= b.max_y;
         if covers || !reach.is_finite() {
-            return &self.rays;
+            return Rays::Scan(&self.rays);
         }
         if scratch.covers(self.id, center, reach) {
-            return scratch;
+            return Rays::Scan(scratch);
         }
         // Gather with some slack so the next readings, taken a few steps away, reuse the set.
         let reach = reach + RAY_SET_SLACK_M;
@@ -189,7 +229,7 @@ impl Scene {
         });
         scratch.rebuild(center, parts);
         scratch.set_key(self.id, center, reach);
-        scratch
+        Rays::Scan(scratch)
     }
 
     /// Whether the point lies inside (or on) a solid obstacle (walls are not solid).
