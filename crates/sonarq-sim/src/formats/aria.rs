@@ -40,7 +40,7 @@ use super::text::{
 };
 use crate::error::{Result, SimError};
 use crate::pose::Pose;
-use crate::world::{Bounds, NamedPoint, Obstacle, WorldSpec};
+use crate::world::{Bounds, NamedPoint, Obstacle, RayOutline, WorldSpec};
 
 /// Most DATA points one map may have (columbia's has 63,311).
 pub const MAX_DATA_POINTS: usize = 2_000_000;
@@ -242,6 +242,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         lattices.entry((ox.to_bits(), oy.to_bits())).or_default().push(cell);
     }
     drop(data);
+    let mut outlines = Vec::new();
     for ((ox, oy), mut cells) in lattices {
         let offset = [f64::from_bits(ox), f64::from_bits(oy)];
         let rects = cell_merge::merge_cells(&mut cells).map_err(|count| SimError::TooLarge {
@@ -251,14 +252,30 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             count: count as u64,
             limit: MAX_GRID_BOXES as u64,
         })?;
+        let first = obstacles.len();
+        let segments = cell_merge::outline(&rects)
+            .into_iter()
+            .map(|[x0, y0, x1, y1]| {
+                let (a, b) = (data_corner(x0, y0, res, offset), data_corner(x1, y1, res, offset));
+                [a[0], a[1], b[0], b[1]]
+            })
+            .collect();
         for rect in rects {
             push_obstacle(&mut obstacles, data_box(rect, res, offset), first_data_line, label)?;
         }
+        outlines.push(RayOutline { obstacles: first..obstacles.len(), segments });
     }
     if let Some(frame) = frame(&obstacles) {
         push_obstacle(&mut obstacles, frame, header_line, label)?;
     }
-    Ok(WorldSpec { name: name_from_label(label), source: label.to_owned(), start, obstacles, points })
+    Ok(WorldSpec {
+        name: name_from_label(label),
+        source: label.to_owned(),
+        start,
+        obstacles,
+        points,
+        outlines,
+    })
 }
 
 /// The closed wall along the bounding box of `obstacles` (LINES walls and axis-aligned DATA
@@ -277,6 +294,13 @@ fn frame(obstacles: &[(Obstacle, usize)]) -> Option<Obstacle> {
         }
     }
     (b.width() > 1e-3 && b.height() > 1e-3).then(|| Obstacle::Wall { points: b.corners(), closed: true })
+}
+
+/// The corner (metres) of DATA cells at lattice corner (`x`, `y`) (cell units): cell `i` spans
+/// `offset + (i ± 1/2) r` mm, as in [`data_box`].
+fn data_corner(x: i64, y: i64, res_mm: f64, offset: [f64; 2]) -> [f64; 2] {
+    let to_m = res_mm / 1000.0;
+    [(x as f64 - 0.5) * to_m + offset[0] / 1000.0, (y as f64 - 0.5) * to_m + offset[1] / 1000.0]
 }
 
 /// The box (metres) of merged DATA cells of the lattice at `offset` mm: cell `i` is the square

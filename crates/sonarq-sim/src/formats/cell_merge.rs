@@ -144,6 +144,56 @@ fn transpose(rects: Vec<CellRect>) -> Vec<CellRect> {
     rects.into_iter().map(|r| CellRect { x0: r.y0, x1: r.y1, y0: r.x0, y1: r.x1 }).collect()
 }
 
+/// The outline of the union of `rects` (disjoint, as a merge gives them): the segments
+/// `[x0, y0, x1, y1]` (cell units) that separate occupied cells from free ones, collinear
+/// neighbours joined, so that the edges two abutting rectangles share are gone and a straight
+/// run of wall is one segment. A ray from free space meets this outline exactly where it meets
+/// the first rectangle.
+pub(crate) fn outline(rects: &[CellRect]) -> Vec<[i64; 4]> {
+    // Along each horizontal line y: +1 where a rectangle's bottom edge starts (cells above
+    // occupied), -1 where it ends; likewise for top edges (cells below). Vertical lines alike.
+    let mut rows: Vec<(i64, i64, i8, i8)> = Vec::with_capacity(rects.len() * 4);
+    let mut cols: Vec<(i64, i64, i8, i8)> = Vec::with_capacity(rects.len() * 4);
+    for r in rects {
+        rows.extend([(r.y0, r.x0, 1, 0), (r.y0, r.x1, -1, 0), (r.y1, r.x0, 0, 1), (r.y1, r.x1, 0, -1)]);
+        cols.extend([(r.x0, r.y0, 1, 0), (r.x0, r.y1, -1, 0), (r.x1, r.y0, 0, 1), (r.x1, r.y1, 0, -1)]);
+    }
+    let mut out = Vec::new();
+    boundary_runs(&mut rows, |y, x0, x1| out.push([x0, y, x1, y]));
+    boundary_runs(&mut cols, |x, y0, y1| out.push([x, y0, x, y1]));
+    out
+}
+
+/// Sweeps the `(line, position, Δ one side, Δ other side)` events of rectangle edges on each
+/// line and calls `emit(line, from, to)` for every maximal run where exactly one side is
+/// occupied.
+fn boundary_runs(events: &mut [(i64, i64, i8, i8)], mut emit: impl FnMut(i64, i64, i64)) {
+    events.sort_unstable_by_key(|&(line, at, ..)| (line, at));
+    let mut i = 0;
+    while i < events.len() {
+        let line = events[i].0;
+        let (mut one, mut other) = (0_i32, 0_i32);
+        let mut run_from: Option<i64> = None;
+        while i < events.len() && events[i].0 == line {
+            let at = events[i].1;
+            while i < events.len() && events[i].0 == line && events[i].1 == at {
+                one += i32::from(events[i].2);
+                other += i32::from(events[i].3);
+                i += 1;
+            }
+            let boundary = (one > 0) != (other > 0);
+            match (run_from, boundary) {
+                (None, true) => run_from = Some(at),
+                (Some(from), false) => {
+                    emit(line, from, at);
+                    run_from = None;
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -207,5 +257,101 @@ mod tests {
         assert_eq!(merge_grid(w, h, &occ), Err(245_000));
         let small: Vec<bool> = (0..100 * 100).map(|i| (i % 100 + i / 100) % 2 == 0).collect();
         assert_eq!(merge_grid(100, 100, &small).map(|r| r.len()), Ok(5_000));
+    }
+
+    /// Whether the point (in cell units) lies on one of the segments.
+    fn on_outline(segments: &[[i64; 4]], x2: i64, y2: i64) -> bool {
+        // Coordinates doubled, so that cell-edge midpoints are integers.
+        segments.iter().any(|s| {
+            let (lo_x, hi_x) = (2 * s[0].min(s[2]), 2 * s[0].max(s[2]));
+            let (lo_y, hi_y) = (2 * s[1].min(s[3]), 2 * s[1].max(s[3]));
+            (lo_x..=hi_x).contains(&x2) && (lo_y..=hi_y).contains(&y2)
+        })
+    }
+
+    #[test]
+    fn the_outline_of_a_ring_is_its_eight_sides() {
+        // A 6 x 5 block with a 2 x 1 hole: many rectangles, one outer and one inner outline.
+        let (w, h) = (6, 5);
+        let occ: Vec<bool> = (0..w * h).map(|i| !((2..4).contains(&(i % w)) && i / w == 2)).collect();
+        let rects = merge_grid(w, h, &occ).expect("under the limit");
+        assert!(rects.len() >= 3, "{rects:?}");
+        let mut segments = outline(&rects);
+        segments.sort_unstable();
+        assert_eq!(
+            segments,
+            vec![
+                [0, 0, 0, 5],
+                [0, 0, 6, 0],
+                [0, 5, 6, 5],
+                [2, 2, 2, 3],
+                [2, 2, 4, 2],
+                [2, 3, 4, 3],
+                [4, 2, 4, 3],
+                [6, 0, 6, 5]
+            ]
+        );
+    }
+
+    #[test]
+    fn every_cell_edge_between_occupied_and_free_lies_on_the_outline_and_no_other() {
+        let (w, h) = (23, 17);
+        let occ: Vec<bool> = (0..w * h).map(|i| (i * 7 + i / 3 + (i * i) % 11) % 5 < 2).collect();
+        let at = |x: i64, y: i64| {
+            (0..w as i64).contains(&x) && (0..h as i64).contains(&y) && occ[y as usize * w + x as usize]
+        };
+        let rects = merge_grid(w, h, &occ).expect("under the limit");
+        let segments = outline(&rects);
+        assert!(segments.len() < rects.len() * 4, "{} segments for {} boxes", segments.len(), rects.len());
+        for y in -1..=h as i64 {
+            for x in -1..=w as i64 {
+                // The midpoints of the cell's right and top edges.
+                assert_eq!(
+                    on_outline(&segments, 2 * x + 2, 2 * y + 1),
+                    at(x, y) != at(x + 1, y),
+                    "right of ({x}, {y})"
+                );
+                assert_eq!(
+                    on_outline(&segments, 2 * x + 1, 2 * y + 2),
+                    at(x, y) != at(x, y + 1),
+                    "top of ({x}, {y})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rays_from_free_cells_meet_the_outline_where_they_meet_the_first_box() {
+        use crate::narrow::{Part, RaySet};
+        let (w, h) = (40, 30);
+        let occ: Vec<bool> = (0..w * h).map(|i| (i * 13 + i / 7 + (i * i) % 17) % 6 < 2).collect();
+        let rects = merge_grid(w, h, &occ).expect("under the limit");
+        let boxes: Vec<Part> = rects
+            .iter()
+            .map(|r| {
+                let (x0, x1, y0, y1) = (r.x0 as f64, r.x1 as f64, r.y0 as f64, r.y1 as f64);
+                Part::Convex(vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+            })
+            .collect();
+        let segments: Vec<Part> = outline(&rects)
+            .iter()
+            .map(|s| Part::Segment([s[0] as f64, s[1] as f64], [s[2] as f64, s[3] as f64]))
+            .collect();
+        assert!(segments.len() < boxes.len() * 4, "{} segments for {} boxes", segments.len(), boxes.len());
+        let (mut by_boxes, mut by_outline) = (RaySet::default(), RaySet::default());
+        by_boxes.rebuild([20.0, 15.0], &boxes);
+        by_outline.rebuild([20.0, 15.0], &segments);
+        let mut rays = 0;
+        for i in (0..w * h).filter(|&i| !occ[i]) {
+            let o = [(i % w) as f64 + 0.37, (i / w) as f64 + 0.61];
+            for k in 0..24 {
+                let a = f64::from(k) * std::f64::consts::TAU / 24.0 + 0.05;
+                let d = [a.cos(), a.sin()];
+                let (got, want) = (by_outline.nearest(o, d, 60.0), by_boxes.nearest(o, d, 60.0));
+                assert!((got - want).abs() < 1e-9, "from {o:?} along {d:?}: outline {got}, boxes {want}");
+                rays += 1;
+            }
+        }
+        assert!(rays > 10_000);
     }
 }

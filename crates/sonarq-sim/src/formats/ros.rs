@@ -47,7 +47,7 @@ use super::cell_merge::{self, MAX_GRID_BOXES};
 use super::options::ImportOptions;
 use super::text::{name_from_label, parse_error, read_text_lossy};
 use crate::error::{Result, SimError};
-use crate::world::{Obstacle, WorldSpec};
+use crate::world::{Obstacle, RayOutline, WorldSpec};
 
 /// Most pixels an occupancy image may have (e.g. 8000 × 8000), checked before the pixels are
 /// allocated.
@@ -444,6 +444,15 @@ pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result
         limit: MAX_GRID_BOXES as u64,
     })?;
     drop(obstacle);
+    let to_m = |x: i64, y: i64| to_world(x as f64 * resolution, y as f64 * resolution);
+    let segments = cell_merge::outline(&rects)
+        .into_iter()
+        .map(|[x0, y0, x1, y1]| {
+            let (a, b) = (to_m(x0, y0), to_m(x1, y1));
+            [a[0], a[1], b[0], b[1]]
+        })
+        .collect();
+    let outlines = vec![RayOutline { obstacles: 0..rects.len(), segments }];
     let mut obstacles: Vec<(Obstacle, usize)> = rects
         .into_iter()
         .map(|r| {
@@ -464,6 +473,7 @@ pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result
         start: None,
         obstacles,
         points: Vec::new(),
+        outlines,
     })
 }
 

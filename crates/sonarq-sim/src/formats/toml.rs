@@ -165,6 +165,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         start,
         obstacles: obstacles.into_iter().map(|(at, o)| (o, line_of(at))).collect(),
         points,
+        outlines: Vec::new(),
     })
 }
 

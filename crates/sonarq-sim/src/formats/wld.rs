@@ -151,6 +151,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         start,
         obstacles,
         points: Vec::new(),
+        outlines: Vec::new(),
     })
 }
 

@@ -5,7 +5,7 @@
 use rapier2d::geometry::{ColliderBuilder, ColliderSet};
 use rapier2d::math::{Pose as Iso, Vector};
 
-use super::spec::{Bounds, Obstacle};
+use super::spec::{Bounds, Obstacle, RayOutline};
 use crate::error::{Result, SimError};
 use crate::geom::{self, P2};
 use crate::narrow::Part;
@@ -38,6 +38,8 @@ pub(crate) struct Built {
     pub colliders: ColliderSet,
     /// The exact f64 twin of every collider.
     pub parts: Vec<Part>,
+    /// Where each obstacle's parts begin in `parts` (in obstacle order).
+    pub first_part: Vec<usize>,
     /// The outline as segments `[x1, y1, x2, y2]`.
     pub segments: Vec<[f64; 4]>,
     /// The bounding box of every obstacle.
@@ -71,6 +73,7 @@ pub(crate) fn build(obstacles: &[(Obstacle, usize)], label: &str) -> Result<Buil
     }
     let mut colliders = ColliderSet::new();
     let mut parts: Vec<Part> = Vec::new();
+    let mut first_part = Vec::with_capacity(obstacles.len());
     let mut segments = Vec::with_capacity(segment_count);
     let mut bounds = Bounds::empty();
     for (index, (obstacle, line)) in obstacles.iter().enumerate() {
@@ -82,6 +85,7 @@ pub(crate) fn build(obstacles: &[(Obstacle, usize)], label: &str) -> Result<Buil
             };
             geometry_error(*line, format!("{what}: {msg}"))
         })?;
+        first_part.push(parts.len());
         for (builder, part) in built {
             colliders.insert(builder.user_data(parts.len() as u128).build());
             parts.push(part);
@@ -96,7 +100,30 @@ pub(crate) fn build(obstacles: &[(Obstacle, usize)], label: &str) -> Result<Buil
         bounds.add(s[0], s[1]);
         bounds.add(s[2], s[3]);
     }
-    Ok(Built { colliders, parts, segments, bounds })
+    Ok(Built { colliders, parts, first_part, segments, bounds })
+}
+
+/// The parts sonar rays are cast against when `outlines` replace some obstacles' edges: the
+/// parts of every other obstacle, then each outline segment; `None` without outlines (the rays
+/// then meet `built.parts` themselves).
+pub(crate) fn ray_parts(built: &Built, outlines: &[RayOutline]) -> Option<Vec<Part>> {
+    if outlines.is_empty() {
+        return None;
+    }
+    let mut replaced = vec![false; built.first_part.len()];
+    for outline in outlines {
+        replaced.get_mut(outline.obstacles.clone()).into_iter().flatten().for_each(|r| *r = true);
+    }
+    let ends = built.first_part.iter().skip(1).copied().chain([built.parts.len()]);
+    let mut rays = Vec::new();
+    for ((&start, end), replaced) in built.first_part.iter().zip(ends).zip(replaced) {
+        if !replaced {
+            rays.extend(built.parts[start..end].iter().cloned());
+        }
+    }
+    let segments = outlines.iter().flat_map(|o| &o.segments);
+    rays.extend(segments.map(|s| Part::Segment([s[0], s[1]], [s[2], s[3]])));
+    Some(rays)
 }
 
 /// Checks that every value is finite and within ±[`MAX_COORD_M`].

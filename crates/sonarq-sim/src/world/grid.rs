@@ -223,7 +223,7 @@ mod tests {
         let island =
             Obstacle::Wall { points: vec![[2.0, 2.0], [4.0, 2.0], [4.0, 4.0], [2.0, 4.0]], closed: true };
         let built = build::build(&[(outer, 0), (island, 0)], "ring").expect("valid obstacles");
-        (Scene::new(built.colliders, built.parts, built.bounds), built.bounds)
+        (Scene::new(built.colliders, built.parts, None, built.bounds), built.bounds)
     }
 
     #[test]

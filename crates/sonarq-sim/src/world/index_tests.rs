@@ -97,7 +97,7 @@ proptest! {
         let (parts, _) = parts_of(&obstacles);
         let numbered: Vec<(Obstacle, usize)> = obstacles.iter().cloned().map(|o| (o, 0)).collect();
         let built = build::build(&numbered, "random").expect("valid random world");
-        let scene = Scene::new(built.colliders, built.parts, built.bounds);
+        let scene = Scene::new(built.colliders, built.parts, None, built.bounds);
         for (x, y, half, radius, max) in cores {
             // A point, a segment and a square core.
             let square = [[x - half, y - half], [x + half, y - half], [x + half, y + half], [x - half, y + half]];

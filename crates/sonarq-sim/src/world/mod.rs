@@ -31,8 +31,8 @@ use rand::Rng;
 pub use build::{CIRCLE_OUTLINE_SEGMENTS, MAX_COORD_M, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_SEGMENTS};
 pub use grid::{COVERAGE_CELL_M, FreeGrid, MAX_GRID_CELLS};
 pub(crate) use query::Scene;
-pub(crate) use spec::WorldSpec;
 pub use spec::{Bounds, NamedPoint, Obstacle};
+pub(crate) use spec::{RayOutline, WorldSpec};
 
 use crate::error::{Result, SimError};
 use crate::narrow::MIN_CLEARANCE_M;
@@ -94,22 +94,25 @@ impl World {
             start: start.map(|s| (s, 0)),
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
             points: Vec::new(),
+            outlines: Vec::new(),
         })
     }
 
     /// Validates a spec and builds the colliders, the query structure and the free-cell grid,
     /// then checks that the world is closed around its free space (see the module docs).
     pub(crate) fn from_spec(spec: WorldSpec) -> Result<Self> {
-        let WorldSpec { name, source, start, obstacles, points } = spec;
+        let WorldSpec { name, source, start, obstacles, points, outlines } = spec;
         let geometry_error =
             |line: usize, message: String| SimError::Geometry { file: source.clone(), line, message };
-        let build::Built { colliders, parts, segments, bounds } = build::build(&obstacles, &source)?;
+        let built = build::build(&obstacles, &source)?;
+        let ray_parts = build::ray_parts(&built, &outlines);
+        let build::Built { colliders, parts, segments, bounds, .. } = built;
         for (point, line) in &points {
             let p = point.pose;
             build::check_finite(&format!("point {:?}", point.name), &[p.x, p.y, p.theta])
                 .map_err(|msg| geometry_error(*line, msg))?;
         }
-        let scene = Scene::new(colliders, parts, bounds);
+        let scene = Scene::new(colliders, parts, ray_parts, bounds);
         let start = match start {
             Some((pose, line)) => {
                 build::check_finite("start pose", &[pose.x, pose.y, pose.theta])

@@ -69,23 +69,30 @@ impl Rays<'_> {
 
 impl Scene {
     /// The scene of `colliders` (collider `i`'s `user_data` the index of its exact twin in
-    /// `parts`) within `bounds`: the BVH over the colliders and the ray set of every part.
-    pub(crate) fn new(colliders: ColliderSet, parts: Vec<Part>, bounds: Bounds) -> Self {
+    /// `parts`) within `bounds`: the BVH over the colliders, and the ray set (or edge grid) of
+    /// `ray_parts` — the boundaries sonar rays are cast against, `parts` themselves when `None`.
+    pub(crate) fn new(
+        colliders: ColliderSet,
+        parts: Vec<Part>,
+        ray_parts: Option<Vec<Part>>,
+        bounds: Bounds,
+    ) -> Self {
         let params = IntegrationParameters::default();
         let mut broad_phase = BroadPhaseBvh::new();
         for (handle, collider) in colliders.iter() {
             broad_phase.set_aabb(&params, handle, collider.compute_aabb());
         }
+        let ray_parts = ray_parts.as_deref().unwrap_or(&parts);
         let mut edges = 0_usize;
-        for part in &parts {
+        for part in ray_parts {
             part.for_each_edge(|_, _| edges += 1);
         }
         let mut rays = RaySet::default();
         let index = if edges > GRID_MIN_EDGES {
-            Some(EdgeGrid::new(&parts, [bounds.min_x, bounds.min_y], [bounds.max_x, bounds.max_y]))
+            Some(EdgeGrid::new(ray_parts, [bounds.min_x, bounds.min_y], [bounds.max_x, bounds.max_y]))
         } else {
             let center = [bounds.min_x + bounds.width() / 2.0, bounds.min_y + bounds.height() / 2.0];
-            rays.rebuild(center, &parts);
+            rays.rebuild(center, ray_parts);
             None
         };
         Self {

@@ -1,6 +1,8 @@
 //! What a world is made of, before validation: obstacles in the native format's vocabulary,
 //! named points, the bounding box, and the spec every importer produces.
 
+use std::ops::Range;
+
 use crate::pose::Pose;
 
 /// One static obstacle, in metres and degrees (the native world format's vocabulary).
@@ -124,4 +126,17 @@ pub(crate) struct WorldSpec {
     pub obstacles: Vec<(Obstacle, usize)>,
     /// Named points (e.g. ARIA Goal cairns) with the line each was read from.
     pub points: Vec<(NamedPoint, usize)>,
+    /// The outlines of a grid map's merged boxes (empty for other worlds).
+    pub outlines: Vec<RayOutline>,
+}
+
+/// The outline of the union of some of a world's boxes (the cells of a grid map, merged): the
+/// edges sonar rays are cast against in place of the boxes' own, fewer and without the ones two
+/// boxes share. A ray from free space meets the outline where it meets the first box.
+#[derive(Debug, Clone)]
+pub(crate) struct RayOutline {
+    /// The obstacles (indices into [`WorldSpec::obstacles`]) whose union it outlines.
+    pub obstacles: Range<usize>,
+    /// The outline's segments `[x1, y1, x2, y2]`, metres.
+    pub segments: Vec<[f64; 4]>,
 }
