@@ -3,13 +3,19 @@
 //! with the default `RunConfig` (p2dx robot, 5-ray 15° sonar cones, N = 30) on
 //! `worlds/corridor.toml`, recording off, in steady state after a 100 000-step warm-up.
 //!
+//! The `train_loop_world` group runs the same loop, in one run, on the corridor and on every
+//! public map of the shared maps folder (`$SONARQ_SHARED_MAPS`, else `../shared/maps` beside the
+//! repository; skipped with a note when absent), and `world_load` times loading willow and
+//! columbia (issue 17: willow ≥ 0.33× and columbia ≥ 0.2× the corridor's steps/s, willow loads
+//! in under 100 ms).
+//!
 //! Run: `cargo bench --bench train_loop`. Target (issue 8): ≥ 150 000 steps/s on one core.
 //! As in `env_step`, the time measured is the benchmark thread's CPU time (see `common`; the
 //! loop is single-threaded), so other load on a shared machine does not inflate it.
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
@@ -22,10 +28,40 @@ use sonarq::sim::World;
 const WARM_UP_STEPS: u64 = 100_000;
 /// Steps per timed call of `run`: its set-up (Env, metrics grids) is amortised over them.
 const STEPS_PER_CALL: u64 = 10_000;
+/// Warm-up and steps per timed call of the per-world group (the large maps are slower).
+const WORLD_WARM_UP_STEPS: u64 = 20_000;
+const WORLD_STEPS_PER_CALL: u64 = 2_000;
+/// The public maps of the per-world group, relative to the shared maps folder (`testmap` and
+/// `testmap2` are left out: no free pose fits the robot in them).
+const PUBLIC_MAPS: [&str; 6] = [
+    "ros/willow/willow.yaml",
+    "aria/columbia.map",
+    "aria/office.map",
+    "aria/ActivMediaLab.map",
+    "aria/triangle.map",
+    "ros/TenByTen.yaml",
+];
 
 fn corridor() -> Arc<World> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/corridor.toml");
     Arc::new(World::load(path).expect("the default world loads"))
+}
+
+/// The shared maps folder, if there is one.
+fn shared_maps() -> Option<PathBuf> {
+    let dir = std::env::var_os("SONARQ_SHARED_MAPS")
+        .map_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/maps"), PathBuf::from);
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("note: {} does not exist; the public maps are skipped", dir.display());
+        None
+    }
+}
+
+/// The short name of a map file (`willow`, `columbia`, ...).
+fn stem(path: &Path) -> String {
+    path.file_stem().map_or_else(|| path.display().to_string(), |s| s.to_string_lossy().into_owned())
 }
 
 /// `steps` policy steps of the training loop from `agent`; returns the agent afterwards.
@@ -60,5 +96,54 @@ fn train_loop(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, train_loop);
+/// The train loop on the corridor and every public map, one after the other in one run.
+fn train_loop_world(c: &mut Criterion) {
+    let mut worlds = vec![("corridor".to_owned(), corridor())];
+    if let Some(dir) = shared_maps() {
+        for map in PUBLIC_MAPS {
+            let path = dir.join(map);
+            worlds.push((stem(&path), Arc::new(World::load(&path).expect("the public map loads"))));
+        }
+    }
+    let mut group = c.benchmark_group("train_loop_world");
+    group.throughput(Throughput::Elements(WORLD_STEPS_PER_CALL));
+    group.sample_size(10);
+    for (name, world) in worlds {
+        let mut config = RunConfig::default();
+        config.record.every = 0;
+        let fresh = Agent::new(config.agent.clone(), config.seed).expect("the default agent is valid");
+        let mut agent = Some(train(&world, &mut config, fresh, WORLD_WARM_UP_STEPS));
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                common::time_on_cpu(iters, || {
+                    let a = agent.take().expect("the agent is put back after every call");
+                    agent = Some(train(&world, &mut config, a, WORLD_STEPS_PER_CALL));
+                })
+            });
+        });
+    }
+    group.finish();
+}
+
+/// Loading willow and columbia from their files (parse, merge, build, index, free grid).
+fn world_load(c: &mut Criterion) {
+    let Some(dir) = shared_maps() else {
+        return;
+    };
+    let mut group = c.benchmark_group("world_load");
+    group.sample_size(10);
+    for map in &PUBLIC_MAPS[..2] {
+        let path = dir.join(map);
+        group.bench_function(stem(&path), |b| {
+            b.iter_custom(|iters| {
+                common::time_on_cpu(iters, || {
+                    std::hint::black_box(World::load(&path).expect("the public map loads"));
+                })
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, train_loop, train_loop_world, world_load);
 criterion_main!(benches);

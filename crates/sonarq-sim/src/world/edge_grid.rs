@@ -156,6 +156,7 @@ impl EdgeGrid {
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
     /// boundary each meets, or `max` when none is closer (as `RaySet::cast_fan`).
+    #[inline(never)]
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         for (d, slot) in dirs.iter().zip(out) {
             *slot = self.cast(o, *d, max);

@@ -58,7 +58,9 @@ pub(crate) enum Rays<'a> {
 
 impl Rays<'_> {
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
-    /// boundary each meets, or `max` when none is closer (see `RaySet::cast_fan`).
+    /// boundary each meets, or `max` when none is closer (see `RaySet::cast_fan`). (Inlined,
+    /// so that the scan inlines into the sonar's loop as it did before the grid existed.)
+    #[inline]
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         match self {
             Rays::Scan(set) => set.cast_fan(o, dirs, max, out),
