@@ -30,7 +30,8 @@ pub enum Reduction {
 pub enum Caster {
     /// Default: the beam-parallel scan — rapier's BVH gathers the obstacle parts within reach
     /// once per reading, then every ray is tested against their exact (f64) boundaries in one
-    /// vectorisable loop.
+    /// vectorisable loop. A scene of more than 512 edges (a grid map) casts each ray through a
+    /// uniform grid of its edges instead, cell by cell in ray order, with the same arithmetic.
     #[default]
     Scan,
     /// One `QueryPipeline::cast_ray` per ray (f32). Same readings to ~1e-6 m, several times

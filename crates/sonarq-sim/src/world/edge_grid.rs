@@ -63,7 +63,14 @@ fn edge_hit(o: P2, d: P2, edge: &[f64; 4], best: f64) -> Option<f64> {
         (wx * ey - wy * ex, wx * d[1] - wy * d[0])
     };
     let den = den.abs();
-    if !(den > 0.0 && t_num >= 0.0 && s_num >= 0.0 && s_num <= den) {
+    // (The last test skips the division for a hit surely beyond `best`: it rejects only what
+    // `t < best` below would, the margin covering the rounding of both sides.)
+    if !(den > 0.0
+        && t_num >= 0.0
+        && s_num >= 0.0
+        && s_num <= den
+        && t_num <= best * den * (1.0 + 8.0 * f64::EPSILON))
+    {
         return None;
     }
     let t = t_num * (1.0 / den);
