@@ -51,6 +51,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from numpy_agent import NumpyAgent, coarse_code
 
 ROOT = Path(__file__).resolve().parent.parent
+REAL_MAPS_MARKER = "\n## Real maps"
 REPEATS = 5
 CARGO_EXAMPLE = ["cargo", "run", "--release", "--quiet", "--example", "agent_throughput", "--"]
 FAIL_EVERY = 211
@@ -381,7 +382,13 @@ def write_results(info: dict[str, str], rows: dict[str, tuple[str, list[float]]]
         verdict = "yes" if value >= goal else f"no ({value / goal:.0%} of it)"
         lines.append(f"| {name} | {value:,.1f}{unit} | {verdict} |")
     text = "\n".join(lines) + "\n"
-    (ROOT / "benches/RESULTS.md").write_text(text)
+    results = ROOT / "benches/RESULTS.md"
+    # The real-map figures (criterion `train_loop_world`, written by hand) are kept below.
+    kept = ""
+    if results.exists() and REAL_MAPS_MARKER in results.read_text():
+        old = results.read_text()
+        kept = old[old.index(REAL_MAPS_MARKER) :]
+    results.write_text(text + kept)
     print(text)
 
 

@@ -197,7 +197,7 @@ impl EdgeGrid {
                 t1 = t1.min(ta.max(tb));
             }
         }
-        if !(t0 <= t1) {
+        if t0 > t1 || t0.is_nan() || t1.is_nan() {
             return best;
         }
         let mut cell = [0_usize; 2];

@@ -112,7 +112,7 @@ impl World {
             build::check_finite(&format!("point {:?}", point.name), &[p.x, p.y, p.theta])
                 .map_err(|msg| geometry_error(*line, msg))?;
         }
-        let scene = Scene::new(colliders, parts, ray_parts, bounds);
+        let scene = Scene::new(colliders, parts, ray_parts.as_deref(), bounds);
         let start = match start {
             Some((pose, line)) => {
                 build::check_finite("start pose", &[pose.x, pose.y, pose.theta])

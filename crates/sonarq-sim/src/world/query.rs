@@ -76,7 +76,7 @@ impl Scene {
     pub(crate) fn new(
         colliders: ColliderSet,
         parts: Vec<Part>,
-        ray_parts: Option<Vec<Part>>,
+        ray_parts: Option<&[Part]>,
         bounds: Bounds,
     ) -> Self {
         let params = IntegrationParameters::default();
@@ -84,7 +84,7 @@ impl Scene {
         for (handle, collider) in colliders.iter() {
             broad_phase.set_aabb(&params, handle, collider.compute_aabb());
         }
-        let ray_parts = ray_parts.as_deref().unwrap_or(&parts);
+        let ray_parts = ray_parts.unwrap_or(&parts);
         let mut edges = 0_usize;
         for part in ray_parts {
             part.for_each_edge(|_, _| edges += 1);
