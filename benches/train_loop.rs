@@ -19,7 +19,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use sonarq::RunConfig;
 use sonarq::learn::Agent;
 use sonarq::run::{Mode, run};
@@ -76,23 +77,32 @@ fn train(world: &Arc<World>, config: &mut RunConfig, agent: Agent, steps: u64) -
         .agent
 }
 
-fn train_loop(c: &mut Criterion) {
-    let world = corridor();
+/// Benchmarks `name`: the default run on `world` after `warm_up` steps, `steps` per timed call.
+fn bench_training(
+    group: &mut BenchmarkGroup<'_, WallTime>,
+    name: &str,
+    world: &Arc<World>,
+    (warm_up, steps): (u64, u64),
+) {
     let mut config = RunConfig::default();
     config.record.every = 0;
     let fresh = Agent::new(config.agent.clone(), config.seed).expect("the default agent is valid");
-    let mut agent = Some(train(&world, &mut config, fresh, WARM_UP_STEPS));
-    let mut group = c.benchmark_group("train_loop");
-    group.throughput(Throughput::Elements(STEPS_PER_CALL));
-    group.sample_size(30);
-    group.bench_function("corridor_default", |b| {
+    let mut agent = Some(train(world, &mut config, fresh, warm_up));
+    group.bench_function(name, |b| {
         b.iter_custom(|iters| {
             common::time_on_cpu(iters, || {
                 let a = agent.take().expect("the agent is put back after every call");
-                agent = Some(train(&world, &mut config, a, STEPS_PER_CALL));
+                agent = Some(train(world, &mut config, a, steps));
             })
         });
     });
+}
+
+fn train_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("train_loop");
+    group.throughput(Throughput::Elements(STEPS_PER_CALL));
+    group.sample_size(30);
+    bench_training(&mut group, "corridor_default", &corridor(), (WARM_UP_STEPS, STEPS_PER_CALL));
     group.finish();
 }
 
@@ -109,18 +119,7 @@ fn train_loop_world(c: &mut Criterion) {
     group.throughput(Throughput::Elements(WORLD_STEPS_PER_CALL));
     group.sample_size(10);
     for (name, world) in worlds {
-        let mut config = RunConfig::default();
-        config.record.every = 0;
-        let fresh = Agent::new(config.agent.clone(), config.seed).expect("the default agent is valid");
-        let mut agent = Some(train(&world, &mut config, fresh, WORLD_WARM_UP_STEPS));
-        group.bench_function(name, |b| {
-            b.iter_custom(|iters| {
-                common::time_on_cpu(iters, || {
-                    let a = agent.take().expect("the agent is put back after every call");
-                    agent = Some(train(&world, &mut config, a, WORLD_STEPS_PER_CALL));
-                })
-            });
-        });
+        bench_training(&mut group, &name, &world, (WORLD_WARM_UP_STEPS, WORLD_STEPS_PER_CALL));
     }
     group.finish();
 }
