@@ -233,6 +233,7 @@ impl World {
             start: Some((start, 0)),
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
             points: Vec::new(),
+            outlines: Vec::new(),
         })
     }
 }
