@@ -188,7 +188,7 @@ the world's start pose; each evaluation is classed by `summary.json`'s `behaviou
 wander, unreliable; see the README). The target is ≥ 9 of 10 seeds wandering on every world, with
 and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
 
-{(out / "wander_suite.md").read_text().replace("`suite_", "`" + rel + "/suite_")}
+{(out / "wander_suite.md").read_text().replace("](suite_", "](" + rel + "/suite_")}
 {SUITE_READING}
 ## How to reproduce
 
@@ -246,6 +246,8 @@ SUITE_READING = """How to read the suite (true whatever the numbers above):
   generated worlds of other seeds; the public maps and the suite's generated worlds are unseen.
 - Escapes (the simulator's failure-loop escape) are counted inside the failures they follow;
   a stuck run is one the escape could not break.
+- How the preset was put together, the variants screened on the way and what did not work:
+  [wander_notes.md](wander_notes.md).
 """
 
 

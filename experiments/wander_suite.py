@@ -154,6 +154,26 @@ def train_and_evaluate(spec: RunSpec) -> dict[str, Any]:
     return {"run": run.__dict__, "train": train, "eval": evaluated}
 
 
+# The summary.json keys the suite keeps per run (the whole summaries are in the run folders).
+KEPT = [
+    "steps", "distance_m", "failures", "collisions", "danger_zone", "external_resets", "escapes",
+    "escape_resets", "coverage", "visited_cells", "free_cells", "failures_per_100m",
+    "failures_per_1000_steps", "behaviour", "wall_time_s",
+]  # fmt: skip
+
+
+def compact(result: dict[str, Any]) -> dict[str, Any]:
+    """One run's record for wander_suite.json: its spec, the eval's figures, the training tail."""
+    tail = result["train"]["last_window"] or {}
+    return {
+        "run": result["run"],
+        "eval": {k: result["eval"].get(k) for k in KEPT},
+        "train": {"failures": result["train"]["failures"], "last_window": {
+            "failures_per_100m": tail.get("failures_per_100m"), "coverage": tail.get("coverage"),
+        }},
+    }  # fmt: skip
+
+
 def wilson(k: int, n: int) -> tuple[float, float]:
     """The 95 % Wilson interval of a proportion k/n."""
     if n == 0:
@@ -256,7 +276,8 @@ def per_world_table(results: list[dict[str, Any]], variant: str) -> str:
 
 
 def copy_examples(results: list[dict[str, Any]], variant: str, out: Path) -> dict[str, str]:
-    """Copies the eval path of one typical run of each class (the first found) into ``out``."""
+    """Copies the eval path of one typical run of each class (the first found) into ``out``;
+    the markdown image of each."""
     shown = {}
     for c in ["wander", "circle", "stuck"]:
         hit = next(
@@ -266,7 +287,7 @@ def copy_examples(results: list[dict[str, Any]], variant: str, out: Path) -> dic
             continue
         name = f"suite_{variant}_{c}.png"
         shutil.copyfile(Path(hit["run"]["out"]) / "eval" / "trajectory.png", out / name)
-        shown[c] = f"{name} ({hit['run']['world']}, {hit['run']['noise']}, seed {hit['run']['seed']})"
+        shown[c] = f"![{c}: {hit['run']['world']}, {hit['run']['noise']}, seed {hit['run']['seed']}]({name})"
     return shown
 
 
@@ -298,13 +319,15 @@ def main() -> None:
                     specs.append(RunSpec(v, world_arg, seed, budget.steps, run.out, {"run": run}))
     results = run_all(specs, args, train_and_evaluate)
     args.out.mkdir(parents=True, exist_ok=True)
+    results = [compact(r) for r in results]
     write_json(args.out / "wander_suite.json", {"budget": args.budget, "variants": variants, "runs": results})
     text = ["### All worlds\n", totals_table(results, variants), ""]
     for v in variants:
         text += [f"### `{v}` per world ({VARIANTS[v].what})\n", per_world_table(results, v), ""]
         examples = copy_examples(results, v, args.out)
         if examples:
-            text += ["Typical eval paths: " + "; ".join(f"{c}: `{n}`" for c, n in examples.items()), ""]
+            header = "| " + " | ".join(f"a typical {c} (its whole eval path)" for c in examples) + " |"
+            text += [header, "|" + "---|" * len(examples), "| " + " | ".join(examples.values()) + " |", ""]
     (args.out / "wander_suite.md").write_text("\n".join(text))
     print("\n".join(text))
 
