@@ -48,8 +48,8 @@ pub struct RunArgs {
         long,
         value_name = "NAME",
         help = "Preset under --config and the flags (which override it): wander (the beyond-the-paper \
-                wanderer: a turn-in-place action, reward terms, log coding, ε decay, restarts; \
-                --print-config shows every key it sets)"
+                wanderer: a turn-in-place action, reward terms, log coding, ε decay, restarts, the \
+                failure-loop escape; --print-config shows every key it sets)"
     )]
     pub preset: Option<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
