@@ -50,6 +50,17 @@ mod tests {
         assert!(err.to_string().contains("another sonarq run"), "{err}");
         assert!(first.path().ends_with(LOCK_FILE));
         drop(first);
-        FolderLock::acquire(dir.path()).expect("free again");
+        // Another test of this binary may be spawning `mkfifo` right now: between its fork and
+        // its exec the child holds a copy of every descriptor, our lock's included, so the lock
+        // can stay taken for that instant. Wait it out (bounded), then it must be free.
+        let mut again = FolderLock::acquire(dir.path());
+        for _ in 0..200 {
+            if again.is_ok() {
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(10));
+            again = FolderLock::acquire(dir.path());
+        }
+        again.expect("free again");
     }
 }
