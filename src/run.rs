@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
-use sonarq_learn::{Learner, RangeFilter};
+use sonarq_learn::{CoarseCoder, Learner, RangeFilter};
 use sonarq_sim::{ChaCha8Rng, Env, World, env_rng};
 
 use crate::config::ValidConfig;
@@ -111,8 +111,7 @@ pub fn run<L: Learner>(
             let recovery = env.recover()?;
             tally.record_recovery(&recovery, env.pose());
             map.observe(current, env)?;
-            filter.clear();
-            coder.code_into(filter.apply(env.readings())?, &mut x)?;
+            code_afresh(&coder, &mut filter, env.readings(), &mut x)?;
             if logged {
                 log.after_recovery(step, env, &outcome, &recovery)?;
             }
@@ -133,8 +132,7 @@ pub fn run<L: Learner>(
             // A new trial elsewhere: no reward carries over, and the filter's readings are of
             // another place.
             reward = 0.0;
-            filter.clear();
-            coder.code_into(filter.apply(envs[current].readings())?, &mut x)?;
+            code_afresh(&coder, &mut filter, envs[current].readings(), &mut x)?;
             map.placed(current, &envs[current])?;
         }
         if let Some(row) = tally.end_of_step(step) {
@@ -154,6 +152,14 @@ pub fn run<L: Learner>(
     let mut outcome = tally.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats);
     outcome.map = map.finish()?;
     Ok(outcome)
+}
+
+/// Codes `readings` into `x` as the first of a new place: the robot was moved (a recovery, a
+/// restart, another world), so the filter forgets the readings it kept.
+fn code_afresh(coder: &CoarseCoder, filter: &mut RangeFilter, readings: &[f64], x: &mut [f64]) -> Result<()> {
+    filter.clear();
+    coder.code_into(filter.apply(readings)?, x)?;
+    Ok(())
 }
 
 /// Moves the robot on to the world after `current`, at its start pose (or a seeded random free

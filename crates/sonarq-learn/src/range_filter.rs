@@ -42,10 +42,13 @@ impl RangeFilter {
     }
 
     /// Adds `readings` (one per sonar) and returns, per sonar, the minimum of its last `k`
-    /// readings since the last clear.
-    pub fn apply(&mut self, readings: &[f64]) -> Result<&[f64]> {
+    /// readings since the last clear (`readings` itself when `k = 1`: nothing is kept).
+    pub fn apply<'a>(&'a mut self, readings: &'a [f64]) -> Result<&'a [f64]> {
         if readings.len() != self.out.len() {
             return Err(LearnError::InputLength { expected: self.out.len(), got: readings.len() });
+        }
+        if self.k == 1 {
+            return Ok(readings);
         }
         self.history[self.stored % self.k].copy_from_slice(readings);
         self.stored += 1;
