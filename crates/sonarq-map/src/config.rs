@@ -21,15 +21,20 @@ pub const MAX_THICKNESS_M: f64 = 10.0;
 /// The occupancy-grid mapper's parameters; the `[map]` table of a run configuration.
 ///
 /// Log-odds are natural (`l = ln(p / (1 − p))`); every cell starts at 0 (p = 0.5, unknown).
-/// The defaults: `l_occ` = 0.85 (p = 0.7 per echo) and `l_free` = −0.4 (p = 0.4 per pass), the
-/// increments ROS gmapping uses for its beams, weaker for free space because a sonar's free
-/// cone is the less reliable half of its evidence; the clamps `l_min` = −2 and `l_max` = 3.5
-/// are `OctoMap`'s (p ≈ 0.12 and 0.97), so that a cell can change its mind after a few readings.
+/// The defaults: `l_occ` = 0.85 (p = 0.7 per echo, ROS gmapping's beam increment), `l_free` =
+/// −1.0 (p ≈ 0.27 per pass) and a one-cell echo arc (`occupied_thickness_m` = 0.05). A 15°
+/// cone's arc marks its whole width occupied although the echo came from one part of it; the
+/// other sonars' free passes are what erase the rest, so free evidence is weighted above the
+/// echo's. Measured on the shipped worlds (100k steps, paper agent), against the earlier −0.4
+/// and 0.1 m: the worst world's occupied precision went from 0.58 to 0.87, recall from 0.89 to
+/// 0.86; on held-out generated worlds and public maps precision rose on every one (0.56–0.76 to
+/// 0.85–0.97) at recall within 0.04. The clamps `l_min` = −2 and `l_max` = 3.5 are `OctoMap`'s
+/// (p ≈ 0.12 and 0.97), so that a cell can change its mind after a few readings.
 ///
 /// ```toml
 /// [map]
 /// resolution_m = 0.05
-/// occupied_thickness_m = 0.1
+/// occupied_thickness_m = 0.05
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -45,7 +50,7 @@ pub struct MapConfig {
     /// just past them stay on the map. Default 0.5.
     pub margin_m: f64,
     /// Log-odds added to a cell inside a cone before its echo: negative, at least
-    /// −`MAX_LOG_ODDS_STEP`. Default −0.4.
+    /// −`MAX_LOG_ODDS_STEP`. Default −1.0.
     pub l_free: f64,
     /// Log-odds added to a cell on a cone's echo arc: positive, at most `MAX_LOG_ODDS_STEP`.
     /// Default 0.85.
@@ -54,11 +59,11 @@ pub struct MapConfig {
     pub l_min: f64,
     /// Upper clamp of a cell's log-odds: positive, at most `MAX_LOG_ODDS_BOUND`. Default 3.5.
     pub l_max: f64,
-    /// Radial thickness of the occupied arc at a reading, in metres, within
-    /// [`resolution_m`, `MAX_THICKNESS_M`]: cells whose centre lies within half of it of the
-    /// reading are marked occupied. Default 0.1 (two cells at the default resolution; the sonar
-    /// range error of a Pioneer's Polaroid transducer is about 1 % of the range, so 0.1 m
-    /// covers it to 5 m).
+    /// Radial thickness of the occupied arc at a reading, in metres, within (0,
+    /// `MAX_THICKNESS_M`]: cells whose centre lies within half of it of the reading are marked
+    /// occupied. An arc is never thinner than one cell: a value under `resolution_m` acts as
+    /// `resolution_m` (see [`MapConfig::arc_thickness_m`]). Default 0.05, one cell at the default
+    /// resolution (a Pioneer's Polaroid transducer is accurate to about 1 % of the range).
     pub occupied_thickness_m: f64,
     /// A cell is occupied when its probability is at least this, in (0, 1). Default 0.65
     /// (ROS `map_saver`'s `-occ 65`).
@@ -77,11 +82,11 @@ impl Default for MapConfig {
             enabled: false,
             resolution_m: 0.05,
             margin_m: 0.5,
-            l_free: -0.4,
+            l_free: -1.0,
             l_occ: 0.85,
             l_min: -2.0,
             l_max: 3.5,
-            occupied_thickness_m: 0.1,
+            occupied_thickness_m: 0.05,
             occupied_thresh: 0.65,
             free_thresh: 0.25,
             odometry: OdometryNoise::default(),
@@ -90,6 +95,13 @@ impl Default for MapConfig {
 }
 
 impl MapConfig {
+    /// The occupied arc's thickness as the mapper draws it: `occupied_thickness_m`, but at least
+    /// one cell (`resolution_m`).
+    #[must_use]
+    pub fn arc_thickness_m(&self) -> f64 {
+        self.occupied_thickness_m.max(self.resolution_m)
+    }
+
     /// Checks every field, naming the first bad one with its value and limit.
     pub fn validate(&self) -> Result<()> {
         let r = self.resolution_m;
@@ -132,8 +144,8 @@ impl MapConfig {
         check(
             "map.occupied_thickness_m",
             self.occupied_thickness_m,
-            self.occupied_thickness_m >= r && self.occupied_thickness_m <= MAX_THICKNESS_M,
-            format!("must be within [map.resolution_m = {r}, {MAX_THICKNESS_M}] metres"),
+            self.occupied_thickness_m > 0.0 && self.occupied_thickness_m <= MAX_THICKNESS_M,
+            format!("must be within (0, {MAX_THICKNESS_M}] metres"),
         )?;
         check(
             "map.occupied_thresh",

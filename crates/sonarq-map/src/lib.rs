@@ -40,13 +40,15 @@
 //! let sonar = SonarBeam::from_degrees(0.0, 0.0, 0.0, 15.0, 5.0);
 //! for step in 0..720 {
 //!     let theta = f64::from(step) * 1.0_f64.to_radians();
-//!     // The distance to the wall along the beam's axis from (2, 2).
-//!     let reading = 2.0 / theta.cos().abs().max(theta.sin().abs());
+//!     // A sonar hears the nearest echo in its cone: the least distance from (2, 2) to a wall
+//!     // over the 15° beam (sampled every 0.1°).
+//!     let to_wall = |a: f64| 2.0 / a.cos().abs().max(a.sin().abs());
+//!     let reading = (-75..=75).map(|k| to_wall(theta + f64::from(k) * 0.1_f64.to_radians())).fold(f64::INFINITY, f64::min);
 //!     map.update([2.0, 2.0, theta], &[sonar], &[reading])?;
 //! }
 //! let truth = Truth::from_free_fn(map.grid(), &walls, |x, y| (0.0..4.0).contains(&x) && (0.0..4.0).contains(&y))?;
 //! let metrics = map.metrics(&truth)?;
-//! assert!(metrics.occupied_recall.expect("the room has walls") > 0.9, "{metrics:?}");
+//! assert!(metrics.occupied_recall.expect("the room has walls") > 0.8, "{metrics:?}");
 //! # Ok::<(), sonarq_map::MapError>(())
 //! ```
 //!

@@ -13,11 +13,11 @@ use crate::occupancy::{Occupancy, Thresholds, probability};
 /// ```
 /// use sonarq_map::{MapConfig, Mapper, Occupancy, SonarBeam};
 ///
-/// // A 4 m × 4 m area; one forward sonar, 15° wide, 5 m range, 1 m from a wall.
+/// // A 4 m × 4 m area; one forward sonar, 15° wide, 5 m range, 1.01 m from a wall.
 /// let mut map = Mapper::new(MapConfig::default(), [0.0, 0.0, 4.0, 4.0])?;
 /// let sonar = SonarBeam::from_degrees(0.0, 0.0, 0.0, 15.0, 5.0);
 /// for _ in 0..3 {
-///     map.update([1.0, 2.0, 0.0], &[sonar], &[1.0])?;
+///     map.update([1.0, 2.0, 0.0], &[sonar], &[1.01])?;
 /// }
 /// let grid = *map.grid();
 /// let cells = map.trinary();
@@ -67,7 +67,7 @@ impl Mapper {
                 min: config.l_min as f32,
                 max: config.l_max as f32,
             },
-            half_thickness: 0.5 * config.occupied_thickness_m / config.resolution_m,
+            half_thickness: 0.5 * config.arc_thickness_m() / config.resolution_m,
             thresholds: Thresholds::new(config.occupied_thresh, config.free_thresh)?,
             grid,
             config,

@@ -6,10 +6,10 @@ use sonarq_map::{MAX_CELLS, MapConfig, MapError, Mapper, OdometryNoise};
 fn the_default_config_is_valid_and_documented_values_hold() {
     let c = MapConfig::default();
     c.validate().expect("defaults are valid");
-    assert_eq!((c.resolution_m, c.l_free, c.l_occ, c.l_min, c.l_max), (0.05, -0.4, 0.85, -2.0, 3.5));
+    assert_eq!((c.resolution_m, c.l_free, c.l_occ, c.l_min, c.l_max), (0.05, -1.0, 0.85, -2.0, 3.5));
     assert_eq!(
         (c.occupied_thickness_m, c.occupied_thresh, c.free_thresh, c.margin_m),
-        (0.1, 0.65, 0.25, 0.5)
+        (0.05, 0.65, 0.25, 0.5)
     );
     assert!(c.odometry.is_zero());
 }
@@ -26,7 +26,7 @@ fn each_bad_field_is_named_with_its_value_and_limit() {
         (|c| c.l_occ = 30.0, "map.l_occ = 30", "at most 20"),
         (|c| c.l_min = 0.0, "map.l_min = 0", "negative"),
         (|c| c.l_max = f64::INFINITY, "map.l_max = inf", "positive"),
-        (|c| c.occupied_thickness_m = 0.01, "map.occupied_thickness_m = 0.01", "map.resolution_m = 0.05"),
+        (|c| c.occupied_thickness_m = 0.0, "map.occupied_thickness_m = 0", "(0, 10]"),
         (|c| c.occupied_thresh = 1.0, "map.occupied_thresh = 1", "(0, 1)"),
         (|c| c.free_thresh = 0.7, "map.free_thresh = 0.7", "map.occupied_thresh = 0.65"),
         (|c| c.odometry.rot_per_rad = -0.1, "map.odometry.rot_per_rad = -0.1", "[0, 10]"),

@@ -53,7 +53,7 @@ proptest! {
         let (s, c) = pose[2].sin_cos();
         let apex = [pose[0] + c * beam.x_m - s * beam.y_m, pose[1] + s * beam.x_m + c * beam.y_m];
         let echo = reading.is_finite() && reading < beam.max_range_m;
-        let reach = if echo { reading + 0.5 * config.occupied_thickness_m } else { beam.max_range_m };
+        let reach = if echo { reading + 0.5 * config.arc_thickness_m() } else { beam.max_range_m };
         let phi = pose[2] + beam.heading_rad;
         let half = 0.5 * beam.beam_width_rad;
         let h = 0.5 * config.resolution_m;
@@ -61,7 +61,7 @@ proptest! {
             if l == 0.0 {
                 continue;
             }
-            prop_assert!(l == -0.4 || l == 0.85, "one update adds one increment: {l}");
+            prop_assert!(l == config.l_free as f32 || l == config.l_occ as f32, "one update adds one increment: {l}");
             let [x, y] = grid.cell_center(i);
             let p = [x - apex[0], y - apex[1]];
             let d = p[0].hypot(p[1]);
@@ -74,7 +74,7 @@ proptest! {
             prop_assert!(cross(phi - half) >= -h - 1e-9 && -cross(phi + half) >= -h - 1e-9, "cell {p:?} outside the wedge");
             prop_assert!(p[0] * phi.cos() + p[1] * phi.sin() >= -1e-9, "cell {p:?} behind the transducer");
             if l > 0.0 {
-                prop_assert!(echo && d >= reading - 0.5 * config.occupied_thickness_m - 1e-9, "occupied at {d} m before the arc");
+                prop_assert!(echo && d >= reading - 0.5 * config.arc_thickness_m() - 1e-9, "occupied at {d} m before the arc");
             }
         }
     }

@@ -64,8 +64,9 @@ fn a_stem_that_is_not_a_plain_file_name_is_rejected() {
 #[test]
 fn a_box_room_round_trips_through_the_pgm_with_its_walls_in_place() {
     // A 4 m × 3 m room scanned from its lower-left quarter only: the bottom and left walls
-    // are seen from close up, the top-right corner hardly; a y flip would move them.
-    let config = MapConfig::default();
+    // are seen from close up, the top-right corner hardly; a y flip would move them. (Two-cell
+    // arcs: three poses then blacken both walls' boundary cells along their whole reach.)
+    let config = MapConfig { occupied_thickness_m: 0.1, ..MapConfig::default() };
     let (map, _) = scanned_box_room(&config, 4.0, 3.0, &[[1.0, 1.0], [1.5, 0.8], [0.8, 1.4]]);
     let dir = tempfile::tempdir().expect("temp dir");
     let files = map.write_ros_map(dir.path(), "room").expect("written");

@@ -4,9 +4,15 @@ use sonarq_map::{MapConfig, MapError, Mapper, SonarBeam};
 
 use crate::common::{check_against_reference, p2dx_sonars};
 
-/// A 6 m × 4 m map whose cell centres lie at −0.475 + 0.05·k (default margin and resolution).
+/// The hand-made cases' parameters: the default margin and resolution, `l_free` = −0.4 and a
+/// two-cell (0.1 m) arc, so that the arc's extent is visible on the beam's axis.
+fn config() -> MapConfig {
+    MapConfig { l_free: -0.4, occupied_thickness_m: 0.1, ..MapConfig::default() }
+}
+
+/// A 6 m × 4 m map whose cell centres lie at −0.475 + 0.05·k.
 fn map() -> Mapper {
-    Mapper::new(MapConfig::default(), [0.0, 0.0, 6.0, 4.0]).expect("valid map")
+    Mapper::new(config(), [0.0, 0.0, 6.0, 4.0]).expect("valid map")
 }
 
 fn forward_beam() -> SonarBeam {
@@ -46,6 +52,21 @@ fn a_wall_at_a_known_distance_frees_the_cells_before_it_marks_the_arc_and_nothin
     // The arc bends with the range: 7° off the axis at 2.01 m.
     let a = 7.0_f64.to_radians();
     assert_eq!(at(&map, POSE[0] + 2.01 * a.cos(), POSE[1] + 2.01 * a.sin()), 0.85, "arc off the axis");
+}
+
+#[test]
+fn an_arc_thinner_than_a_cell_is_drawn_one_cell_thick() {
+    let thin = MapConfig { occupied_thickness_m: 0.001, ..config() };
+    assert_eq!(thin.arc_thickness_m(), 0.05);
+    let cell = MapConfig { occupied_thickness_m: 0.05, ..config() };
+    let mut maps = [thin, cell].map(|c| Mapper::new(c, [0.0, 0.0, 6.0, 4.0]).expect("valid map"));
+    for map in &mut maps {
+        map.update(POSE, &[forward_beam()], &[2.0]).expect("valid update");
+    }
+    assert_eq!(maps[0].log_odds(), maps[1].log_odds(), "0.001 m acts as one 0.05 m cell");
+    // Echo at 2.0 m on a cell centre: that cell alone is on the arc along the axis.
+    let on_arc = |k: i32| at(&maps[0], POSE[0] + 0.05 * f64::from(k), POSE[1]);
+    assert_eq!((on_arc(39), on_arc(40), on_arc(41)), (-0.4, 0.85, 0.0));
 }
 
 #[test]

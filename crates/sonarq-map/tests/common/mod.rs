@@ -93,7 +93,7 @@ pub fn expected_cell(
     let d = p[0].hypot(p[1]);
     let echo = reading.is_finite() && reading < beam.max_range_m;
     let (free, outer) = if echo {
-        let t = 0.5 * config.occupied_thickness_m;
+        let t = 0.5 * config.arc_thickness_m();
         (reading - t, reading + t)
     } else {
         (beam.max_range_m, beam.max_range_m)
