@@ -111,6 +111,34 @@ struct Building {
     beams: Vec<SonarBeam>,
     /// Dead reckoning and its random stream, when the odometry noise is not zero.
     odometry: Option<(Odometry, ChaCha8Rng)>,
+    /// The pose of the last update (as mapped) and the motion that triggers the next:
+    /// `map.linear_update_m`, and `map.angular_update_deg` in radians.
+    last_update: [f64; 3],
+    update_after: (f64, f64),
+}
+
+impl Building {
+    /// The pose the map is built at: the true one, or dead reckoning's after one more motion.
+    fn believed(&mut self, env: &Env) -> [f64; 3] {
+        let truth = pose_array(env.pose());
+        match &mut self.odometry {
+            Some((odometry, rng)) => odometry.step(truth, rng),
+            None => truth,
+        }
+    }
+
+    /// Whether the robot at `pose` has moved or turned enough since the last update.
+    fn due(&self, pose: [f64; 3]) -> bool {
+        let [x, y, theta] = self.last_update;
+        let turned = (pose[2] - theta).sin().atan2((pose[2] - theta).cos()).abs();
+        (pose[0] - x).hypot(pose[1] - y) >= self.update_after.0 || turned >= self.update_after.1
+    }
+
+    /// Adds the readings `env` sensed at `pose` (as mapped).
+    fn update(&mut self, pose: [f64; 3], env: &Env) -> Result<()> {
+        self.last_update = pose;
+        Ok(self.mapper.update(pose, &self.beams, env.readings())?)
+    }
 }
 
 impl RunMap {
@@ -126,33 +154,39 @@ impl RunMap {
         let world = env.world();
         let mapper = Mapper::new(config.map.clone(), world_bounds(world))?;
         let truth = world_truth(world, mapper.grid())?;
-        let building =
-            Building { mapper, truth, world: world.name().to_owned(), beams: sonar_beams(env), odometry };
+        let building = Building {
+            mapper,
+            truth,
+            world: world.name().to_owned(),
+            beams: sonar_beams(env),
+            odometry,
+            last_update: pose_array(env.pose()),
+            update_after: (config.map.linear_update_m, config.map.angular_update_deg.to_radians()),
+        };
         let mut map = Self(Some(building));
-        map.observe(0, env)?;
+        map.placed(0, env)?;
         Ok(map)
     }
 
-    /// After the robot moved in world `world` (a policy step, a recovery): adds the readings
-    /// `env` sensed at its new pose. Other worlds than the first are not mapped.
+    /// After the robot moved in world `world` (a policy step, a recovery): the dead reckoning
+    /// follows, and once the robot has moved or turned enough since the last update the
+    /// readings `env` sensed at its new pose are added. Other worlds than the first are not
+    /// mapped.
     pub(crate) fn observe(&mut self, world: usize, env: &Env) -> Result<()> {
         let Some(b) = self.0.as_mut().filter(|_| world == 0) else { return Ok(()) };
-        let truth = pose_array(env.pose());
-        let pose = match &mut b.odometry {
-            Some((odometry, rng)) => odometry.step(truth, rng),
-            None => truth,
-        };
-        Ok(b.mapper.update(pose, &b.beams, env.readings())?)
+        let pose = b.believed(env);
+        if b.due(pose) { b.update(pose, env) } else { Ok(()) }
     }
 
     /// After the robot was placed in world `world` (not driven there): the dead reckoning
-    /// restarts at the true pose, then the readings there are added.
+    /// restarts at the true pose, and the readings there are added.
     pub(crate) fn placed(&mut self, world: usize, env: &Env) -> Result<()> {
-        if let Some((odometry, _)) = self.0.as_mut().filter(|_| world == 0).and_then(|b| b.odometry.as_mut())
-        {
-            odometry.reset(pose_array(env.pose()));
+        let Some(b) = self.0.as_mut().filter(|_| world == 0) else { return Ok(()) };
+        let truth = pose_array(env.pose());
+        if let Some((odometry, _)) = b.odometry.as_mut() {
+            odometry.reset(truth);
         }
-        self.observe(world, env)
+        b.update(truth, env)
     }
 
     /// The finished map and its figures, if mapping was on.
@@ -249,6 +283,7 @@ mod tests {
         // World 0 for steps [0, 1000) and [2000, 3000), world 1 in between.
         let outcome = train(&["corridor", "ring"], 3000, |c| {
             c.map.enabled = true;
+            (c.map.linear_update_m, c.map.angular_update_deg) = (0.0, 0.0);
             c.worlds.switch_every = 1000;
         });
         let first = &outcome.per_world[0];
@@ -257,6 +292,33 @@ mod tests {
         // The first readings, every step and recovery there, and the return at step 2000.
         assert_eq!(s.updates, 1 + first.steps + first.failures + 1, "{s:?} {first:?}");
         assert_eq!(first.steps, 2000);
+    }
+
+    #[test]
+    fn updates_wait_for_enough_motion_but_never_skip_a_placement() {
+        let every = train(&["corridor"], 2000, |c| {
+            c.map.enabled = true;
+            (c.map.linear_update_m, c.map.angular_update_deg) = (0.0, 0.0);
+        });
+        let default = train(&["corridor"], 2000, |c| c.map.enabled = true);
+        let never = train(&["corridor"], 2000, |c| {
+            c.map.enabled = true;
+            (c.map.linear_update_m, c.map.angular_update_deg) = (100.0, 360.0);
+        });
+        let restarts = train(&["corridor"], 2000, |c| {
+            c.map.enabled = true;
+            (c.map.linear_update_m, c.map.angular_update_deg) = (100.0, 360.0);
+            c.worlds.restart_every = 500;
+        });
+        let (all, some) = (figures(&every).updates, figures(&default).updates);
+        assert_eq!(all, 1 + every.total.steps + every.total.failures);
+        assert!(some < all && some >= 2000 / 3, "{some} of {all}");
+        assert_eq!(figures(&never).updates, 1, "only the first readings: nothing moves 100 m");
+        assert_eq!(
+            figures(&restarts).updates,
+            5,
+            "the first readings and the restarts after steps 500, 1000, 1500, 2000"
+        );
     }
 
     #[test]

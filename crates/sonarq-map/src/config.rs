@@ -17,6 +17,10 @@ pub const MAX_LOG_ODDS_STEP: f64 = 20.0;
 pub const MAX_LOG_ODDS_BOUND: f64 = 100.0;
 /// Largest accepted occupied-arc thickness, in metres.
 pub const MAX_THICKNESS_M: f64 = 10.0;
+/// Largest accepted `linear_update_m`, in metres.
+pub const MAX_LINEAR_UPDATE_M: f64 = 100.0;
+/// Largest accepted `angular_update_deg`, in degrees.
+pub const MAX_ANGULAR_UPDATE_DEG: f64 = 360.0;
 
 /// The occupancy-grid mapper's parameters; the `[map]` table of a run configuration.
 ///
@@ -71,6 +75,16 @@ pub struct MapConfig {
     /// A cell is free when its probability is at most this, in (0, `occupied_thresh`).
     /// Default 0.25 (ROS `map_saver`'s `-free 25`).
     pub free_thresh: f64,
+    /// A run adds the readings to the map once the robot has moved at least this far (metres,
+    /// within [0, `MAX_LINEAR_UPDATE_M`]) or turned `angular_update_deg` since the last update,
+    /// and after every placement (gmapping's `linearUpdate`); 0 with 0 maps after every step.
+    /// [`crate::Mapper::update`] itself always updates. Default 0.15 (every second forward
+    /// step of 0.1 m: consecutive 5 m cones overlap almost wholly).
+    pub linear_update_m: f64,
+    /// The turn that triggers an update as `linear_update_m` does, in degrees, within [0,
+    /// `MAX_ANGULAR_UPDATE_DEG`]. Default 45 (every second turning action of the paper's 30°:
+    /// the eight cones span 180°, so one turn mostly re-covers what a neighbour saw).
+    pub angular_update_deg: f64,
     /// Odometry noise for the caller's dead reckoning ([`crate::Odometry`]); the mapper itself
     /// maps at whatever pose it is given. Default: no noise.
     pub odometry: OdometryNoise,
@@ -89,6 +103,8 @@ impl Default for MapConfig {
             occupied_thickness_m: 0.05,
             occupied_thresh: 0.65,
             free_thresh: 0.25,
+            linear_update_m: 0.15,
+            angular_update_deg: 45.0,
             odometry: OdometryNoise::default(),
         }
     }
@@ -158,6 +174,18 @@ impl MapConfig {
             self.free_thresh,
             self.free_thresh > 0.0 && self.free_thresh < self.occupied_thresh,
             format!("must be within (0, map.occupied_thresh = {})", self.occupied_thresh),
+        )?;
+        check(
+            "map.linear_update_m",
+            self.linear_update_m,
+            (0.0..=MAX_LINEAR_UPDATE_M).contains(&self.linear_update_m),
+            format!("must be within [0, {MAX_LINEAR_UPDATE_M}] metres"),
+        )?;
+        check(
+            "map.angular_update_deg",
+            self.angular_update_deg,
+            (0.0..=MAX_ANGULAR_UPDATE_DEG).contains(&self.angular_update_deg),
+            format!("must be within [0, {MAX_ANGULAR_UPDATE_DEG}] degrees"),
         )?;
         self.odometry.validate()
     }

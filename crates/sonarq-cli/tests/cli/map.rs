@@ -9,8 +9,13 @@ use crate::common::{eval, summary, train};
 fn train_map_writes_a_ros_map_that_loads_back_as_a_world() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
+    // (Both update thresholds at 0: an update after every step and recovery, countable.)
     let o = train(&[
         "--map",
+        "--set",
+        "map.linear_update_m=0",
+        "--set",
+        "map.angular_update_deg=0",
         "--steps",
         "3000",
         "--record",
@@ -77,8 +82,9 @@ fn eval_map_maps_too() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("map.yaml").exists() && out.join("map.png").exists());
-    assert_eq!(
-        summary(&out)["map"]["updates"].as_u64(),
-        Some(1 + 500 + summary(&out)["failures"].as_u64().unwrap())
-    );
+    // The default thresholds: at least every third step (a 0.1 m step, or a 30° turn and a
+    // step, the third of which passes 0.15 m or 45°), at most every step and recovery.
+    let (updates, failures) = (summary(&out)["map"]["updates"].as_u64(), summary(&out)["failures"].as_u64());
+    let (updates, failures) = (updates.unwrap(), failures.unwrap());
+    assert!(updates > 500 / 3 && updates < 1 + 500 + failures, "{updates} updates, {failures} failures");
 }
