@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 use sonarq_learn::{Agent, Learner};
+use sonarq_record::live::LiveView;
 use sonarq_record::{Event, EventKind, RecordStats, Recorder, StepRecord};
 use sonarq_sim::{ChaCha8Rng, Env, MetricsSummary, RunMetrics, World, env_rng};
 
@@ -40,8 +41,9 @@ pub struct WindowRow {
     pub figures: MetricsSummary,
 }
 
-/// Progress reported to the caller once per window (and at the end).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Progress reported to the caller once per window (and at the end); a run that serves a live
+/// view reports once more at its start, with [`Progress::live_url`].
+#[derive(Debug, Clone, PartialEq)]
 pub struct Progress {
     /// Policy steps done.
     pub step: u64,
@@ -49,8 +51,19 @@ pub struct Progress {
     pub total: u64,
     /// Failures so far.
     pub failures: u64,
-    /// Metres per failure in the latest window.
+    /// Metres per failure in the latest window (NaN in the start report).
     pub window_m_per_failure: f64,
+    /// The live view's URL (`ws://127.0.0.1:8765`) in the start report of a run that serves one;
+    /// `None` in every other report.
+    pub live_url: Option<String>,
+}
+
+impl Progress {
+    /// The line to show a user when this report announces a live view:
+    /// `live view: ws://127.0.0.1:8765 (open Foxglove → Open connection)`.
+    pub fn live_notice(&self) -> Option<String> {
+        self.live_url.as_ref().map(|url| format!("live view: {url} (open Foxglove → Open connection)"))
+    }
 }
 
 /// Everything a finished (or interrupted) run produced, before it is written to disk.
@@ -104,8 +117,9 @@ pub fn sim_rng(seed: u64) -> ChaCha8Rng {
 /// Runs `config.steps` policy steps of `agent` (any [`Learner`]) in `world`.
 ///
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
-/// `mcap_path` turns recording on (with `config.record`); `stop` is polled every step (Ctrl-C);
-/// `progress` is called after every window.
+/// `mcap_path` turns recording on (with `config.record`); `config.live` serves the live view
+/// (whether or not the run is recorded; it paces the loop to `live.rate`); `stop` is polled every
+/// step (Ctrl-C); `progress` is called after every window, and first with the live view's URL.
 pub fn run<L: Learner>(
     world: &Arc<World>,
     config: &ValidConfig,
@@ -117,10 +131,16 @@ pub fn run<L: Learner>(
 ) -> Result<RunOutcome<L>> {
     let mut env = Env::with_rng(Arc::clone(world), config.env.clone(), sim_rng(config.seed))?;
     let coder = config.coding;
-    let mut recorder = match mcap_path {
-        Some(path) => Recorder::create_if_enabled(path, &config.record, &scene_info(&env))?,
-        None => None,
-    };
+    let mut logs = Logs::start(config, &scene_info(&env), mcap_path)?;
+    if let Some(url) = logs.live.as_ref().map(|v| v.url().to_owned()) {
+        progress(&Progress {
+            step: 0,
+            total: config.steps,
+            failures: 0,
+            window_m_per_failure: f64::NAN,
+            live_url: Some(url),
+        });
+    }
     let mut loop_state = LoopState::new(world, config);
     let mut x = coder.code(env.readings())?;
     // The reward of the previous action, which `step` learns from (0 after a failure's update).
@@ -130,6 +150,7 @@ pub fn run<L: Learner>(
     let started = Instant::now();
     let mut interrupted = false;
     for step in 0..config.steps {
+        logs.pace(step, stop);
         if stop.load(Ordering::Relaxed) {
             interrupted = true;
             break;
@@ -139,34 +160,36 @@ pub fn run<L: Learner>(
             Mode::Eval => agent.act(&x)?,
         };
         let (action, cluster, td_error) = (d.action, d.cluster, d.td_error);
-        let recorded = recorder.as_ref().is_some_and(|rec| rec.config().records(step));
+        let (recorded, shown) = logs.wants(step);
+        let captured = recorded || shown;
         // `/agent` carries the readings this step's action was chosen from.
         sensed.clear();
-        if recorded {
+        if captured {
             sensed.extend_from_slice(env.readings());
         }
         let outcome = env.step(action)?;
         let pose = env.pose();
         loop_state.record_step(step, &outcome, pose);
-        if let Some(rec) = recorder.as_mut() {
-            // Every step feeds `/robot/path`; only recorded steps carry the sonar rays.
-            if recorded {
+        if logs.is_on() {
+            // Every step feeds `/robot/path`; only recorded or shown steps carry the sonar rays.
+            if captured {
                 ray_ranges(&env, &mut rays);
             } else {
                 rays.clear();
             }
-            rec.record_step(&StepRecord {
+            let rec = StepRecord {
                 step,
                 pose: [pose.x, pose.y, pose.theta],
                 ray_ranges: &rays,
                 readings_m: &sensed,
-                x: if recorded { &x } else { &[] },
+                x: if captured { &x } else { &[] },
                 cluster,
                 action,
                 td_error,
                 q_row: agent.q_row(cluster),
                 reward: outcome.reward,
-            })?;
+            };
+            logs.step(&rec, shown)?;
         }
         reward = outcome.reward;
         coder.code_into(env.readings(), &mut x)?;
@@ -178,30 +201,113 @@ pub fn run<L: Learner>(
             let recovery = env.recover()?;
             loop_state.record_recovery(&recovery, env.pose());
             coder.code_into(env.readings(), &mut x)?;
-            if let Some(rec) = recorder.as_mut() {
+            if logs.is_on() {
                 // The simulator reports only where the recovery left the robot.
                 let p = env.pose();
-                rec.record_recovery(step, &[[p.x, p.y, p.theta]])?;
-                for event in failure_events(step, &outcome, &recovery) {
-                    rec.record_event(&event)?;
-                }
+                logs.failure(step, [p.x, p.y, p.theta], &failure_events(step, &outcome, &recovery))?;
             }
         }
         if let Some(row) = loop_state.end_of_step(step) {
-            if let Some(rec) = recorder.as_mut() {
-                rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
-            }
+            logs.metrics(&row)?;
             progress(&loop_state.progress(step + 1, &row));
         }
     }
     if let Some(row) = loop_state.flush_partial_window() {
-        if let Some(rec) = recorder.as_mut() {
-            rec.record_metrics(row.end_step.saturating_sub(1), &row)?;
-        }
+        logs.metrics(&row)?;
         progress(&loop_state.progress(loop_state.total.summary().steps, &row));
     }
-    let record_stats = recorder.map(Recorder::finish).transpose()?;
+    let record_stats = logs.finish()?;
     Ok(loop_state.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats))
+}
+
+/// Where the loop's steps go besides its own figures: the MCAP file and the live view, each
+/// optional and independent (two message builders: the file keeps `record.every`'s steps, the
+/// view its throttle's).
+struct Logs {
+    file: Option<Recorder>,
+    live: Option<LiveView>,
+}
+
+impl Logs {
+    /// Starts the live view (first: a taken port fails before any file is written), then the
+    /// file at `mcap_path` if recording is on.
+    fn start(config: &RunConfig, scene: &sonarq_record::SceneInfo, mcap_path: Option<&Path>) -> Result<Self> {
+        let live = LiveView::start_if_enabled(&config.live, &config.record, scene)?;
+        let file = match mcap_path {
+            Some(path) => Recorder::create_if_enabled(path, &config.record, scene)?,
+            None => None,
+        };
+        Ok(Self { file, live })
+    }
+
+    /// Whether anything is logged.
+    fn is_on(&self) -> bool {
+        self.file.is_some() || self.live.is_some()
+    }
+
+    /// Holds the loop to the live view's rate (returns early once `stop` is set).
+    fn pace(&mut self, step: u64, stop: &AtomicBool) {
+        if let Some(live) = self.live.as_mut() {
+            live.pace(step, stop);
+        }
+    }
+
+    /// Whether policy step `step` is (recorded in the file, shown live): decided before the
+    /// step, so that its readings are kept only when wanted.
+    fn wants(&mut self, step: u64) -> (bool, bool) {
+        let recorded = self.file.as_ref().is_some_and(|f| f.config().records(step));
+        (recorded, self.live.as_mut().is_some_and(|l| l.wants(step)))
+    }
+
+    /// One policy step, to both (each reads the rays only of the steps it takes).
+    fn step(&mut self, rec: &StepRecord<'_>, shown: bool) -> Result<()> {
+        if let Some(file) = self.file.as_mut() {
+            file.record_step(rec)?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.step(rec, shown)?;
+        }
+        Ok(())
+    }
+
+    /// A failure at `step`: where the recovery left the robot, and the events.
+    fn failure(&mut self, step: u64, pose: [f64; 3], events: &[Event]) -> Result<()> {
+        if let Some(file) = self.file.as_mut() {
+            file.record_recovery(step, &[pose])?;
+            for event in events {
+                file.record_event(event)?;
+            }
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.recovery(step, &[pose])?;
+            for event in events {
+                live.event(event)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One window's row, at the time of the window's last step.
+    fn metrics(&mut self, row: &WindowRow) -> Result<()> {
+        let last_step = row.end_step.saturating_sub(1);
+        if let Some(file) = self.file.as_mut() {
+            file.record_metrics(last_step, row)?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.metrics(last_step, row)?;
+        }
+        Ok(())
+    }
+
+    /// Finishes the file and stops the live view; what the file holds.
+    fn finish(self) -> Result<Option<RecordStats>> {
+        let Self { file, live } = self;
+        let stats = file.map(Recorder::finish).transpose();
+        let stopped = live.map(LiveView::finish).transpose();
+        let stats = stats?;
+        stopped?;
+        Ok(stats)
+    }
 }
 
 /// The recorder's events for one failure and the recovery after it (the recorder writes the
@@ -308,6 +414,7 @@ impl LoopState {
             total: self.planned,
             failures: self.total.summary().failures,
             window_m_per_failure: row.figures.mean_distance_between_failures_m,
+            live_url: None,
         }
     }
 

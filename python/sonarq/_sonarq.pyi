@@ -218,6 +218,9 @@ def train(
     there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
     fresh ``runs/<world>-<seed>-<time>`` folder). The flat keywords of earlier versions
     (``n_clusters``, ``bins``, ``record="off"``, ...) still work and warn.
+    ``live={"enabled": True}`` serves the run to Foxglove while it goes on (at real time unless
+    ``"rate"`` says ``"max"`` or a number of steps per second; ``"port": 0`` picks a free port)
+    and prints its URL on stderr.
     """
 
 def config(

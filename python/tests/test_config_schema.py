@@ -18,6 +18,8 @@ ALTERNATIVES = {
     "env.sonar.reduction": "mean",
     "env.sonar.caster": "query_pipeline",
     "record.compression": "lz4",
+    "live.address": "localhost",
+    "live.rate": "max",
 }
 
 

@@ -30,6 +30,12 @@
 //!
 //! [record]                 # run.mcap: every = 0 (off), 1 (every step) or k
 //! every = 10
+//!
+//! [live]                   # the live view over the Foxglove WebSocket protocol (train --live)
+//! enabled = false
+//! address = "127.0.0.1"
+//! port = 8765              # 0: a free port, printed at start
+//! rate = "realtime"        # or steps per second (a number), or "max"
 //! ```
 
 mod layers;
@@ -39,6 +45,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
+use sonarq_record::live::LiveConfig;
 use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
@@ -76,6 +83,8 @@ pub struct RunConfig {
     pub env: EnvConfig,
     /// The MCAP log.
     pub record: RecordConfig,
+    /// The live view (Foxglove WebSocket), independent of the log.
+    pub live: LiveConfig,
 }
 
 /// Default number of policy steps: about 10 km of driving, enough for the paper's agent to learn.
@@ -99,6 +108,7 @@ impl Default for RunConfig {
             coding: CoarseCoder::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
+            live: LiveConfig::default(),
         }
     }
 }
@@ -137,6 +147,7 @@ impl RunConfig {
             .map_err(|e| learn_field("coding", e))?;
         self.env.validate().map_err(|e| sim_field("env", e))?;
         self.record.validate().map_err(|e| record_field("record", e))?;
+        self.live.validate().map_err(|e| record_field("live", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {
             return Err(Error::invalid(
@@ -299,5 +310,28 @@ mod tests {
         c.record.chunk_bytes = 1;
         let msg = c.validate().unwrap_err().to_string();
         assert!(msg.contains("`record.chunk_bytes` = 1"), "{msg}");
+        let mut c = RunConfig::default();
+        c.live.rate = sonarq_record::live::LiveRate::StepsPerSecond(-2.0);
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`live.rate` = -2"), "{msg}");
+        let mut c = RunConfig::default();
+        c.live.address = "no such host!".into();
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`live.address`"), "{msg}");
+    }
+
+    #[test]
+    fn the_live_table_reads_words_numbers_and_rejects_unknown_keys() {
+        let c = RunConfig::from_toml_str("[live]\nenabled = true\nport = 0\nrate = 25\n", "c.toml").unwrap();
+        assert!(c.live.enabled && c.live.port == 0);
+        assert_eq!(c.live.rate, sonarq_record::live::LiveRate::StepsPerSecond(25.0));
+        let c = RunConfig::from_toml_str("[live]\nrate = \"max\"\n", "c.toml").unwrap();
+        assert_eq!((c.live.rate, c.live.address.as_str()), (sonarq_record::live::LiveRate::Max, "127.0.0.1"));
+        let err = RunConfig::from_toml_str("[live]\nrate = \"fast\"\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("c.toml:2:") && err.contains("fast"), "{err}");
+        let err = RunConfig::from_toml_str("[live]\nprot = 1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("prot"), "{err}");
+        let err = RunConfig::from_toml_str("[live]\nport = 70000\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("70000"), "{err}");
     }
 }

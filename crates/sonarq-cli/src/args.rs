@@ -14,7 +14,7 @@ use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 9] = [
+pub const FLAG_KEYS: [(&str, &str); 10] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -24,6 +24,7 @@ pub const FLAG_KEYS: [(&str, &str); 9] = [
     ("--learner", "learner"),
     ("--robot", "env.robot.preset"),
     ("--record", "record.every"),
+    ("--live", "live.enabled"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
@@ -86,6 +87,12 @@ pub struct RunArgs {
     /// [default: every 10].
     #[arg(long, value_name = "off|every|K", value_parser = parse_record)]
     pub record: Option<u64>,
+    /// Serve a live view over the Foxglove WebSocket protocol (live.enabled): open Foxglove →
+    /// Open connection → ws://127.0.0.1:8765 and watch; the run goes at real time unless
+    /// `--set live.rate=N` (steps per second) or `--set live.rate=max`; `--set live.port=0` picks
+    /// a free port.
+    #[arg(long)]
+    pub live: bool,
     /// Any config key, as KEY=VALUE with a TOML value (e.g. `--set agent.eta=0.02 --set
     /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -142,6 +149,7 @@ impl RunArgs {
         push("--learner", self.learner.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
+        push("--live", self.live.then(|| json!(true)));
         v
     }
 }

@@ -54,8 +54,16 @@ impl Reporter {
         }
     }
 
-    /// Shows one progress update.
+    /// Shows one progress update (the start report of a live view: its URL, unless quiet).
     pub fn update(&mut self, p: &Progress) {
+        if let Some(notice) = p.live_notice() {
+            match self {
+                Self::Bar(bar) => bar.println(notice),
+                Self::Lines { .. } => eprintln!("{notice}"),
+                Self::Quiet => {}
+            }
+            return;
+        }
         let msg = format!("{} failures, {:.1} m/failure (last window)", p.failures, p.window_m_per_failure);
         match self {
             Self::Bar(bar) => {

@@ -68,7 +68,7 @@ impl From<BindError> for PyErr {
         match err {
             BindError::Learn(LearnError::Io { source, .. })
             | BindError::Sim(SimError::Io { source, .. })
-            | BindError::Record(RecordError::Io { source, .. })
+            | BindError::Record(RecordError::Io { source, .. } | RecordError::LiveBind { source, .. })
             | BindError::Io { source, .. }
             | BindError::Os(source) => io_error(message, source.kind()),
             BindError::Sim(SimError::NeedsRecovery) | BindError::State(_) => PyRuntimeError::new_err(message),

@@ -48,7 +48,13 @@ pub fn train(
     };
     let job = AnyJob { world, config, mode: Mode::Train, agent: None, out };
     let stop = AtomicBool::new(false);
-    let result = py.detach(|| job.execute(&stop, &mut |_| {})).map_err(from_facade)?;
+    // With `live={"enabled": True}`, say where to connect (the port may have been picked).
+    let mut announce = |p: &sonarq::run::Progress| {
+        if let Some(notice) = p.live_notice() {
+            eprintln!("{notice}");
+        }
+    };
+    let result = py.detach(|| job.execute(&stop, &mut announce)).map_err(from_facade)?;
     pythonize::pythonize(py, &result.summary).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))
 }
 

@@ -60,6 +60,25 @@ pub enum RecordError {
         #[source]
         source: image::ImageError,
     },
+    /// The live view could not listen on its address and port (the port is taken, or the
+    /// address is not one of this machine's).
+    #[error(
+        "live view: cannot listen on {address}: {source} (another live view or Foxglove server \
+         running? set live.port to a free port, or 0 to pick one)"
+    )]
+    LiveBind {
+        /// `host:port` as configured.
+        address: String,
+        /// What the OS said.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The live view's runtime thread could not be started.
+    #[error("live view: cannot start its server thread: {0}")]
+    LiveRuntime(#[source] std::io::Error),
+    /// The Foxglove SDK's server refused a channel or failed otherwise.
+    #[error("live view: {0}")]
+    Live(#[source] foxglove::FoxgloveError),
     /// The bundled font could not be loaded (a build problem, not a user one).
     #[error("the bundled DejaVu Sans font could not be registered with plotters")]
     Font,

@@ -3,7 +3,8 @@
 //! `learning.png`. It knows neither the simulator nor the agent; the caller copies their state
 //! into [`SceneInfo`], [`StepRecord`], [`Event`], recovery poses, any serde row of window
 //! figures, [`TrajectoryPlot`] and [`LearningPoint`]. The only sonarq dependency is the leaf
-//! `sonarq-io`, for atomic file writes.
+//! `sonarq-io`, for atomic file writes. The `websocket` feature adds the live view's server (the
+//! Foxglove SDK's, on a tokio runtime of its own).
 //!
 //! # Modules
 //!
@@ -11,6 +12,8 @@
 //! - [`topics`]: the message builder, every topic and frame, sink-agnostic (the same code can
 //!   feed a live Foxglove view).
 //! - [`sink`]: the [`Sink`] trait, [`ChannelSpec`] and [`OutMessage`].
+//! - [`live`]: the live view over the Foxglove WebSocket protocol — [`live::LiveConfig`],
+//!   [`live::Throttle`] and, with the `websocket` feature, `live::LiveView`.
 //! - [`mcap_sink`]: [`McapSink`], the MCAP file; crash safety is described there.
 //! - [`time`]: [`SimClock`], the simulated log time.
 //! - [`config`]: [`RecordConfig`]. [`stats`]: [`RecordStats`].
@@ -22,6 +25,7 @@
 pub mod config;
 pub mod error;
 pub mod input;
+pub mod live;
 pub mod mcap_sink;
 pub mod plots;
 pub mod recorder;

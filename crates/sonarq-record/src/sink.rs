@@ -3,8 +3,8 @@
 //!
 //! The message builder ([`Topics`](crate::Topics)) declares its channels and publishes each
 //! message through a `Sink`; the MCAP file ([`McapSink`](crate::McapSink)) is one
-//! implementation, and a live Foxglove WebSocket view can be another, publishing the same topics
-//! from the same code.
+//! implementation, and the live Foxglove WebSocket view (`live::WsSink`, feature `websocket`)
+//! another, publishing the same topics from the same code.
 
 use std::collections::BTreeMap;
 
@@ -41,6 +41,11 @@ pub struct OutMessage<'a> {
     pub log_time_ns: u64,
     /// The encoded message.
     pub data: &'a [u8],
+    /// `Some(slot)` for a standing message — the scene, a sensor mount, the latest path — that
+    /// stays current until the channel's next message with the same slot replaces it: a live
+    /// sink re-sends a channel's standing messages to a viewer that subscribes later. `None` for
+    /// a message of its moment (a pose, a scan). A file sink ignores it.
+    pub latch: Option<u16>,
 }
 
 /// A destination for the log's channels and messages.

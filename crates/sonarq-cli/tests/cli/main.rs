@@ -3,5 +3,6 @@
 mod common;
 mod convert;
 mod learners;
+mod live;
 mod schema;
 mod train;

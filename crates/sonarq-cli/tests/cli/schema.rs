@@ -34,6 +34,8 @@ fn other(key: &str, value: &Value) -> Value {
         ("env.sonar.reduction", "mean"),
         ("env.sonar.caster", "query_pipeline"),
         ("record.compression", "lz4"),
+        ("live.address", "localhost"),
+        ("live.rate", "max"),
     ];
     match value {
         Value::Bool(b) => Value::Bool(!b),
@@ -113,12 +115,15 @@ fn every_parameter_flag_is_its_key() {
         ("--learner", "grow"),
         ("--robot", "disc"),
         ("--record", "3"),
+        // A switch: the flag alone sets its key to true.
+        ("--live", "true"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
         let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map(|(_, k)| *k).expect("listed");
-        let by_flag = print_config(&[flag, value]);
-        let literal = if value.parse::<f64>().is_ok() { value.to_owned() } else { format!("\"{value}\"") };
+        let by_flag = if value == "true" { print_config(&[flag]) } else { print_config(&[flag, value]) };
+        let bare = value.parse::<f64>().is_ok() || value.parse::<bool>().is_ok();
+        let literal = if bare { value.to_owned() } else { format!("\"{value}\"") };
         assert_eq!(by_flag, print_config(&["--set", &format!("{key}={literal}")]), "{flag} = {key}");
     }
 }

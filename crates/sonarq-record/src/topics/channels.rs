@@ -88,17 +88,19 @@ impl Channels {
         t
     }
 
-    /// Hands `data` to `sink` as the next message on `id` at log time `t` (from [`Self::stamp`]).
+    /// Hands `data` to `sink` as the next message on `id` at log time `t` (from [`Self::stamp`]);
+    /// `latch`: see [`OutMessage::latch`].
     pub(crate) fn write<S: Sink + ?Sized>(
         &mut self,
         sink: &mut S,
         id: ChannelId,
         t: u64,
         data: &[u8],
+        latch: Option<u16>,
     ) -> Result<()> {
         self.declare(id, sink)?;
         let Some(c) = self.channels.get_mut(usize::from(id.0)) else { return Err(unknown(id)) };
-        sink.write(&OutMessage { channel: id, sequence: c.sequence, log_time_ns: t, data })?;
+        sink.write(&OutMessage { channel: id, sequence: c.sequence, log_time_ns: t, data, latch })?;
         c.sequence = c.sequence.wrapping_add(1);
         c.count += 1;
         Ok(())

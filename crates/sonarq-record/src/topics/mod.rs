@@ -1,5 +1,5 @@
 //! The message builder: every topic of the log, built from plain data and published to any
-//! [`Sink`] — the MCAP file ([`crate::McapSink`]) today, a live Foxglove view tomorrow.
+//! [`Sink`] — the MCAP file ([`crate::McapSink`]) or the live Foxglove view ([`crate::live`]).
 //!
 //! # Topics
 //!
@@ -16,6 +16,10 @@
 //!
 //! The Foxglove messages are the SDK's own types (`foxglove::messages`), with the schemas
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
+//!
+//! Standing messages — the scene on `/world`, each sonar mount on `/tf`, the latest
+//! `/robot/path` — are marked with [`OutMessage::latch`](crate::OutMessage::latch), so that a live
+//! sink can re-send them to a viewer that connects later.
 
 mod agent;
 mod channels;
@@ -148,7 +152,7 @@ impl Topics {
             readings: Vec::new(),
         };
         let t = topics.channels.stamp(world, 0);
-        topics.publish(sink, world, t, &world::world_update(scene, t))?;
+        topics.publish_latched(sink, world, t, 0, &world::world_update(scene, t))?;
         topics.publish_mounts(sink, 0)?;
         Ok(topics)
     }
@@ -171,9 +175,22 @@ impl Topics {
     /// total ray count, is an error and nothing of the step is written. Non-finite agent values,
     /// readings and coded inputs are written as `null`.
     pub fn step<S: Sink + ?Sized>(&mut self, sink: &mut S, rec: &StepRecord<'_>) -> Result<bool> {
+        let record = self.config.records(rec.step);
+        self.step_if(sink, rec, record)
+    }
+
+    /// [`Topics::step`] with the caller's choice of steps instead of [`RecordConfig::every`]:
+    /// the step is published if `publish` (a live view publishes the steps its throttle picks).
+    /// Returns `publish`; the path, the checks and the empty slices are as in `step`.
+    pub fn step_if<S: Sink + ?Sized>(
+        &mut self,
+        sink: &mut S,
+        rec: &StepRecord<'_>,
+        publish: bool,
+    ) -> Result<bool> {
         check_pose("StepRecord::pose", &rec.pose)?;
         self.extend_path(rec.pose);
-        if !self.config.records(rec.step) {
+        if !publish {
             return Ok(false);
         }
         self.check_rays(rec.ray_ranges)?;
@@ -187,7 +204,7 @@ impl Topics {
             let rays = s.rays_of(rec.ray_ranges);
             let id = ChannelId(self.ids.sonar0.saturating_add(i as u16));
             let t = self.channels.stamp(id, desired);
-            publish_to(&mut self.channels, &mut self.buf, sink, id, t, &s.scan(rays, t))?;
+            publish_to(&mut self.channels, &mut self.buf, sink, (id, t, None), &s.scan(rays, t))?;
             entities.push(s.cone(rays, t_cones));
         }
         self.publish(sink, cones, t_cones, &SceneUpdate { deletions: Vec::new(), entities })?;
@@ -195,7 +212,7 @@ impl Topics {
         let agent = self.ids.agent;
         let t = self.channels.stamp(agent, desired);
         encode_json(&mut self.buf, &agent::AgentStep::new(rec, t, &mut self.readings))?;
-        self.channels.write(sink, agent, t, &self.buf)?;
+        self.channels.write(sink, agent, t, &self.buf, None)?;
 
         self.recorded_steps += 1;
         if self.config.path_every > 0 && self.recorded_steps.is_multiple_of(self.config.path_every) {
@@ -209,12 +226,26 @@ impl Topics {
     /// next, and adds them to the path. Recorded whatever [`RecordConfig::every`] is. A
     /// non-finite value is an error and none of the poses is written.
     pub fn recovery<S: Sink + ?Sized>(&mut self, sink: &mut S, step: u64, poses: &[[f64; 3]]) -> Result<()> {
+        self.recovery_if(sink, step, poses, true)
+    }
+
+    /// [`Topics::recovery`] with the caller's choice: the poses are published if `publish`, and
+    /// extend the path either way (a live view publishes the recoveries of the steps it shows).
+    pub fn recovery_if<S: Sink + ?Sized>(
+        &mut self,
+        sink: &mut S,
+        step: u64,
+        poses: &[[f64; 3]],
+        publish: bool,
+    ) -> Result<()> {
         for (k, pose) in poses.iter().enumerate() {
             check_pose(&format!("recovery poses[{k}]"), pose)?;
         }
         for (k, &pose) in poses.iter().enumerate() {
             self.extend_path(pose);
-            self.publish_robot(sink, self.clock.recovery_time_ns(step, k, poses.len()), pose)?;
+            if publish {
+                self.publish_robot(sink, self.clock.recovery_time_ns(step, k, poses.len()), pose)?;
+            }
         }
         Ok(())
     }
@@ -250,7 +281,7 @@ impl Topics {
             &mut self.buf,
             &metrics::TimedRow { timestamp: json::JsonTime::from_ns(t), fields: &fields },
         )?;
-        self.channels.write(sink, id, t, &self.buf)
+        self.channels.write(sink, id, t, &self.buf, None)
     }
 
     /// Publishes the path if it changed since it was last sent: call once at the end.
@@ -279,7 +310,16 @@ impl Topics {
         M: Encode<Error = prost::EncodeError>,
         S: Sink + ?Sized,
     {
-        publish_to(&mut self.channels, &mut self.buf, sink, id, t, msg)
+        publish_to(&mut self.channels, &mut self.buf, sink, (id, t, None), msg)
+    }
+
+    /// [`Self::publish`] of a standing message in latch slot `slot` (see [`OutMessage::latch`](crate::OutMessage::latch)).
+    fn publish_latched<M, S>(&mut self, sink: &mut S, id: ChannelId, t: u64, slot: u16, msg: &M) -> Result<()>
+    where
+        M: Encode<Error = prost::EncodeError>,
+        S: Sink + ?Sized,
+    {
+        publish_to(&mut self.channels, &mut self.buf, sink, (id, t, Some(slot)), msg)
     }
 
     fn extend_path(&mut self, pose: [f64; 3]) {
@@ -305,11 +345,13 @@ impl Topics {
     /// `robot → sonar_i` for every sonar, at `desired` (1 ns apart on `/tf`).
     fn publish_mounts<S: Sink + ?Sized>(&mut self, sink: &mut S, desired: u64) -> Result<()> {
         let tf = self.ids.tf;
-        for s in &self.sonars {
+        for (slot, s) in self.sonars.iter().enumerate() {
             let t = self.channels.stamp(tf, desired);
             let [x, y, heading] = s.mount;
             let msg = transform(FRAME_ROBOT, &s.frame, t, vector(x, y, 0.0), yaw(heading));
-            publish_to(&mut self.channels, &mut self.buf, sink, tf, t, &msg)?;
+            // At most u16::MAX - 16 sonars (`validate_scene`): the slot fits.
+            let latch = Some(u16::try_from(slot).unwrap_or(u16::MAX));
+            publish_to(&mut self.channels, &mut self.buf, sink, (tf, t, latch), &msg)?;
         }
         Ok(())
     }
@@ -317,7 +359,7 @@ impl Topics {
     fn publish_path<S: Sink + ?Sized>(&mut self, sink: &mut S, desired: u64) -> Result<()> {
         let id = self.ids.path;
         let t = self.channels.stamp(id, desired);
-        self.publish(sink, id, t, &world::path_update(&self.path, t))?;
+        self.publish_latched(sink, id, t, 0, &world::path_update(&self.path, t))?;
         self.path_dirty = false;
         // Re-send the sensor mounts: a viewer that starts mid-file then still has them.
         self.publish_mounts(sink, desired)
@@ -340,13 +382,12 @@ impl Topics {
     }
 }
 
-/// Encodes `msg` into `buf` and writes it on `id` at `t`.
+/// Encodes `msg` into `buf` and writes it on `id` at `t` in latch slot `latch` (`at`).
 fn publish_to<M, S>(
     channels: &mut Channels,
     buf: &mut Vec<u8>,
     sink: &mut S,
-    id: ChannelId,
-    t: u64,
+    (id, t, latch): (ChannelId, u64, Option<u16>),
     msg: &M,
 ) -> Result<()>
 where
@@ -355,7 +396,7 @@ where
 {
     buf.clear();
     msg.encode(buf)?;
-    channels.write(sink, id, t, buf)
+    channels.write(sink, id, t, buf, latch)
 }
 
 fn transform(

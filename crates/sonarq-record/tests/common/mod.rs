@@ -1,5 +1,8 @@
 //! Shared fixtures: a Pioneer-like robot with the paper's 8 sonars (5-ray cones) in a 10 m box,
-//! driving a deterministic loop, plus helpers to read an MCAP file back and decode its messages.
+//! driving a deterministic loop, plus helpers to read an MCAP file back and decode its messages,
+//! and a Foxglove WebSocket viewer ([`viewer`]).
+
+pub mod viewer;
 
 use std::collections::BTreeMap;
 
