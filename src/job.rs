@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
-use crate::config::{RunConfig, ValidConfig};
+use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
 use crate::error::{Error, Result};
 use crate::outputs::{Summary, files, write_outputs};
 use crate::run::{Mode, Progress, RunOutcome, run};
@@ -19,8 +19,8 @@ use crate::worlds::LoadedWorld;
 /// What a job is asked to do, with learner type `L` (the paper's Kohonen [`Agent`] by default).
 #[derive(Debug)]
 pub struct Job<L = Agent> {
-    /// The world, loaded, and where it came from.
-    pub world: LoadedWorld,
+    /// The worlds (at least one), loaded, and where each came from.
+    pub worlds: Vec<LoadedWorld>,
     /// Every run parameter, validated.
     pub config: ValidConfig,
     /// Train a fresh agent, or evaluate one.
@@ -86,7 +86,7 @@ impl<L: RunLearner> Job<L> {
     ///
     /// A fresh learner needs `config.learner` to be `L`'s kind; a given one sets it.
     pub fn execute(self, stop: &AtomicBool, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult<L>> {
-        let LoadedWorld { world, source } = &self.world;
+        let worlds: Vec<_> = self.worlds.iter().map(|w| std::sync::Arc::clone(&w.world)).collect();
         let agent = match self.agent {
             Some(agent) => {
                 check_agent_fits(&agent, &self.config)?;
@@ -102,10 +102,10 @@ impl<L: RunLearner> Job<L> {
             }
         };
         let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
-        let outcome = run(world, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
+        let outcome = run(&worlds, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
         let summary = match &self.out {
-            Some(dir) => write_outputs(dir.path(), &outcome, &self.config, world, source, self.mode)?,
-            None => Summary::new(&outcome, &self.config, world, source, self.mode),
+            Some(dir) => write_outputs(dir.path(), &outcome, &self.config, &self.worlds, self.mode)?,
+            None => Summary::new(&outcome, &self.config, &self.worlds, self.mode),
         };
         Ok(JobResult { summary, outcome })
     }
@@ -115,8 +115,8 @@ impl<L: RunLearner> Job<L> {
 /// kind), else from `config.learner`.
 #[derive(Debug)]
 pub struct AnyJob {
-    /// The world, loaded, and where it came from.
-    pub world: LoadedWorld,
+    /// The worlds (at least one), loaded, and where each came from.
+    pub worlds: Vec<LoadedWorld>,
     /// Every run parameter, validated.
     pub config: ValidConfig,
     /// Train, or evaluate.
@@ -134,31 +134,31 @@ impl AnyJob {
         stop: &AtomicBool,
         progress: &mut dyn FnMut(&Progress),
     ) -> Result<JobResult<AnyLearner>> {
-        let AnyJob { world, config, mode, agent, out } = self;
+        let AnyJob { worlds, config, mode, agent, out } = self;
         match (agent, config.learner) {
             (Some(AnyLearner::Kohonen(a)), _) => {
-                typed(Job { world, config, mode, agent: Some(a), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(a), out }, stop, progress)
             }
             (Some(AnyLearner::Grid(g)), _) => {
-                typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(g), out }, stop, progress)
             }
             (Some(AnyLearner::Grow(g)), _) => {
-                typed(Job { world, config, mode, agent: Some(g), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(g), out }, stop, progress)
             }
             (Some(AnyLearner::Linear(l)), _) => {
-                typed(Job { world, config, mode, agent: Some(l), out }, stop, progress)
+                typed(Job { worlds, config, mode, agent: Some(l), out }, stop, progress)
             }
             (None, LearnerKind::Kohonen) => {
-                typed(Job::<Agent> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<Agent> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Grid) => {
-                typed(Job::<GridQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<GridQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Grow) => {
-                typed(Job::<GrowQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<GrowQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
             (None, LearnerKind::Linear) => {
-                typed(Job::<LinearQ> { world, config, mode, agent: None, out }, stop, progress)
+                typed(Job::<LinearQ> { worlds, config, mode, agent: None, out }, stop, progress)
             }
         }
     }
@@ -195,6 +195,44 @@ pub fn adopt_learner(config: &mut RunConfig, learner: &AnyLearner) {
         AnyLearner::Linear(l) => config.linear = *l.linear(),
         AnyLearner::Grow(g) => config.grow = *g.grow(),
     }
+}
+
+/// Config keys that describe a trained agent: an evaluation takes them from the checkpoint.
+const AGENT_KEYS: [&str; 5] = ["learner", "agent", "grid", "linear", "grow"];
+
+/// The configuration `layers` build, describing `learner` ([`adopt_learner`]); an error if a
+/// layer other than a preset set an agent key to something else than the checkpoint holds
+/// (`eval --agent A --clusters 5`: a trained agent is evaluated as it is). A preset's agent keys
+/// give way silently, so `--preset wander` brings its coding, actions and reward to the eval.
+pub fn config_for_learner(layers: &ConfigLayers, learner: &AnyLearner) -> Result<RunConfig> {
+    let asked = layers.build()?;
+    let mut adopted = asked.clone();
+    adopt_learner(&mut adopted, learner);
+    let as_value =
+        |c: &RunConfig| serde_json::to_value(c).map_err(|e| Error::invalid("config", "", e.to_string()));
+    let (want, have) = (as_value(&asked)?, as_value(&adopted)?);
+    let at = |v: &serde_json::Value, key: &str| key.split('.').try_fold(v, |v, part| v.get(part)).cloned();
+    for key in layers.keys() {
+        let from_preset = layers.origin(key).is_some_and(presets::is_preset_origin);
+        let agent_key = AGENT_KEYS.iter().any(|k| key == *k || key.starts_with(&format!("{k}.")));
+        if from_preset || !agent_key {
+            continue;
+        }
+        let (asked, held) = (at(&want, key), at(&have, key));
+        if asked != held {
+            let show =
+                |v: Option<serde_json::Value>| v.map_or_else(|| "nothing".to_owned(), |v| v.to_string());
+            return Err(Error::invalid(
+                key,
+                show(asked),
+                format!(
+                    "cannot change the evaluated agent, which has {}: a trained agent is evaluated as it is",
+                    show(held)
+                ),
+            ));
+        }
+    }
+    Ok(adopted)
 }
 
 /// A given agent must be the one the config describes (see [`adopt_learner`]), which validation

@@ -1,5 +1,6 @@
-//! A run's files: `agent.json`, `metrics.csv`, `summary.json`, `trajectory.png`, `learning.png`
-//! (`run.mcap` is written during the run). Every file is written atomically.
+//! A run's files: `agent.json`, `metrics.csv`, `summary.json`, `trajectory.png`, `learning.png`,
+//! with `map.enabled` `map.yaml`, `map.pgm` and `map.png` (`run.mcap` is written during the
+//! run). Every file is written atomically.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -8,12 +9,14 @@ use serde::Serialize;
 use sonarq_io::write_atomic;
 use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
-use sonarq_sim::{MetricsSummary, World};
+use sonarq_sim::MetricsSummary;
 
 use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
+use crate::mapping::{MapOutcome, MapSummary};
 use crate::run::{Mode, RunOutcome, WindowRow};
+use crate::worlds::LoadedWorld;
 
 /// File names inside a run folder.
 pub mod files {
@@ -31,8 +34,17 @@ pub mod files {
     pub const MCAP: &str = "run.mcap";
     /// The effective configuration.
     pub const CONFIG: &str = "config.toml";
+    /// The map's metadata, as ROS `map_saver` writes it (`map.enabled`).
+    pub const MAP_YAML: &str = "map.yaml";
+    /// The map's trinary image, binary PGM (`map.enabled`).
+    pub const MAP_PGM: &str = "map.pgm";
+    /// The map with the true walls over it (`map.enabled`).
+    pub const MAP_PNG: &str = "map.png";
+    /// The stem of `map.yaml` and `map.pgm`.
+    pub const MAP_STEM: &str = "map";
     /// Every file a run may write (what `--overwrite` removes before a new run).
-    pub const ALL: [&str; 7] = [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG];
+    pub const ALL: [&str; 10] =
+        [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG, MAP_YAML, MAP_PGM, MAP_PNG];
 }
 
 /// `summary.json`.
@@ -42,9 +54,10 @@ pub struct Summary {
     pub sonarq_version: &'static str,
     /// `train` or `eval`.
     pub mode: Mode,
-    /// The world's name.
+    /// The world's name (several joined by ` + `).
     pub world: String,
-    /// Where the world came from (file path or shipped name).
+    /// Where the world came from: `shipped:<name>`, a file's canonical path, a generator's
+    /// `gen:<kind>:<seed>`, or a caller's label (several joined by ` + `).
     pub world_source: String,
     /// The run's seed.
     pub seed: u64,
@@ -77,23 +90,44 @@ pub struct Summary {
     pub interrupted: bool,
     /// What `run.mcap` holds, if recording was on.
     pub record: Option<RecordStats>,
+    /// Each world's name, source and whole-run figures (one entry for a one-world run).
+    pub worlds: Vec<WorldFigures>,
+    /// The map of the first world and its figures, if `map.enabled` (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapSummary>,
+}
+
+/// One world's part of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WorldFigures {
+    /// The world's name.
+    pub name: String,
+    /// Where it came from.
+    pub source: String,
+    /// Its figures.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+    /// What the robot did there.
+    pub behaviour: Behaviour,
 }
 
 impl Summary {
-    /// The summary of `outcome`, a run of `config` in `world` loaded from `world_source`.
+    /// The summary of `outcome`, a run of `config` in `worlds`.
     pub fn new<L: Learner>(
         outcome: &RunOutcome<L>,
         config: &RunConfig,
-        world: &World,
-        world_source: &str,
+        worlds: &[LoadedWorld],
         mode: Mode,
     ) -> Self {
         let steps = outcome.total.steps;
+        let joined = |f: &dyn Fn(&LoadedWorld) -> String, sep: &str| {
+            worlds.iter().map(f).collect::<Vec<_>>().join(sep)
+        };
         Self {
             sonarq_version: crate::VERSION,
             mode,
-            world: world.name().to_owned(),
-            world_source: world_source.to_owned(),
+            world: joined(&|w| w.world.name().to_owned(), " + "),
+            world_source: joined(&|w| w.source.clone(), " + "),
             seed: config.seed,
             learner: outcome.agent.kind().name(),
             clusters: (outcome.agent.kind() == LearnerKind::Kohonen)
@@ -112,6 +146,17 @@ impl Summary {
             wall_time_s: outcome.wall_time_s,
             interrupted: outcome.interrupted,
             record: outcome.record_stats.clone(),
+            worlds: worlds
+                .iter()
+                .zip(&outcome.per_world)
+                .map(|(w, f)| WorldFigures {
+                    name: w.world.name().to_owned(),
+                    source: w.source.clone(),
+                    figures: *f,
+                    behaviour: Behaviour::of(f, None),
+                })
+                .collect(),
+            map: outcome.map.as_ref().map(|m| m.summary.clone()),
         }
     }
 
@@ -125,7 +170,7 @@ impl Summary {
 }
 
 /// The columns of `metrics.csv`, in order.
-pub const METRICS_COLUMNS: [&str; 16] = [
+pub const METRICS_COLUMNS: [&str; 20] = [
     "window",
     "end_step",
     "steps",
@@ -135,6 +180,10 @@ pub const METRICS_COLUMNS: [&str; 16] = [
     "danger_zone",
     "external_resets",
     "recovery_moves",
+    "escapes",
+    "escape_resets",
+    "escape_failures",
+    "escape_moves",
     "mean_distance_between_failures_m",
     "coverage",
     "visited_cells",
@@ -152,7 +201,7 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
         let f = &w.figures;
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             w.window,
             w.end_step,
             f.steps,
@@ -162,6 +211,10 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
             f.danger_zone,
             f.external_resets,
             f.recovery_moves,
+            f.escapes,
+            f.escape_resets,
+            f.escape_failures,
+            f.escape_moves,
             f.mean_distance_between_failures_m,
             f.coverage,
             f.visited_cells,
@@ -185,11 +238,16 @@ pub fn write_outputs<L: Learner>(
     dir: &Path,
     outcome: &RunOutcome<L>,
     config: &RunConfig,
-    world: &World,
-    world_source: &str,
+    worlds: &[LoadedWorld],
     mode: Mode,
 ) -> Result<Summary> {
-    let summary = Summary::new(outcome, config, world, world_source, mode);
+    let summary = Summary::new(outcome, config, worlds, mode);
+    // The figures show the world the run ended in.
+    let world = &*worlds
+        .get(outcome.last_world)
+        .or(worlds.first())
+        .ok_or_else(|| Error::invalid("worlds", 0, "a run needs at least one world"))?
+        .world;
     if mode == Mode::Train {
         outcome.agent.save_checkpoint(&dir.join(files::AGENT))?;
     }
@@ -217,8 +275,19 @@ pub fn write_outputs<L: Learner>(
         .collect();
     let title = format!("{}: {} ({} seed {})", world.name(), mode_name(mode), summary.policy, config.seed);
     plot_learning(&dir.join(files::LEARNING), &points, &title)?;
+    if let (Some(map), Some(first)) = (&outcome.map, worlds.first()) {
+        write_map(dir, map, &first.world)?;
+    }
     write(dir, files::SUMMARY, summary.to_json().as_bytes())?;
     Ok(summary)
+}
+
+/// `map.pgm`, `map.yaml` (ROS `map_saver`'s pair) and `map.png` (the true walls of `world`
+/// over the map).
+fn write_map(dir: &Path, map: &MapOutcome, world: &sonarq_sim::World) -> Result<()> {
+    map.mapper.write_ros_map(dir, files::MAP_STEM)?;
+    map.mapper.write_png(&dir.join(files::MAP_PNG), world.segments())?;
+    Ok(())
 }
 
 fn mode_name(mode: Mode) -> &'static str {

@@ -1,5 +1,6 @@
 """Type stubs of the native module ``sonarq._sonarq``."""
 
+import pathlib
 from os import PathLike
 from typing import Any, final
 
@@ -7,7 +8,19 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
 
-__all__ = ["Agent", "Env", "VecEnv", "World", "__version__", "cli", "coarse_code", "config", "train"]
+__all__ = [
+    "Agent",
+    "Env",
+    "Mapper",
+    "VecEnv",
+    "World",
+    "__version__",
+    "cli",
+    "coarse_code",
+    "config",
+    "evaluate",
+    "train",
+]
 __version__: str
 
 _Path = str | PathLike[str]
@@ -87,10 +100,21 @@ class World:
 
     @staticmethod
     def load(path: _Path) -> World:
-        """Load a world file of any supported format, or a shipped world by name."""
+        """Load a world file of any supported format, a shipped world by name, or a generated
+        world by its spec (``gen:maze:3:width=1.4``)."""
     @staticmethod
     def from_toml(text: str, *, source: str = "<string>") -> World:
         """Parse a world in the native TOML format."""
+    @staticmethod
+    def generate(kind: str, seed: int, **params: float) -> World:
+        """Generate a world of ``kind`` (maze, rooms, hall, network) from ``seed``.
+
+        Keywords are the kind's parameters (``width=1.4``, ``cols=8``, ...); the same arguments
+        give the same world bit for bit, named by its canonical spec (``gen:maze:3:width=1.4``).
+        """
+    @staticmethod
+    def generated_kinds() -> dict[str, dict[str, tuple[float, float, float]]]:
+        """The generated kinds and their parameters: ``{kind: {key: (default, min, max)}}``."""
     @staticmethod
     def shipped() -> list[str]:
         """The names of the worlds shipped with sonarq."""
@@ -99,7 +123,8 @@ class World:
         """The world's name."""
     @property
     def source(self) -> str:
-        """Where it came from: ``shipped:<name>``, a file's canonical path, or its ``source``."""
+        """Where it came from: ``shipped:<name>``, a file's canonical path, a generated world's
+        spec, or its ``source``."""
     @property
     def bounds(self) -> npt.NDArray[np.float64]:
         """``[x_min, y_min, x_max, y_max]`` in metres."""
@@ -116,7 +141,8 @@ _World = World | _Path
 class Env:
     """One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
 
-    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    ``preset="wander"`` is the base layer; ``config`` (a TOML file's path or a dict shaped like
+    one) goes over it; keywords are its top-level keys
     (``seed=0``, ``env={"robot": {"preset": "disc"}, "sonar": {"rays": 3, "dropout_prob":
     0.05}}``, ...), exactly as in the file. The flat keywords of earlier versions (``robot``,
     ``sonar_rays``, ``max_range``, ``noise_std``, ``dropout``, ...) still work and warn.
@@ -132,7 +158,8 @@ class Env:
     def step(self, action: int) -> tuple[npt.NDArray[np.float64], float, bool, dict[str, Any]]:
         """Execute an action: ``(ranges, reward, failure, {"bumped", "danger", "distance"})``."""
     def recover(self) -> npt.NDArray[np.float64]:
-        """Run the recovery rules after a failure; the new ranges."""
+        """Run the recovery rules (and the failure-loop escape, when enabled) after a failure;
+        the new ranges. ``last_recovery`` tells what it did."""
     def set_pose(self, x: float, y: float, theta: float) -> npt.NDArray[np.float64]:
         """Place the robot (metres, radians); the ranges there."""
     def outline(self) -> npt.NDArray[np.float64]:
@@ -155,6 +182,19 @@ class Env:
     def external_resets(self) -> int:
         """Recoveries that gave up and placed the robot at a random free pose."""
     @property
+    def escapes(self) -> int:
+        """Failure-loop escape manoeuvres run (``env={"escape": {"enabled": True}}``)."""
+    @property
+    def escape_resets(self) -> int:
+        """Failure-loop escapes that placed the robot at a random free pose."""
+    @property
+    def escape_failures(self) -> int:
+        """Failures of escape moves (bumper or danger zone during a manoeuvre)."""
+    @property
+    def last_recovery(self) -> dict[str, int | bool]:
+        """What the latest ``recover()`` did: ``moves``, ``external_reset``, ``escaped``,
+        ``escape_reset``, ``escape_moves``, ``escape_failures``, ``escape_collisions``."""
+    @property
     def n_actions(self) -> int:
         """Number of actions."""
     @property
@@ -169,6 +209,41 @@ class Env:
     @property
     def world(self) -> World:
         """The world."""
+
+@final
+class Mapper:
+    """A log-odds occupancy grid built from an ``Env``'s sonar readings (``train --map``'s mapper).
+
+    ``world_or_bounds`` is a world (``World``, path or shipped name: its bounds) or
+    ``[x_min, y_min, x_max, y_max]`` in metres; keywords are the ``[map]`` table's keys
+    (``resolution_m=0.05``, ``l_occ``, ``l_free``, ...).
+    """
+
+    def __new__(cls, world_or_bounds: _World | npt.ArrayLike, **keywords: Any) -> Self: ...
+    def update(self, env: Env, *, pose: tuple[float, float, float] | None = None) -> None:
+        """Add ``env``'s latest readings at its pose (or at ``pose``, metres and radians)."""
+    def to_numpy(self, *, log_odds: bool = False) -> npt.NDArray[np.float32]:
+        """Occupancy probabilities (or natural log-odds), shape ``shape``, row 0 the bottom row."""
+    def save(self, path: _Path) -> tuple[pathlib.Path, pathlib.Path]:
+        """Write ``<stem>.yaml`` + ``<stem>.pgm`` as ROS ``map_saver`` does; the two paths."""
+    def save_png(self, path: _Path, *, world: _World | None = None) -> None:
+        """Write the map as a PNG, with ``world``'s true walls over it when given."""
+    def metrics(self, world: _World) -> dict[str, Any]:
+        """Occupied precision and recall, explored free fraction, and their cell counts."""
+    def clear(self) -> None:
+        """Forget everything: every cell back to unknown."""
+    @property
+    def resolution_m(self) -> float:
+        """Cell side, metres."""
+    @property
+    def origin(self) -> tuple[float, float]:
+        """The lower-left corner of cell (0, 0), metres."""
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(height, width)`` in cells."""
+    @property
+    def updates(self) -> int:
+        """How many updates were applied."""
 
 @final
 class VecEnv:
@@ -204,7 +279,7 @@ class VecEnv:
 
 def train(
     *,
-    world: _World,
+    world: _World | list[_World],
     out: _Path | bool | None = None,
     overwrite: bool = False,
     config: _Path | dict[str, Any] | None = None,
@@ -212,7 +287,12 @@ def train(
 ) -> dict[str, Any]:
     """Train with the Rust loop (GIL released); the run's ``summary.json`` as a dict.
 
-    ``config`` is a TOML file's path or a dict shaped like one; keywords are its top-level keys
+    ``world`` is a World, a path, a shipped name or a generated world's spec, or a list of them
+    (trained over in turn); a spec ``gen:<kind>:<a>..<b>`` is one world per seed ``a`` to
+    ``b - 1``.
+
+    ``preset="wander"`` is the base layer; ``config`` (a TOML file's path or a dict shaped like
+    one) goes over it; keywords are its top-level keys
     (``steps``, ``seed``, ``learner``, ``window``, ``agent={...}``, ``env={...}``,
     ``record={"every": 0}``, ...) and win key by key. With ``out``, every output file is written
     there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
@@ -221,6 +301,23 @@ def train(
     ``live={"enabled": True}`` serves the run to Foxglove while it goes on (at real time unless
     ``"rate"`` says ``"max"`` or a number of steps per second; ``"port": 0`` picks a free port)
     and prints its URL on stderr.
+    """
+
+def evaluate(
+    *,
+    world: _World,
+    agent: Agent | _Path,
+    out: _Path | bool | None = None,
+    overwrite: bool = False,
+    config: _Path | dict[str, Any] | None = None,
+    **keywords: Any,
+) -> dict[str, Any]:
+    """Evaluate a trained agent greedily (no learning) with the Rust loop: what ``eval`` does.
+
+    ``agent`` is an ``Agent`` or a checkpoint's path; its learner and ``[agent]`` keys are kept
+    (setting one to something else raises ValueError; a preset's give way). The other arguments
+    are ``train``'s: pass the training run's ``config.toml`` or its ``preset`` so that the eval
+    senses and moves as training did. Returns the run's ``summary.json`` as a dict.
     """
 
 def config(

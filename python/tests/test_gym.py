@@ -50,7 +50,9 @@ def test_terminated_on_failure_and_reset_recovers_in_place() -> None:
     before = env.sim.pose
     with pytest.raises(RuntimeError):
         env.step(0)
-    obs, _ = env.reset()
+    obs, info = env.reset()
+    assert info["recovery"] == env.sim.last_recovery and info["recovery"]["moves"] >= 1, info
+    assert not info["recovery"]["escaped"], "the failure-loop escape is off by default"
     after = env.sim.pose
     assert np.hypot(after[0] - before[0], after[1] - before[1]) < 2.0, "recovery continues nearby"
     assert obs.min() > 0.25 - 1e-6
@@ -167,3 +169,26 @@ def test_a_bad_reset_seed_is_a_value_error() -> None:
         sonarq.Env("corridor").reset(seed=2**64)
     with pytest.raises(TypeError, match="seed"):
         sonarq.Env("corridor").reset(seed="x")  # type: ignore[arg-type]
+
+
+def test_reset_seeds_draw_different_starts_and_one_seed_repeats() -> None:
+    env = gymnasium.make("sonarq/Office-v0")
+
+    def rollout(seed: int) -> list[float]:
+        obs, _ = env.reset(seed=seed)
+        out = [float(obs.sum())]
+        for _ in range(20):
+            obs, _, terminated, _, _ = env.step(0)
+            out.append(float(obs.sum()))
+            if terminated:
+                env.reset()
+        return out
+
+    assert rollout(3) == rollout(3), "one seed repeats exactly"
+    assert rollout(3) != rollout(4), "two seeds differ"
+    fixed = sgym.SonarqEnv("office", start="fixed")
+    a, _ = fixed.reset(seed=3)
+    b, _ = fixed.reset(seed=4)
+    np.testing.assert_array_equal(a, b)  # the world's start pose, noiseless
+    with pytest.raises(ValueError, match="start"):
+        sgym.SonarqEnv("office", start="anywhere")

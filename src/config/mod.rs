@@ -18,9 +18,12 @@
 //! [agent]                  # sonarq_learn::AgentConfig: n_clusters, eta, alpha, gamma, lam,
 //! n_clusters = 30          # policy, epsilon, temperature, watkins_cut, bootstrap_on_failure
 //!
-//! [coding]                 # eq. 12's active range, metres
-//! range_min_m = 0.15
+//! [coding]                 # eq. 12's active range, metres; scale = "linear" or "log";
+//! range_min_m = 0.15       # min_of_last = k: each input is its sonar's minimum of k readings
 //! range_max_m = 2.5
+//!
+//! [reward]                 # terms beyond the paper's −1 (all off by default): actions = [..]
+//! proximity_cost = 0.0     # per action, proximity_cost below proximity_range_m
 //!
 //! [env]                    # sonarq_sim::EnvConfig: danger_zone_m, safe_margin_m, ...
 //! [env.robot]
@@ -31,25 +34,36 @@
 //! [record]                 # run.mcap: every = 0 (off), 1 (every step) or k
 //! every = 10
 //!
-//! [live]                   # the live view over the Foxglove WebSocket protocol (train --live)
+//! [worlds]                 # several worlds: switch_every; restarts: restart_every
+//! switch_every = 10000
+//!
+//! [map]                    # sonarq_map::MapConfig: occupancy-grid mapping (train --map)
+//! enabled = false          # resolution_m, l_free, l_occ, ..., [map.odometry] noise
+//!
+//! [live]                   # the live view, Foxglove WebSocket protocol (train --live)
 //! enabled = false
 //! address = "127.0.0.1"
 //! port = 8765              # 0: a free port, printed at start
 //! rate = "realtime"        # or steps per second (a number), or "max"
 //! ```
+//!
+//! A preset ([`presets`], `--preset wander`) is a layer under the file and the flags.
 
 mod layers;
+pub mod presets;
 
 use std::ops::Deref;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
-use sonarq_record::live::LiveConfig;
+use sonarq_map::{MapConfig, MapError};
+use sonarq_record::live::{LiveAddress, LiveConfig};
 use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
+use crate::reward::RewardConfig;
 
 pub use crate::error::KeyProblem;
 pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
@@ -77,14 +91,42 @@ pub struct RunConfig {
     pub linear: LinearConfig,
     /// The growth rule of `learner = "grow"`.
     pub grow: GrowConfig,
-    /// Coarse coding of the sonar ranges.
+    /// Coarse coding of the sonar ranges (and the min-of-last-k filter before it).
     pub coding: CoarseCoder,
+    /// Reward terms beyond the paper's −1 on failure (off by default).
+    pub reward: RewardConfig,
     /// World, robot, sonar, failure and recovery parameters.
     pub env: EnvConfig,
     /// The MCAP log.
     pub record: RecordConfig,
-    /// The live view (Foxglove WebSocket), independent of the log.
+    /// How a run moves between worlds, and its restarts.
+    pub worlds: WorldsConfig,
+    /// Map building while the robot drives (`enabled`, the grid, the sensor model, odometry
+    /// noise): `map.yaml`, `map.pgm`, `map.png` and `summary.json`'s `map`.
+    pub map: MapConfig,
+    /// The live view over the Foxglove WebSocket protocol (`train --live`), independent of the
+    /// log: the first world's topics, paced to `live.rate`.
     pub live: LiveConfig,
+}
+
+/// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
+/// and how often training restarts from a random pose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldsConfig {
+    /// Move on to the next world (at its start pose) every this many policy steps; 0 = only
+    /// after an external reset (which also moves on). Default 10 000.
+    pub switch_every: u64,
+    /// Training only: every this many policy steps end the trial (traces cleared, no terminal
+    /// update) and place the robot at a seeded random free pose of its world, so that one
+    /// corner cannot fill the whole run; 0 (the default) never.
+    pub restart_every: u64,
+}
+
+impl Default for WorldsConfig {
+    fn default() -> Self {
+        Self { switch_every: 10_000, restart_every: 0 }
+    }
 }
 
 /// Default number of policy steps: about 10 km of driving, enough for the paper's agent to learn.
@@ -106,8 +148,11 @@ impl Default for RunConfig {
             linear: LinearConfig::default(),
             grow: GrowConfig::default(),
             coding: CoarseCoder::default(),
+            reward: RewardConfig::default(),
             env: EnvConfig::default(),
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
+            worlds: WorldsConfig::default(),
+            map: MapConfig::default(),
             live: LiveConfig::default(),
         }
     }
@@ -143,10 +188,11 @@ impl RunConfig {
             return Err(Error::invalid("window", 0, "must be at least 1"));
         }
         self.validate_learner()?;
-        CoarseCoder::new(self.coding.range_min_m, self.coding.range_max_m)
-            .map_err(|e| learn_field("coding", e))?;
+        self.coding.validate().map_err(|e| learn_field("coding", e))?;
         self.env.validate().map_err(|e| sim_field("env", e))?;
+        self.reward.validate(self.env.actions.len(), self.env.danger_zone_m)?;
         self.record.validate().map_err(|e| record_field("record", e))?;
+        self.map.validate().map_err(map_field)?;
         self.live.validate().map_err(|e| record_field("live", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {
@@ -210,6 +256,19 @@ impl Deref for ValidConfig {
     }
 }
 
+/// The config keys that `train --live HOST:PORT` and Python's `live="HOST:PORT"` set:
+/// `live.enabled = true`, and `live.address` and `live.port` where given.
+pub fn live_keys(address: &LiveAddress) -> Vec<(&'static str, serde_json::Value)> {
+    let mut keys = vec![("live.enabled", serde_json::Value::Bool(true))];
+    if let Some(host) = &address.host {
+        keys.push(("live.address", serde_json::Value::String(host.clone())));
+    }
+    if let Some(port) = address.port {
+        keys.push(("live.port", serde_json::Value::from(port)));
+    }
+    keys
+}
+
 /// A learning-core validation error, its field put under `table`.
 fn learn_field(table: &str, err: LearnError) -> Error {
     match err {
@@ -235,6 +294,14 @@ fn record_field(table: &str, err: RecordError) -> Error {
             Error::invalid(&dotted(table, field), value, reason.to_owned())
         }
         other => Error::Record(other),
+    }
+}
+
+/// A mapper validation error (its fields are already dotted: `map.resolution_m`).
+fn map_field(err: MapError) -> Error {
+    match err {
+        MapError::Config { field, value, reason } => Error::invalid(&dotted("map", field), value, reason),
+        other => Error::Map(other),
     }
 }
 
@@ -310,6 +377,29 @@ mod tests {
         c.record.chunk_bytes = 1;
         let msg = c.validate().unwrap_err().to_string();
         assert!(msg.contains("`record.chunk_bytes` = 1"), "{msg}");
+        let mut c = RunConfig::default();
+        c.map.resolution_m = 0.0;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`map.resolution_m` = 0"), "{msg}");
+        let mut c = RunConfig::default();
+        c.map.odometry.rot_per_m = -1.0;
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`map.odometry.rot_per_m` = -1"), "{msg}");
+    }
+
+    #[test]
+    fn the_map_table_parses_with_defaults_for_missing_keys() {
+        let c =
+            RunConfig::from_toml_str("[map]\nenabled = true\n[map.odometry]\ntrans_per_m = 0.05\n", "c.toml")
+                .unwrap();
+        assert!(c.map.enabled);
+        assert_eq!((c.map.resolution_m, c.map.odometry.trans_per_m), (0.05, 0.05));
+        let err = RunConfig::from_toml_str("[map]\nresolution = 0.1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("c.toml:2:") && err.contains("resolution"), "{err}");
+    }
+
+    #[test]
+    fn live_validation_names_the_dotted_key() {
         let mut c = RunConfig::default();
         c.live.rate = sonarq_record::live::LiveRate::StepsPerSecond(-2.0);
         let msg = c.validate().unwrap_err().to_string();

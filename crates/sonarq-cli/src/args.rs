@@ -8,13 +8,15 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::{Value, json};
-use sonarq::config::{ConfigLayers, parse_record_every};
+use sonarq::config::{ConfigLayers, live_keys, parse_record_every};
 use sonarq::learn::{LearnerKind, PolicyKind};
+use sonarq::record::RecordError;
+use sonarq::record::live::{LiveAddress, LiveRate};
 use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 10] = [
+pub const FLAG_KEYS: [(&str, &str); 12] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -24,21 +26,36 @@ pub const FLAG_KEYS: [(&str, &str); 10] = [
     ("--learner", "learner"),
     ("--robot", "env.robot.preset"),
     ("--record", "record.every"),
+    ("--map", "map.enabled"),
     ("--live", "live.enabled"),
+    ("--live-rate", "live.rate"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
 #[derive(Debug, Clone, Args)]
+#[expect(clippy::struct_excessive_bools, reason = "clap switches, each independent of the others")]
 pub struct RunArgs {
-    /// The world to run in.
+    /// The worlds to run in (repeatable).
     #[arg(
         long,
         default_value = DEFAULT_WORLD,
-        value_name = "PATH|NAME",
-        help = "World: a file (.toml, .wld, .map, ROS .yaml) or a shipped world's name \
-                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag)"
+        value_name = "PATH|NAME|gen:KIND:SEED",
+        help = "World: a file (.toml, .wld, .map, ROS .yaml), a shipped world's name \
+                (corridor, l_corridor, t_junction, ring, office, pillar_hall, zigzag), or a \
+                generated world gen:<kind>:<seed>[:key=value...] (kinds maze, rooms, hall, \
+                network; gen:<kind>:<a>..<b> is seeds a to b-1); repeat it to train over \
+                several worlds in turn ([worlds] switch_every)"
     )]
-    pub world: String,
+    pub world: Vec<String>,
+    /// A named bundle of keys under the config file and the flags (which override it).
+    #[arg(
+        long,
+        value_name = "NAME",
+        help = "Preset under --config and the flags (which override it): wander (the beyond-the-paper \
+                wanderer: a turn-in-place action, reward terms, log coding, ε decay, restarts, the \
+                failure-loop escape; --print-config shows every key it sets)"
+    )]
+    pub preset: Option<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
     #[arg(long, value_name = "FILE.toml")]
     pub config: Option<PathBuf>,
@@ -87,12 +104,33 @@ pub struct RunArgs {
     /// [default: every 10].
     #[arg(long, value_name = "off|every|K", value_parser = parse_record)]
     pub record: Option<u64>,
-    /// Serve a live view over the Foxglove WebSocket protocol (live.enabled): open Foxglove →
-    /// Open connection → ws://127.0.0.1:8765 and watch; the run goes at real time unless
-    /// `--set live.rate=N` (steps per second) or `--set live.rate=max`; `--set live.port=0` picks
-    /// a free port.
+    /// Build an occupancy-grid map of the (first) world from the sonars (map.enabled):
+    /// `map.yaml` + `map.pgm` (ROS `map_server`), `map.png`, and summary.json's `map` figures.
     #[arg(long)]
-    pub live: bool,
+    pub map: bool,
+    /// Serve a live view over the Foxglove WebSocket protocol (live.enabled).
+    #[arg(
+        long,
+        value_name = "HOST:PORT",
+        num_args = 0..=1,
+        default_missing_value = "",
+        value_parser = parse_live,
+        help = "Serve the run live over the Foxglove WebSocket protocol (live.enabled): in Foxglove, \
+                Open connection → ws://127.0.0.1:8765 and watch the robot learn; the same topics \
+                as run.mcap, the scene re-sent to late viewers. An address sets live.address and \
+                live.port (e.g. --live 0.0.0.0:9000; port 0 picks a free one, printed at start)"
+    )]
+    pub live: Option<LiveAddress>,
+    /// How fast a live run goes (live.rate).
+    #[arg(
+        long,
+        value_name = "realtime|max|N",
+        value_parser = parse_live_rate,
+        help = "How fast a --live run goes (live.rate): realtime (10 steps a second, the log's clock), \
+                N steps a second, or max (unpaced); at most 30 steps a second are shown \
+                [default: realtime]"
+    )]
+    pub live_rate: Option<LiveRate>,
     /// Any config key, as KEY=VALUE with a TOML value (e.g. `--set agent.eta=0.02 --set
     /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -116,14 +154,17 @@ pub struct RunArgs {
 }
 
 impl RunArgs {
-    /// The `--config` file (if any), then every parameter flag, then `--set`, as layers.
+    /// The `--preset` (if any), the `--config` file (if any), then every parameter flag, then
+    /// `--set`, as layers.
     pub fn layers(&self) -> anyhow::Result<ConfigLayers> {
         let mut layers = ConfigLayers::new();
+        if let Some(name) = &self.preset {
+            layers.add_preset(name)?;
+        }
         if let Some(path) = &self.config {
             layers.add_file(path)?;
         }
-        for (flag, value) in self.flag_values() {
-            let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map_or(flag, |(_, k)| k);
+        for (flag, key, value) in self.flag_values() {
             layers.set(key, value, flag)?;
         }
         for assignment in &self.set {
@@ -132,12 +173,14 @@ impl RunArgs {
         Ok(layers)
     }
 
-    /// The parameter flags given, with their values.
-    fn flag_values(&self) -> Vec<(&'static str, Value)> {
+    /// The parameter flags given, with the keys they set and their values (`--live HOST:PORT`
+    /// also sets `live.address` and `live.port`).
+    fn flag_values(&self) -> Vec<(&'static str, &'static str, Value)> {
         let mut v = Vec::new();
-        let mut push = |flag, value: Option<Value>| {
+        let mut push = |flag: &'static str, value: Option<Value>| {
             if let Some(value) = value {
-                v.push((flag, value));
+                let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map_or(flag, |(_, k)| *k);
+                v.push((flag, key, value));
             }
         };
         push("--steps", self.steps.map(|x| json!(x)));
@@ -149,7 +192,11 @@ impl RunArgs {
         push("--learner", self.learner.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
-        push("--live", self.live.then(|| json!(true)));
+        push("--map", self.map.then_some(Value::Bool(true)));
+        push("--live-rate", self.live_rate.map(|r| json!(r)));
+        if let Some(address) = &self.live {
+            v.extend(live_keys(address).into_iter().map(|(key, value)| ("--live", key, value)));
+        }
         v
     }
 }
@@ -158,6 +205,20 @@ impl RunArgs {
 pub fn parse_record(value: &str) -> Result<u64, String> {
     parse_record_every(value)
         .ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
+}
+
+/// Parses `--live`'s optional `HOST:PORT`, `HOST` or `PORT` (nothing: the configured address).
+fn parse_live(value: &str) -> Result<LiveAddress, String> {
+    if value.is_empty() {
+        Ok(LiveAddress::default())
+    } else {
+        value.parse().map_err(|e: RecordError| e.to_string())
+    }
+}
+
+/// Parses `--live-rate`: `realtime`, `max` or steps per second.
+fn parse_live_rate(value: &str) -> Result<LiveRate, String> {
+    value.parse().map_err(|e: RecordError| e.to_string())
 }
 
 /// Parses `--policy` into its canonical name.

@@ -13,7 +13,9 @@ use pyo3::exceptions::PyDeprecationWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde_json::Value;
-use sonarq::config::parse_record_every;
+use sonarq::config::{live_keys, parse_record_every};
+use sonarq::record::RecordError;
+use sonarq::record::live::LiveAddress;
 use sonarq::{ConfigLayers, RunConfig, ValidConfig};
 
 use crate::error::{BindError, BindResult, from_facade};
@@ -69,7 +71,10 @@ pub enum Keywords {
 /// The top-level keys `Agent(...)` takes as themselves rather than as `[agent]` keys.
 const AGENT_TOP_LEVEL: [&str; 6] = ["learner", "seed", "agent", "grid", "linear", "grow"];
 
-/// The layers of `config=` and `keywords`, in that order (keywords win).
+/// The keyword naming a preset: its layer goes under `config=` and the other keywords.
+const PRESET_KEYWORD: &str = "preset";
+
+/// The layers of `preset=`, `config=` and the other keywords, in that order (later ones win).
 pub fn layers(
     py: Python<'_>,
     config: Option<&Bound<'_, PyAny>>,
@@ -77,6 +82,14 @@ pub fn layers(
     shape: Keywords,
 ) -> BindResult<ConfigLayers> {
     let mut layers = ConfigLayers::new();
+    let preset =
+        keywords.map(|k| k.get_item(PRESET_KEYWORD)).transpose().map_err(BindError::Python)?.flatten();
+    if let Some(preset) = preset.filter(|p| !p.is_none()) {
+        let name: String = preset
+            .extract()
+            .map_err(|_| BindError::Type("`preset` must be a preset's name, e.g. \"wander\"".into()))?;
+        layers.add_preset(&name).map_err(from_facade)?;
+    }
     if let Some(config) = config.filter(|c| !c.is_none()) {
         if let Ok(dict) = config.cast::<PyDict>() {
             layers.add_tree(to_value(dict.as_any(), "config")?, "config").map_err(from_facade)?;
@@ -89,8 +102,17 @@ pub fn layers(
     }
     for (key, value) in keywords.into_iter().flat_map(pyo3::types::PyDictMethods::iter) {
         let key: String = key.extract().map_err(|_| BindError::Type("keywords must be strings".into()))?;
+        if key == PRESET_KEYWORD {
+            continue;
+        }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
+        if shape == Keywords::Run && key == LIVE_KEYWORD && !value.is_object() {
+            for (dotted, v) in live_shorthand(&value)? {
+                layers.set(dotted, v, &origin).map_err(from_facade)?;
+            }
+            continue;
+        }
         let dotted = match shape {
             Keywords::Agent if !AGENT_TOP_LEVEL.contains(&key.as_str()) => format!("agent.{key}"),
             // `record` is both a table (`record={"every": 1}`) and an old flat keyword.
@@ -111,6 +133,27 @@ pub fn layers(
         layers.set(&dotted, value, &origin).map_err(from_facade)?;
     }
     Ok(layers)
+}
+
+/// The keyword of the live view: a dict is the `[live]` table; `True`, `False` and
+/// `"HOST:PORT"` are short forms, as `train --live [HOST:PORT]`.
+const LIVE_KEYWORD: &str = "live";
+
+/// The keys of `live=True` (`live.enabled`), `live=False` and `live="HOST:PORT"` (also
+/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them).
+fn live_shorthand(value: &Value) -> BindResult<Vec<(&'static str, Value)>> {
+    match value {
+        Value::Bool(on) => Ok(vec![("live.enabled", Value::Bool(*on))]),
+        Value::String(text) => {
+            let address: LiveAddress = text.parse().map_err(|e: RecordError| {
+                BindError::Value(format!("`live` = {text:?}: {e} (expected \"HOST:PORT\", \"PORT\" or \"HOST\")"))
+            })?;
+            Ok(live_keys(&address))
+        }
+        _ => Err(BindError::Type(
+            "`live` must be True, False, \"HOST:PORT\" or a dict of [live] keys (enabled, address, port, rate)".into(),
+        )),
+    }
 }
 
 /// The layers built into one validated configuration.

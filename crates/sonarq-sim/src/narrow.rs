@@ -7,8 +7,11 @@
 //! shape here is a *rounded convex core*: a point, a segment or a convex polygon, grown by a
 //! radius. Their distance is the distance of the cores (0 if they overlap) minus both radii.
 
-/// A point in metres.
-pub(crate) type P2 = [f64; 2];
+pub(crate) use crate::geom::P2;
+
+/// No motion ends with the footprint closer than this (metres) to an obstacle; a start or
+/// random pose keeps at least as much.
+pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
 
 /// The most vertices a convex core may have here (polygon footprints are validated to fit,
 /// a translation's swept hull has at most twice as many).
@@ -44,6 +47,18 @@ impl Part {
             Part::Disc(c, r) => add(*c, *r),
         }
         b
+    }
+}
+
+impl Part {
+    /// Calls `f` with every straight edge of the part's boundary: a segment's one edge, a
+    /// polygon's edges in order; none for a disc.
+    pub(crate) fn for_each_edge(&self, mut f: impl FnMut(P2, P2)) {
+        match self {
+            Part::Segment(a, b) => f(*a, *b),
+            Part::Convex(pts) => (0..pts.len()).for_each(|i| f(pts[i], pts[(i + 1) % pts.len()])),
+            Part::Disc(..) => {}
+        }
     }
 }
 
@@ -361,6 +376,30 @@ impl<const N: usize> pulp::WithSimd for ScanLanes<'_, N> {
     }
 }
 
+/// Turns every distance of `rays` at `max` or beyond (no echo, as [`RaySet::cast_fan`] writes
+/// it) into `f64::INFINITY`, on the widest SIMD `arch` offers (4 rays to one compare and blend).
+pub(crate) fn no_echo_to_infinity(arch: pulp::Arch, rays: &mut [f64], max: f64) {
+    arch.dispatch(NoEcho { rays, max });
+}
+
+/// [`no_echo_to_infinity`], compiled per instruction set.
+struct NoEcho<'a> {
+    rays: &'a mut [f64],
+    max: f64,
+}
+
+impl pulp::WithSimd for NoEcho<'_> {
+    type Output = ();
+
+    #[expect(clippy::inline_always, reason = "pulp compiles it per instruction set only when inlined")]
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        for t in self.rays {
+            *t = if *t < self.max { *t } else { f64::INFINITY };
+        }
+    }
+}
+
 /// The sign bit of an f64.
 const SIGN_BIT: u64 = 1 << 63;
 
@@ -394,13 +433,8 @@ impl RaySet {
         self.pending.clear();
         for part in parts {
             match part {
-                Part::Segment(a, b) => self.push_edge(*a, *b),
-                Part::Convex(pts) => {
-                    for i in 0..pts.len() {
-                        self.push_edge(pts[i], pts[(i + 1) % pts.len()]);
-                    }
-                }
                 Part::Disc(c, r) => self.discs.push([c[0], c[1], r * r]),
+                _ => part.for_each_edge(|a, b| self.push_edge(a, b)),
             }
         }
         self.pending.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
@@ -435,8 +469,9 @@ impl RaySet {
 
     /// Casts the unit rays `o + t dirs[i]` and writes into `out[i]` the distance to the first
     /// boundary each meets, or `max` when none is closer (at most [`MAX_FAN`] rays; `out`
-    /// shorter than `dirs` gets the first ones). A ray starting inside a solid meets that
-    /// solid's boundary on the way out; callers that care test the origin first.
+    /// shorter than `dirs` gets the first ones): every hit is under `max`. A ray starting
+    /// inside a solid meets that solid's boundary on the way out; callers that care test the
+    /// origin first.
     pub(crate) fn cast_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         let k = dirs.len().min(out.len()).min(MAX_FAN);
         for (dirs, out) in dirs[..k].chunks(FAN_CHUNK).zip(out[..k].chunks_mut(FAN_CHUNK)) {
@@ -472,17 +507,7 @@ impl RaySet {
         let (lanes, remaining_near) = (&self.lanes, &self.remaining_near);
         self.arch.dispatch(ScanLanes { lanes, remaining_near, offset, o, dirs, best, out: &mut *out });
         for (d, slot) in dirs.iter().zip(out.iter_mut()) {
-            let mut nearest = *slot;
-            for &[cx, cy, r2] in &self.discs {
-                let (fx, fy) = (o[0] - cx, o[1] - cy);
-                let bb = fx * d[0] + fy * d[1];
-                let disc = bb * bb - (fx * fx + fy * fy - r2);
-                let t = -bb - disc.max(0.0).sqrt();
-                if disc >= 0.0 && t >= 0.0 && t < nearest {
-                    nearest = t;
-                }
-            }
-            *slot = nearest;
+            *slot = nearest_disc(&self.discs, o, *d, *slot);
         }
     }
 
@@ -499,6 +524,21 @@ impl RaySet {
     pub(crate) fn len(&self) -> usize {
         self.pending.len() + self.discs.len()
     }
+}
+
+/// The least of `nearest` and the distance along the unit ray `o + t d` to the first disc
+/// `[cx, cy, r²]` of `discs` it enters (a ray starting inside a disc does not hit it).
+pub(crate) fn nearest_disc(discs: &[[f64; 3]], o: P2, d: P2, mut nearest: f64) -> f64 {
+    for &[cx, cy, r2] in discs {
+        let (fx, fy) = (o[0] - cx, o[1] - cy);
+        let bb = fx * d[0] + fy * d[1];
+        let disc = bb * bb - (fx * fx + fy * fy - r2);
+        let t = -bb - disc.max(0.0).sqrt();
+        if disc >= 0.0 && t >= 0.0 && t < nearest {
+            nearest = t;
+        }
+    }
+    nearest
 }
 
 /// Whether `p` lies inside (or on) a solid part (segments are not solid).

@@ -52,7 +52,7 @@ fn train_live_serves_every_topic_of_its_run_mcap() {
     let status = child.wait().expect("train ends");
     let stderr = lines.join().expect("stderr reader").join("\n");
     assert!(status.success(), "{stderr}");
-    assert!(stderr.contains("(open Foxglove → Open connection)"), "{stderr}");
+    assert!(stderr.contains("(in Foxglove: Open connection)"), "{stderr}");
     assert!(viewer.closed, "the run's end closes the connection");
 
     let bytes = std::fs::read(out.join("run.mcap")).expect("run.mcap");

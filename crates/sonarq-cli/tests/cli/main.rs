@@ -2,7 +2,9 @@
 
 mod common;
 mod convert;
+mod generated;
 mod learners;
 mod live;
+mod map;
 mod schema;
 mod train;

@@ -34,6 +34,7 @@ fn other(key: &str, value: &Value) -> Value {
         ("env.sonar.reduction", "mean"),
         ("env.sonar.caster", "query_pipeline"),
         ("record.compression", "lz4"),
+        ("coding.scale", "log"),
         ("live.address", "localhost"),
         ("live.rate", "max"),
     ];
@@ -48,6 +49,8 @@ fn other(key: &str, value: &Value) -> Value {
             let alt = alternatives.iter().find(|(k, _)| *k == key);
             Value::String(alt.unwrap_or_else(|| panic!("no alternative listed for {key}")).1.to_owned())
         }
+        // An empty list (no reward terms) gets one value per default action.
+        Value::Array(items) if items.is_empty() => Value::from(vec![0.01, 0.0, 0.0]),
         Value::Array(items) => {
             let mut items = items.clone();
             items[0] = other(key, &items[0]);
@@ -115,15 +118,52 @@ fn every_parameter_flag_is_its_key() {
         ("--learner", "grow"),
         ("--robot", "disc"),
         ("--record", "3"),
-        // A switch: the flag alone sets its key to true.
-        ("--live", "true"),
+        // A switch: no value, it sets its key to true.
+        ("--map", ""),
+        ("--live", ""),
+        ("--live-rate", "max"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
         let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map(|(_, k)| *k).expect("listed");
-        let by_flag = if value == "true" { print_config(&[flag]) } else { print_config(&[flag, value]) };
-        let bare = value.parse::<f64>().is_ok() || value.parse::<bool>().is_ok();
-        let literal = if bare { value.to_owned() } else { format!("\"{value}\"") };
+        let (by_flag, literal) = if value.is_empty() {
+            (print_config(&[flag]), "true".to_owned())
+        } else {
+            let literal =
+                if value.parse::<f64>().is_ok() { value.to_owned() } else { format!("\"{value}\"") };
+            (print_config(&[flag, value]), literal)
+        };
         assert_eq!(by_flag, print_config(&["--set", &format!("{key}={literal}")]), "{flag} = {key}");
     }
+}
+
+#[test]
+fn live_with_an_address_sets_the_address_and_port_too() {
+    let by_flag = print_config(&["--live", "0.0.0.0:9000"]);
+    let by_set = print_config(&[
+        "--set",
+        "live.enabled=true",
+        "--set",
+        "live.address=\"0.0.0.0\"",
+        "--set",
+        "live.port=9000",
+    ]);
+    assert_eq!(by_flag, by_set, "--live HOST:PORT");
+    let v6 = print_config(&["--live", "[::1]:0"]);
+    let v6_set = print_config(&[
+        "--set",
+        "live.enabled=true",
+        "--set",
+        "live.address=\"::1\"",
+        "--set",
+        "live.port=0",
+    ]);
+    assert_eq!(v6, v6_set, "--live [IPv6]:PORT");
+    assert_eq!(
+        print_config(&["--live", "9001"]),
+        print_config(&["--set", "live.enabled=true", "--set", "live.port=9001"])
+    );
+    let o = train(&["--live", "localhost:99999", "--print-config"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("99999"), "a bad port is named: {err}");
 }

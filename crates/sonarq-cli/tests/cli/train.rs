@@ -36,6 +36,10 @@ fn a_short_run_writes_every_output_and_they_agree() {
         "collisions",
         "danger_zone",
         "external_resets",
+        "escapes",
+        "escape_resets",
+        "escape_failures",
+        "escape_moves",
         "mean_distance_between_failures_m",
         "coverage",
         "last_window",
@@ -58,13 +62,45 @@ fn a_short_run_writes_every_output_and_they_agree() {
     assert_eq!(sum("steps"), 3000.0);
     assert_eq!(sum("failures"), s["failures"].as_f64().unwrap());
     assert_eq!(sum("collisions"), s["collisions"].as_f64().unwrap());
-    assert_eq!(sum("external_resets"), s["external_resets"].as_f64().unwrap());
+    for key in ["external_resets", "escapes", "escape_resets", "escape_failures", "escape_moves"] {
+        assert_eq!(sum(key), s[key].as_f64().unwrap(), "{key}: the windows add up to the run");
+    }
     assert!((sum("distance_m") - s["distance_m"].as_f64().unwrap()).abs() < 1e-6);
     let f = s["failures"].as_f64().unwrap();
     assert_eq!(f, s["collisions"].as_f64().unwrap() + s["danger_zone"].as_f64().unwrap());
     let mdbf = s["distance_m"].as_f64().unwrap() / f.max(1.0);
     assert!((s["mean_distance_between_failures_m"].as_f64().unwrap() - mdbf).abs() < 1e-9);
     assert_eq!(s["last_window"]["steps"], 300, "the final 10 % of the steps");
+}
+
+#[test]
+fn an_enabled_failure_loop_escape_is_counted_in_the_summary_and_every_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&[
+        "--steps",
+        "3000",
+        "--window",
+        "500",
+        "--seed",
+        "3",
+        "--quiet",
+        "--set",
+        "env.escape.enabled=true",
+        "--out",
+        &out_arg(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let n = |key: &str| s[key].as_f64().unwrap();
+    assert!(n("escapes") >= 1.0 && n("escape_moves") >= 1.0, "early training gets pinned: {s}");
+    assert!(n("escape_failures") >= 1.0, "seed 3 has a failing escape move: {s}");
+    assert_eq!(n("failures"), n("collisions") + n("danger_zone"), "escape failures are failures: {s}");
+    let (header, rows) = metrics(&out);
+    for key in ["failures", "escapes", "escape_resets", "escape_failures", "escape_moves"] {
+        let sum: f64 = column(&header, &rows, key).iter().sum();
+        assert_eq!(sum, n(key), "{key}: the windows add up to the run");
+    }
 }
 
 #[test]
@@ -214,7 +250,7 @@ fn ctrl_c_ends_the_run_with_every_output_valid() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
-        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .args(["--steps", "100000000", "--map", "--quiet", "--out", &out_arg(&out)])
         .spawn()
         .unwrap();
     // Wait until the run is under way (run.mcap is created at the start), then interrupt it.
@@ -240,6 +276,8 @@ fn ctrl_c_ends_the_run_with_every_output_valid() {
     sonarq::learn::Agent::load(&out.join("agent.json")).expect("a valid checkpoint");
     let mcap = std::fs::read(out.join("run.mcap")).unwrap();
     assert!(mcap.ends_with(b"\x89MCAP0\r\n"), "the MCAP footer was written");
+    assert!(s["map"]["occupied_recall"].as_f64().is_some(), "the map's figures: {}", s["map"]);
+    sonarq::LoadedWorld::resolve(&out.join("map.yaml").display().to_string()).expect("the map is whole");
 }
 
 #[test]
@@ -288,7 +326,7 @@ fn two_runs_on_one_folder_do_not_mix_the_second_fails_at_once() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let mut first = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
-        .args(["--steps", "100000000", "--quiet", "--out", &out_arg(&out)])
+        .args(["--steps", "100000000", "--map", "--quiet", "--out", &out_arg(&out)])
         .spawn()
         .unwrap();
     let started = std::time::Instant::now();
@@ -335,4 +373,95 @@ fn eval_of_an_agent_refuses_flags_that_would_change_it_and_reports_its_greedy_po
     );
     assert_eq!(summary(&out)["policy"], "greedy", "eval acts greedily");
     assert_eq!(summary(&out)["trained_policy"], "epsilon_greedy");
+}
+
+#[test]
+fn several_worlds_are_trained_in_turn_and_reported_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&[
+        "--world",
+        "corridor",
+        "--world",
+        "ring",
+        "--steps",
+        "3000",
+        "--set",
+        "worlds.switch_every=500",
+        "--record",
+        "off",
+        "--quiet",
+        "--out",
+        &out_arg(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let worlds = s["worlds"].as_array().unwrap();
+    assert_eq!(worlds.len(), 2);
+    assert_eq!(
+        (worlds[0]["source"].as_str(), worlds[1]["source"].as_str()),
+        (Some("shipped:corridor"), Some("shipped:ring"))
+    );
+    assert_eq!(
+        (worlds[0]["steps"].as_u64(), worlds[1]["steps"].as_u64()),
+        (Some(1500), Some(1500)),
+        "500 steps in turn"
+    );
+    let sum = |key: &str| worlds.iter().map(|w| w[key].as_f64().unwrap()).sum::<f64>();
+    assert_eq!(sum("failures"), s["failures"].as_f64().unwrap());
+    assert_eq!(sum("free_cells"), s["free_cells"].as_f64().unwrap(), "cells of both worlds");
+    assert_eq!(s["world"], "corridor loop + ring");
+}
+
+#[test]
+fn the_wander_preset_is_a_layer_under_the_flags_and_its_agent_evaluates() {
+    let shown = |args: &[&str]| {
+        let o = train(&[&["--print-config"], args].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        toml::from_str::<toml::Table>(&String::from_utf8(o.stdout).unwrap()).unwrap()
+    };
+    let c = shown(&["--preset", "wander"]);
+    assert_eq!(c["agent"]["n_actions"].as_integer(), Some(4));
+    assert_eq!(c["coding"]["scale"].as_str(), Some("log"));
+    assert_eq!(c["worlds"]["restart_every"].as_integer(), Some(5000));
+    assert_eq!(c["env"]["actions"].as_array().map(Vec::len), Some(4));
+    let c = shown(&["--preset", "wander", "--set", "agent.gamma=0.9", "--policy", "greedy"]);
+    assert_eq!(c["agent"]["gamma"].as_float(), Some(0.9), "flags override the preset");
+    assert_eq!(c["agent"]["policy"].as_str(), Some("greedy"));
+    let err = one_error_line(&train(&["--preset", "fast", "--print-config"]));
+    assert!(err.contains("fast") && err.contains("wander"), "{err}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let o = train(&[
+        "--preset",
+        "wander",
+        "--steps",
+        "3000",
+        "--set",
+        "agent.epsilon_decay_steps=2000",
+        "--set",
+        "worlds.restart_every=1000",
+        "--record",
+        "off",
+        "--quiet",
+        "--out",
+        &out_arg(&run),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let agent = out_arg(&run.join("agent.json"));
+    let text = std::fs::read_to_string(run.join("agent.json")).unwrap();
+    let checkpoint: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let epsilon = |v: &serde_json::Value| v.pointer("/config/epsilon").and_then(serde_json::Value::as_f64);
+    assert_eq!(epsilon(&checkpoint), Some(0.1), "the checkpoint keeps the configured ε: {text:.300}");
+    for extra in [&["--preset", "wander"][..], &["--config", &out_arg(&run.join("config.toml"))][..]] {
+        let out = dir.path().join(format!("eval{}", extra[0]));
+        let out_text = out_arg(&out);
+        let args =
+            [&["--agent", &agent, "--steps", "300", "--quiet", "--record", "off", "--out", &out_text], extra]
+                .concat();
+        let o = eval(&args);
+        assert!(o.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert_eq!(summary(&out)["policy"], "greedy");
+    }
 }

@@ -1,7 +1,9 @@
-//! [`LiveConfig`] and [`LiveRate`]: where the live view listens and how fast a watched run goes.
+//! [`LiveConfig`] and [`LiveRate`]: where the live view listens and how fast a watched run goes;
+//! [`LiveAddress`], the `HOST:PORT` of `train --live`.
 
 use std::fmt;
 use std::net::IpAddr;
+use std::str::FromStr;
 
 use serde::de::{self, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -53,6 +55,29 @@ impl fmt::Display for LiveRate {
         }
     }
 }
+
+impl FromStr for LiveRate {
+    type Err = RecordError;
+
+    /// `realtime`, `max` or a number of steps per second (validated as [`LiveConfig::validate`]
+    /// does).
+    fn from_str(text: &str) -> Result<Self> {
+        let rate = match text.trim() {
+            "realtime" => Self::Realtime,
+            "max" => Self::Max,
+            number => Self::StepsPerSecond(number.parse().map_err(|_| RecordError::InvalidConfig {
+                field: "LiveConfig::rate",
+                value: format!("{text:?}"),
+                reason: RATE_REASON,
+            })?),
+        };
+        LiveConfig { rate, ..LiveConfig::default() }.validate()?;
+        Ok(rate)
+    }
+}
+
+/// What a rate must be.
+const RATE_REASON: &str = "must be \"realtime\", \"max\" or a number of steps per second in (0, 1e9]";
 
 impl Serialize for LiveRate {
     fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
@@ -141,20 +166,12 @@ impl LiveConfig {
     pub fn validate(&self) -> Result<()> {
         let bad = |field, value: String, reason| Err(RecordError::InvalidConfig { field, value, reason });
         if !is_host(&self.address) {
-            return bad(
-                "LiveConfig::address",
-                format!("{:?}", self.address),
-                "must be an IP address or a host name (e.g. 127.0.0.1, 0.0.0.0, localhost)",
-            );
+            return bad("LiveConfig::address", format!("{:?}", self.address), ADDRESS_REASON);
         }
         if let LiveRate::StepsPerSecond(rate) = self.rate
             && !(rate.is_finite() && rate > 0.0 && rate <= 1e9)
         {
-            return bad(
-                "LiveConfig::rate",
-                rate.to_string(),
-                "must be \"realtime\", \"max\" or a number of steps per second in (0, 1e9]",
-            );
+            return bad("LiveConfig::rate", rate.to_string(), RATE_REASON);
         }
         Ok(())
     }
@@ -172,6 +189,66 @@ impl LiveConfig {
         format!("{}:{port}", self.bind_host())
     }
 }
+
+/// Where `train --live HOST:PORT` listens: `HOST:PORT`, `[IPv6]:PORT`, a bare `HOST` or a bare
+/// `PORT`; what is left out stays as configured.
+///
+/// # Example
+/// ```
+/// use sonarq_record::live::LiveAddress;
+/// let a: LiveAddress = "0.0.0.0:9000".parse()?;
+/// assert_eq!((a.host.as_deref(), a.port), (Some("0.0.0.0"), Some(9000)));
+/// let v6: LiveAddress = "[::1]:0".parse()?;
+/// assert_eq!((v6.host.as_deref(), v6.port), (Some("::1"), Some(0)));
+/// assert_eq!("9001".parse::<LiveAddress>()?.host, None);
+/// assert!("localhost:99999".parse::<LiveAddress>().is_err());
+/// # Ok::<(), sonarq_record::RecordError>(())
+/// ```
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LiveAddress {
+    /// `live.address`, if given.
+    pub host: Option<String>,
+    /// `live.port`, if given.
+    pub port: Option<u16>,
+}
+
+impl FromStr for LiveAddress {
+    type Err = RecordError;
+
+    fn from_str(text: &str) -> Result<Self> {
+        let bad = |field, reason| RecordError::InvalidConfig { field, value: format!("{text:?}"), reason };
+        let port_of =
+            |p: &str| p.parse::<u16>().map_err(|_| bad("LiveConfig::port", "must be a port in 0..=65535"));
+        let (host, port) = if let Some(rest) = text.strip_prefix('[') {
+            // `[IPv6]:PORT` or `[IPv6]`.
+            let Some((host, tail)) = rest.split_once(']') else {
+                return Err(bad("LiveConfig::address", "an IPv6 address in brackets needs its `]`"));
+            };
+            let port = match tail {
+                "" => None,
+                _ => Some(port_of(tail.strip_prefix(':').unwrap_or(tail))?),
+            };
+            (Some(host), port)
+        } else if text.bytes().all(|b| b.is_ascii_digit()) {
+            (None, Some(port_of(text)?))
+        } else if text.matches(':').count() == 1 {
+            let (host, port) = text.split_once(':').unwrap_or((text, ""));
+            (Some(host), Some(port_of(port)?))
+        } else {
+            // A host name, an IPv4 address, or an IPv6 address without a port.
+            (Some(text), None)
+        };
+        if let Some(host) = host
+            && !is_host(host)
+        {
+            return Err(bad("LiveConfig::address", ADDRESS_REASON));
+        }
+        Ok(Self { host: host.map(str::to_owned), port })
+    }
+}
+
+/// What an address must be.
+const ADDRESS_REASON: &str = "must be an IP address or a host name (e.g. 127.0.0.1, 0.0.0.0, localhost)";
 
 /// An IP address, or a host name of dot-separated labels of letters, digits and hyphens.
 fn is_host(address: &str) -> bool {
@@ -230,6 +307,41 @@ mod tests {
             let err = LiveConfig { rate: LiveRate::StepsPerSecond(rate), ..LiveConfig::default() }.validate();
             let Err(RecordError::InvalidConfig { field, value, .. }) = err else { panic!("{rate} passed") };
             assert_eq!((field, value), ("LiveConfig::rate", rate.to_string()));
+        }
+    }
+
+    #[test]
+    fn rates_parse_from_flag_text_and_are_validated() {
+        assert_eq!("realtime".parse::<LiveRate>().unwrap(), LiveRate::Realtime);
+        assert_eq!("max".parse::<LiveRate>().unwrap(), LiveRate::Max);
+        assert_eq!("25".parse::<LiveRate>().unwrap(), LiveRate::StepsPerSecond(25.0));
+        for text in ["fast", "0", "-3", "nan", ""] {
+            let err = text.parse::<LiveRate>().unwrap_err().to_string();
+            assert!(err.contains("LiveConfig::rate"), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn addresses_parse_host_and_port_each_optional() {
+        let parse = |t: &str| t.parse::<LiveAddress>().map(|a| (a.host, a.port));
+        assert_eq!(parse("127.0.0.1:9000").unwrap(), (Some("127.0.0.1".into()), Some(9000)));
+        assert_eq!(parse("localhost").unwrap(), (Some("localhost".into()), None));
+        assert_eq!(parse("0").unwrap(), (None, Some(0)));
+        assert_eq!(parse("::1").unwrap(), (Some("::1".into()), None));
+        assert_eq!(parse("[::1]").unwrap(), (Some("::1".into()), None));
+        assert_eq!(parse("[::1]:8000").unwrap(), (Some("::1".into()), Some(8000)));
+        for (text, field) in [
+            ("host:70000", "LiveConfig::port"),
+            ("host:", "LiveConfig::port"),
+            ("99999", "LiveConfig::port"),
+            ("bad host:80", "LiveConfig::address"),
+            ("[::1", "LiveConfig::address"),
+            (":80", "LiveConfig::address"),
+        ] {
+            let Err(RecordError::InvalidConfig { field: f, value, .. }) = text.parse::<LiveAddress>() else {
+                panic!("{text:?} passed")
+            };
+            assert_eq!((f, value), (field, format!("{text:?}")));
         }
     }
 

@@ -23,7 +23,9 @@ mod view;
 #[cfg(feature = "websocket")]
 mod ws_sink;
 
-pub use config::{DEFAULT_LIVE_ADDRESS, DEFAULT_LIVE_PORT, LiveConfig, LiveRate, MAX_PUBLISH_HZ};
+pub use config::{
+    DEFAULT_LIVE_ADDRESS, DEFAULT_LIVE_PORT, LiveAddress, LiveConfig, LiveRate, MAX_PUBLISH_HZ,
+};
 pub use throttle::Throttle;
 #[cfg(feature = "websocket")]
 pub use view::LiveView;
