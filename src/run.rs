@@ -43,7 +43,7 @@ pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
 /// the `coding.min_of_last` filter (cleared after every recovery and jump) before coding.
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
 /// `mcap_path` turns recording on (with `config.record`); `live.enabled` serves the first world's
-/// topics live and paces its steps to `live.rate` ([`crate::step_log`]); `map.enabled` maps the
+/// topics live and paces its steps to `live.rate` ([`sonarq_record::live`]); `map.enabled` maps the
 /// first world ([`crate::mapping`]); `stop` is polled every step (Ctrl-C); `progress` is called
 /// after every window, and first with the live view's URL ([`Progress::live_url`]).
 pub fn run<L: Learner>(

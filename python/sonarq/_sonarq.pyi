@@ -283,6 +283,7 @@ def train(
     out: _Path | bool | None = None,
     overwrite: bool = False,
     config: _Path | dict[str, Any] | None = None,
+    live: bool | str | dict[str, Any] | None = None,
     **keywords: Any,
 ) -> dict[str, Any]:
     """Train with the Rust loop (GIL released); the run's ``summary.json`` as a dict.
@@ -298,9 +299,16 @@ def train(
     there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
     fresh ``runs/<world>-<seed>-<time>`` folder). The flat keywords of earlier versions
     (``n_clusters``, ``bins``, ``record="off"``, ...) still work and warn.
-    ``live={"enabled": True}`` serves the run to Foxglove while it goes on (at real time unless
-    ``"rate"`` says ``"max"`` or a number of steps per second; ``"port": 0`` picks a free port)
-    and prints its URL on stderr.
+    ``live`` serves the run over the Foxglove WebSocket protocol while it goes on, as
+    ``train --live`` does (in Foxglove: Open connection, ``ws://127.0.0.1:8765``): ``True``,
+    ``"HOST:PORT"`` (or ``"PORT"``; port 0 picks a free one), or the ``[live]`` table as a dict
+    (``{"rate": "max"}``; enabled unless it says ``"enabled": False``). The run goes at real time
+    (10 steps a second) unless ``"rate"`` is ``"max"`` or a number of steps per second; the URL
+    is printed on stderr; the run's numbers are the same as without it. A taken port raises
+    ``OSError`` naming the address.
+
+    Ctrl-C (``KeyboardInterrupt``) stops the run at its next step; its files are written and the
+    live view closed before the ``KeyboardInterrupt`` is raised.
     """
 
 def evaluate(
@@ -310,6 +318,7 @@ def evaluate(
     out: _Path | bool | None = None,
     overwrite: bool = False,
     config: _Path | dict[str, Any] | None = None,
+    live: bool | str | dict[str, Any] | None = None,
     **keywords: Any,
 ) -> dict[str, Any]:
     """Evaluate a trained agent greedily (no learning) with the Rust loop: what ``eval`` does.
@@ -317,7 +326,8 @@ def evaluate(
     ``agent`` is an ``Agent`` or a checkpoint's path; its learner and ``[agent]`` keys are kept
     (setting one to something else raises ValueError; a preset's give way). The other arguments
     are ``train``'s: pass the training run's ``config.toml`` or its ``preset`` so that the eval
-    senses and moves as training did. Returns the run's ``summary.json`` as a dict.
+    senses and moves as training did; ``live`` and Ctrl-C are as in ``train``. Returns the run's
+    ``summary.json`` as a dict.
     """
 
 def config(

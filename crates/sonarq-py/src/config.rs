@@ -107,7 +107,7 @@ pub fn layers(
         }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
-        if shape == Keywords::Run && key == LIVE_KEYWORD && !value.is_object() {
+        if shape == Keywords::Run && key == LIVE_KEYWORD {
             for (dotted, v) in live_shorthand(&value)? {
                 layers.set(dotted, v, &origin).map_err(from_facade)?;
             }
@@ -135,15 +135,23 @@ pub fn layers(
     Ok(layers)
 }
 
-/// The keyword of the live view: a dict is the `[live]` table; `True`, `False` and
-/// `"HOST:PORT"` are short forms, as `train --live [HOST:PORT]`.
+/// The keyword of the live view, as `train --live [HOST:PORT]`: `True`, `False`, `"HOST:PORT"`,
+/// or the `[live]` table as a dict.
 const LIVE_KEYWORD: &str = "live";
 
-/// The keys of `live=True` (`live.enabled`), `live=False` and `live="HOST:PORT"` (also
-/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them).
+/// The keys of `live=True` (`live.enabled`), `live=False`, `live="HOST:PORT"` (also
+/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them) and
+/// `live={...}` (the table, enabled unless it says `"enabled": False`).
 fn live_shorthand(value: &Value) -> BindResult<Vec<(&'static str, Value)>> {
     match value {
         Value::Bool(on) => Ok(vec![("live.enabled", Value::Bool(*on))]),
+        Value::Object(table) => {
+            let mut keys = vec![(LIVE_KEYWORD, value.clone())];
+            if !table.contains_key("enabled") {
+                keys.push(("live.enabled", Value::Bool(true)));
+            }
+            Ok(keys)
+        }
         Value::String(text) => {
             let address: LiveAddress = text.parse().map_err(|e: RecordError| {
                 BindError::Value(format!("`live` = {text:?}: {e} (expected \"HOST:PORT\", \"PORT\" or \"HOST\")"))

@@ -27,18 +27,22 @@ use crate::world::worlds_arg;
 /// goes over it; keywords are the config file's top-level keys (`steps`, `seed`, `learner`,
 /// `agent={...}`, `env={...}`, ...) and win key by key. With `out`, every output is written there (a folder holding an earlier run's
 /// files needs `overwrite=True`); `out=True` picks a fresh `runs/<world>-<seed>-<time>` folder.
+/// `live` serves the run over the Foxglove WebSocket protocol as `train --live` does: `True`,
+/// `"HOST:PORT"` or the `[live]` table as a dict (see `crate::config`).
 #[pyfunction]
-#[pyo3(signature = (*, world, out = None, overwrite = false, config = None, **keywords))]
+#[pyo3(signature = (*, world, out = None, overwrite = false, config = None, live = None, **keywords))]
 pub fn train(
     py: Python<'_>,
     world: &Bound<'_, PyAny>,
     out: Option<&Bound<'_, PyAny>>,
     overwrite: bool,
     config: Option<&Bound<'_, PyAny>>,
+    live: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
     let worlds = worlds_arg(world)?;
-    let config = valid_config(py, config, keywords, Keywords::Run)?;
+    let keywords = with_live(py, keywords, live)?;
+    let config = valid_config(py, config, keywords.as_ref(), Keywords::Run)?;
     run_job(py, worlds, config, Mode::Train, None, out, overwrite)
 }
 
@@ -48,9 +52,10 @@ pub fn train(
 /// `agent` is an `Agent` or a checkpoint's path; the run takes its learner and `[agent]` keys
 /// from it (setting one to something else is an error; a preset's give way). `world`, `out`,
 /// `overwrite`, `config` and the keywords are those of `train` (e.g. `preset="wander"`, or the
-/// training run's `config.toml`, so the eval senses and moves as training did).
+/// training run's `config.toml`, so the eval senses and moves as training did), and `live`.
 #[pyfunction]
-#[pyo3(signature = (*, world, agent, out = None, overwrite = false, config = None, **keywords))]
+#[pyo3(signature = (*, world, agent, out = None, overwrite = false, config = None, live = None, **keywords))]
+#[expect(clippy::too_many_arguments, reason = "the Python function's keyword arguments")]
 pub fn evaluate(
     py: Python<'_>,
     world: &Bound<'_, PyAny>,
@@ -58,8 +63,11 @@ pub fn evaluate(
     out: Option<&Bound<'_, PyAny>>,
     overwrite: bool,
     config: Option<&Bound<'_, PyAny>>,
+    live: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
+    let keywords = with_live(py, keywords, live)?;
+    let keywords = keywords.as_ref();
     let worlds = worlds_arg(world)?;
     let learner = if let Ok(a) = agent.cast::<PyAgent>() {
         a.borrow().inner.clone()
@@ -73,6 +81,18 @@ pub fn evaluate(
     let config =
         config_for_learner(&layers, &learner).map_err(from_facade)?.validate().map_err(from_facade)?;
     run_job(py, worlds, config, Mode::Eval, Some(learner), out, overwrite)
+}
+
+/// The keywords with `live` among them (as the keyword `live`), unless it is `None`.
+fn with_live<'py>(
+    py: Python<'py>,
+    keywords: Option<&Bound<'py, PyDict>>,
+    live: Option<&Bound<'py, PyAny>>,
+) -> BindResult<Option<Bound<'py, PyDict>>> {
+    let Some(live) = live.filter(|l| !l.is_none()) else { return Ok(keywords.cloned()) };
+    let all = keywords.map_or_else(|| Ok(PyDict::new(py)), PyDictMethods::copy).map_err(BindError::Python)?;
+    all.set_item("live", live).map_err(BindError::Python)?;
+    Ok(Some(all))
 }
 
 /// Runs one job with the GIL released, its run folder from `out` (a path, `True` for a fresh

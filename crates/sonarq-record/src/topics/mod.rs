@@ -1,5 +1,5 @@
 //! The message builder: every topic of the log, built from plain data and published to any
-//! [`Sink`] — the MCAP file ([`crate::McapSink`]) or the live Foxglove view ([`crate::live`]).
+//! [`Sink`] — the MCAP file ([`crate::McapSink`]) or the live Foxglove view (the `live` module).
 //!
 //! # Topics
 //!
