@@ -58,7 +58,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
 use sonarq_map::{MapConfig, MapError};
-use sonarq_record::live::{LiveAddress, LiveConfig};
+use sonarq_record::live::{LiveAddress, LiveConfig, LiveRate};
 use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
@@ -257,16 +257,29 @@ impl Deref for ValidConfig {
 }
 
 /// The config keys that `train --live HOST:PORT` and Python's `live="HOST:PORT"` set:
-/// `live.enabled = true`, and `live.address` and `live.port` where given.
-pub fn live_keys(address: &LiveAddress) -> Vec<(&'static str, serde_json::Value)> {
+/// `live.enabled = true`, and `live.address` and `live.port` where `text` gives them (`HOST:PORT`,
+/// `[IPv6]:PORT`, `HOST` or `PORT`; empty: the configured address). A bad one is an error
+/// naming `live.address` or `live.port` and the text.
+pub fn live_keys(text: &str) -> Result<Vec<(&'static str, serde_json::Value)>> {
+    let address = if text.is_empty() {
+        LiveAddress::default()
+    } else {
+        text.parse::<LiveAddress>().map_err(|e| record_field("live", e))?
+    };
     let mut keys = vec![("live.enabled", serde_json::Value::Bool(true))];
-    if let Some(host) = &address.host {
-        keys.push(("live.address", serde_json::Value::String(host.clone())));
+    if let Some(host) = address.host {
+        keys.push(("live.address", serde_json::Value::String(host)));
     }
     if let Some(port) = address.port {
         keys.push(("live.port", serde_json::Value::from(port)));
     }
-    keys
+    Ok(keys)
+}
+
+/// `live.rate` from `train --live-rate`'s text: `realtime`, `max` or steps per second; a bad
+/// one is an error naming `live.rate`.
+pub fn parse_live_rate(text: &str) -> Result<LiveRate> {
+    text.parse().map_err(|e| record_field("live", e))
 }
 
 /// A learning-core validation error, its field put under `table`.

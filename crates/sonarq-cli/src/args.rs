@@ -10,8 +10,7 @@ use clap::Args;
 use serde_json::{Value, json};
 use sonarq::config::{ConfigLayers, live_keys, parse_record_every};
 use sonarq::learn::{LearnerKind, PolicyKind};
-use sonarq::record::RecordError;
-use sonarq::record::live::{LiveAddress, LiveRate};
+use sonarq::record::live::LiveRate;
 use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
@@ -120,7 +119,7 @@ pub struct RunArgs {
                 as run.mcap, the scene re-sent to late viewers. An address sets live.address and \
                 live.port (e.g. --live 0.0.0.0:9000; port 0 picks a free one, printed at start)"
     )]
-    pub live: Option<LiveAddress>,
+    pub live: Option<LiveKeys>,
     /// How fast a live run goes (live.rate).
     #[arg(
         long,
@@ -194,8 +193,8 @@ impl RunArgs {
         push("--record", self.record.map(|x| json!(x)));
         push("--map", self.map.then_some(Value::Bool(true)));
         push("--live-rate", self.live_rate.map(|r| json!(r)));
-        if let Some(address) = &self.live {
-            v.extend(live_keys(address).into_iter().map(|(key, value)| ("--live", key, value)));
+        if let Some(LiveKeys(keys)) = &self.live {
+            v.extend(keys.iter().map(|(key, value)| ("--live", *key, value.clone())));
         }
         v
     }
@@ -207,19 +206,19 @@ pub fn parse_record(value: &str) -> Result<u64, String> {
         .ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
 }
 
-/// Parses `--live`'s optional `HOST:PORT`, `HOST` or `PORT` (nothing: the configured address).
-fn parse_live(value: &str) -> Result<LiveAddress, String> {
-    if value.is_empty() {
-        Ok(LiveAddress::default())
-    } else {
-        value.parse().map_err(|e: RecordError| e.to_string())
-    }
+/// Parses `--live`'s optional `HOST:PORT`, `HOST` or `PORT` into the keys it sets.
+fn parse_live(value: &str) -> Result<LiveKeys, String> {
+    live_keys(value).map(LiveKeys).map_err(|e| e.to_string())
 }
 
 /// Parses `--live-rate`: `realtime`, `max` or steps per second.
 fn parse_live_rate(value: &str) -> Result<LiveRate, String> {
-    value.parse().map_err(|e: RecordError| e.to_string())
+    sonarq::config::parse_live_rate(value).map_err(|e| e.to_string())
 }
+
+/// The config keys `--live [HOST:PORT]` sets, and their values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveKeys(pub Vec<(&'static str, Value)>);
 
 /// Parses `--policy` into its canonical name.
 fn parse_policy(name: &str) -> Result<String, String> {

@@ -14,8 +14,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde_json::Value;
 use sonarq::config::{live_keys, parse_record_every};
-use sonarq::record::RecordError;
-use sonarq::record::live::LiveAddress;
 use sonarq::{ConfigLayers, RunConfig, ValidConfig};
 
 use crate::error::{BindError, BindResult, from_facade};
@@ -152,12 +150,7 @@ fn live_shorthand(value: &Value) -> BindResult<Vec<(&'static str, Value)>> {
             }
             Ok(keys)
         }
-        Value::String(text) => {
-            let address: LiveAddress = text.parse().map_err(|e: RecordError| {
-                BindError::Value(format!("`live` = {text:?}: {e} (expected \"HOST:PORT\", \"PORT\" or \"HOST\")"))
-            })?;
-            Ok(live_keys(&address))
-        }
+        Value::String(text) => live_keys(text).map_err(from_facade),
         _ => Err(BindError::Type(
             "`live` must be True, False, \"HOST:PORT\" or a dict of [live] keys (enabled, address, port, rate)".into(),
         )),
