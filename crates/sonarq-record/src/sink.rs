@@ -41,7 +41,7 @@ pub struct OutMessage<'a> {
     pub log_time_ns: u64,
     /// The encoded message.
     pub data: &'a [u8],
-    /// `Some(slot)` for a standing message — the scene, a sensor mount, the latest path — that
+    /// `Some(slot)` for a standing message — the scene, a sensor mount, the latest path or metrics row — that
     /// stays current until the channel's next message with the same slot replaces it: a live
     /// sink re-sends a channel's standing messages to a viewer that subscribes later. `None` for
     /// a message of its moment (a pose, a scan). A file sink ignores it.

@@ -125,13 +125,17 @@ fn a_viewer_gets_every_topic_of_the_file_with_its_schema_and_bytes() {
 }
 
 #[test]
-fn a_viewer_that_connects_later_still_gets_the_scene_and_the_mounts() {
+fn a_viewer_that_connects_later_still_gets_the_scene_the_mounts_and_the_latest_row() {
     let record = RecordConfig::default();
-    let mut live = LiveView::start(&live_config(LiveRate::Max), &record, &scene()).expect("live");
+    // Paced (so every window row goes out) but fast: the feed takes no time.
+    let mut live =
+        LiveView::start(&live_config(LiveRate::StepsPerSecond(1e6)), &record, &scene()).expect("live");
     feed(&mut live, None);
     assert_eq!(live.viewers(), 0);
     let mut viewer = Viewer::connect(live.url());
-    let got_scene = viewer.read_until(READ_TIMEOUT, |v| !v.on("/world").is_empty() && v.on("/tf").len() >= 8);
+    let got_scene = viewer.read_until(READ_TIMEOUT, |v| {
+        !v.on("/world").is_empty() && v.on("/tf").len() >= 8 && !v.on("/metrics").is_empty()
+    });
     assert!(got_scene, "the standing messages are re-sent on subscribe: {:?}", viewer.received.len());
     let world = SceneUpdate::decode(viewer.on("/world")[0].data.as_slice()).expect("a SceneUpdate");
     let walls = world.entities.iter().find(|e| e.id == "walls").map_or(0, |e| e.cubes.len());
@@ -142,8 +146,14 @@ fn a_viewer_that_connects_later_still_gets_the_scene_and_the_mounts() {
         .map(|r| FrameTransform::decode(r.data.as_slice()).expect("a transform").child_frame_id)
         .collect();
     assert_eq!(mounts, (0..8).map(|i| format!("sonar_{i}")).collect::<Vec<_>>());
-    // Nothing was published after t = 0 (no viewer): the standing messages keep their times.
-    assert!(viewer.received.iter().all(|r| r.log_time < 1_000), "{:?}", viewer.received[0].log_time);
+    // No step was published (no viewer): the scene and mounts keep their times, and the latest
+    // window row stands at its own.
+    let (rows, standing): (Vec<&Received>, Vec<&Received>) =
+        viewer.received.iter().partition(|r| r.topic == "/metrics");
+    assert!(standing.iter().all(|r| r.log_time < 1_000), "{:?}", standing[0].log_time);
+    let row: serde_json::Value =
+        serde_json::from_slice(&rows.first().expect("the latest row").data).expect("JSON");
+    assert_eq!(row["window"], 2, "the last of the 3 windows: {row}");
     live.finish().expect("finish");
 }
 

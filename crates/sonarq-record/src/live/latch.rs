@@ -1,5 +1,5 @@
 //! [`Latch`]: each live channel's standing messages (see [`OutMessage::latch`]), re-sent to a
-//! viewer that subscribes later — the scene, the sonar mounts and the latest path reach a viewer
+//! viewer that subscribes later — the scene, the sonar mounts, the latest path and metrics row reach a viewer
 //! that connects mid-run at once.
 //!
 //! Every live message goes out under the latch's one lock, and a re-sent message carries its

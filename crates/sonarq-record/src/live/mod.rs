@@ -7,7 +7,7 @@
 //!   steps (at most [`MAX_PUBLISH_HZ`] a second).
 //! - `view` (feature `websocket`): `LiveView`, the message builder ([`crate::Topics`])
 //!   publishing to the Foxglove SDK's WebSocket server through `ws_sink`, whose `latch`
-//!   re-sends the scene, the sonar mounts and the latest path to a viewer that connects later.
+//!   re-sends the scene, the sonar mounts, the latest path and metrics row to a viewer that connects later.
 //!
 //! The channels are exactly the file's: the same [`crate::ChannelSpec`]s (topics, schemas,
 //! encodings, metadata) and messages, from the same code; a viewer sees the steps the throttle

@@ -25,7 +25,7 @@ const STOP_TIMEOUT: Duration = Duration::from_secs(2);
 const LINGER: Duration = Duration::from_millis(200);
 
 /// Serves one run's topics over the Foxglove WebSocket protocol while it goes on: the same
-/// channels, schemas and messages as `run.mcap`, for the steps the [`Throttle`] picks. Nothing
+/// channels, schemas and messages as `run.mcap`, for the steps the [`Throttle`] picks. No step
 /// is built while no viewer is connected. Dropping it (or [`LiveView::finish`]) stops the
 /// server and closes every connection.
 ///
@@ -187,10 +187,11 @@ impl LiveView {
         Ok(())
     }
 
-    /// One window's figures on `/metrics` (see [`Topics::metrics`]), published while a viewer
-    /// is connected; unpaced, at most 30 rows a second.
+    /// One window's figures on `/metrics` (see [`Topics::metrics`]), built even while no viewer
+    /// is connected (a row a window costs nothing), so that the latest row stands for one that
+    /// connects later; unpaced, at most 30 rows a second.
     pub fn metrics(&mut self, last_step: u64, row: &impl Serialize) -> Result<()> {
-        if self.viewers() > 0 && self.throttle.picks_row() {
+        if self.throttle.picks_row() {
             self.topics.metrics(&mut self.sink, last_step, row)?;
         }
         Ok(())

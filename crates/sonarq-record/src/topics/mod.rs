@@ -18,7 +18,7 @@
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
 //!
 //! Standing messages — the scene on `/world`, each sonar mount on `/tf`, the latest
-//! `/robot/path` — are marked with [`OutMessage::latch`](crate::OutMessage::latch), so that a live
+//! `/robot/path`, the latest `/metrics` row — are marked with [`OutMessage::latch`](crate::OutMessage::latch), so that a live
 //! sink can re-send them to a viewer that connects later.
 
 mod agent;
@@ -281,7 +281,9 @@ impl Topics {
             &mut self.buf,
             &metrics::TimedRow { timestamp: json::JsonTime::from_ns(t), fields: &fields },
         )?;
-        self.channels.write(sink, id, t, &self.buf, None)
+        // The latest row stands: a live viewer that subscribes later (or only once this first
+        // row declared the channel) gets it at once.
+        self.channels.write(sink, id, t, &self.buf, Some(0))
     }
 
     /// Publishes the path if it changed since it was last sent: call once at the end.

@@ -84,8 +84,14 @@ impl Viewer {
             match self.socket.read() {
                 Ok(Message::Text(text)) => self.on_text(&text),
                 Ok(Message::Binary(data)) => self.on_binary(&data),
+                // No frame yet, or a signal (a test's child process ending) cut the wait short.
                 Err(tungstenite::Error::Io(e))
-                    if matches!(e.kind(), std::io::ErrorKind::WouldBlock | std::io::ErrorKind::TimedOut) => {}
+                    if matches!(
+                        e.kind(),
+                        std::io::ErrorKind::WouldBlock
+                            | std::io::ErrorKind::TimedOut
+                            | std::io::ErrorKind::Interrupted
+                    ) => {}
                 // A close frame, or the connection reset as the server stopped.
                 Ok(Message::Close(_))
                 | Err(
