@@ -302,7 +302,7 @@ def train(
     ``live`` serves the run over the Foxglove WebSocket protocol while it goes on, as
     ``train --live`` does (in Foxglove: Open connection, ``ws://127.0.0.1:8765``): ``True``,
     ``"HOST:PORT"`` (or ``"PORT"``; port 0 picks a free one), or the ``[live]`` table as a dict
-    (``{"rate": "max"}``; enabled unless it says ``"enabled": False``). The run goes at real time
+    (``{"enabled": True, "rate": "max"}``, exactly as in a config file). The run goes at real time
     (10 steps a second) unless ``"rate"`` is ``"max"`` or a number of steps per second; the URL
     is printed on stderr; the run's numbers are the same as without it. A taken port raises
     ``OSError`` naming the address.

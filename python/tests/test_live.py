@@ -11,10 +11,14 @@ from __future__ import annotations
 import base64
 import json
 import os
+import signal
 import socket
 import struct
+import subprocess
+import sys
 import threading
 import time
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -54,6 +58,10 @@ class Viewer:
         self.channels: dict[int, dict[str, Any]] = {}
         self.received: list[tuple[str, int, bytes]] = []
         self.closed = False
+
+    def close(self) -> None:
+        """Closes the connection's socket."""
+        self.sock.close()
 
     def _recv(self) -> bytes:
         data = self.sock.recv(65536)
@@ -145,7 +153,10 @@ def watch(run: Any, port: int) -> tuple[Viewer, dict[str, Any]]:
     worker.start()
     try:
         viewer = Viewer(port)
-        viewer.read_until(lambda v: v.closed)
+        try:
+            viewer.read_until(lambda v: v.closed)
+        finally:
+            viewer.close()
     finally:
         worker.join(timeout=120)
     assert not worker.is_alive(), "the run ended"
@@ -154,7 +165,7 @@ def watch(run: Any, port: int) -> tuple[Viewer, dict[str, Any]]:
 
 def test_train_live_serves_the_scene_scans_and_poses_and_changes_no_number() -> None:
     port = free_port()
-    live = {"address": "127.0.0.1", "port": port, "rate": 30}
+    live = {"enabled": True, "address": "127.0.0.1", "port": port, "rate": 30}
     viewer, summary = watch(lambda: sonarq.train(world="corridor", steps=60, seed=0, live=live), port)
     assert viewer.closed, "the run's end closes the connection"
     topics = {c["topic"] for c in viewer.channels.values()}
@@ -170,6 +181,30 @@ def test_train_live_serves_the_scene_scans_and_poses_and_changes_no_number() -> 
     plain = sonarq.train(world="corridor", steps=60, seed=0)
     for key in ("failures", "collisions", "distance_m"):
         assert summary[key] == plain[key], key
+
+
+def test_ctrl_c_stops_a_live_run_writes_its_files_and_raises_keyboard_interrupt(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    # Python's own SIGINT handler, whatever the test runner's disposition the child inherits.
+    code = (
+        "import signal, sonarq\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+        "try:\n"
+        f"    sonarq.train(world='corridor', steps=100_000, live='127.0.0.1:0', out={str(out)!r})\n"
+        "except KeyboardInterrupt:\n"
+        "    print('KeyboardInterrupt')\n"
+    )
+    child = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    assert child.stderr is not None
+    line = child.stderr.readline()
+    assert line.startswith("live view: ws://127.0.0.1:"), line
+    child.send_signal(signal.SIGINT)
+    stdout, stderr = child.communicate(timeout=TIMEOUT_S)
+    assert child.returncode == 0 and stdout.strip() == "KeyboardInterrupt", stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] is True and summary["steps"] < 100_000, summary
 
 
 def test_evaluate_live_takes_a_host_and_port_string(tmp_path: Any) -> None:
@@ -197,8 +232,8 @@ def test_live_keyword_short_forms_are_the_live_table() -> None:
     assert (there["enabled"], there["address"], there["port"]) == (True, "0.0.0.0", 9000)
     assert sonarq.config(live="[::1]:0")["live"]["address"] == "::1"
     table = sonarq.config(live={"rate": "max"})["live"]
-    assert (table["enabled"], table["rate"]) == (True, "max"), "a table enables the view"
-    assert sonarq.config(live={"enabled": False, "rate": 5})["live"]["enabled"] is False
+    assert (table["enabled"], table["rate"]) == (False, "max"), "a dict is the table, as in a file"
+    assert sonarq.config(live=False)["live"]["enabled"] is False
 
 
 @pytest.mark.parametrize(
@@ -207,8 +242,8 @@ def test_live_keyword_short_forms_are_the_live_table() -> None:
         ("localhost:99999", ValueError, "99999"),
         ("no host:80", ValueError, "live"),
         (3, TypeError, "live"),
-        ({"rate": "fast"}, ValueError, "fast"),
-        ({"rate": 0}, ValueError, "live.rate"),
+        ({"enabled": True, "rate": "fast"}, ValueError, "fast"),
+        ({"enabled": True, "rate": 0}, ValueError, "live.rate"),
     ],
 )
 def test_bad_live_values_raise_naming_them(live: Any, error: type[Exception], names: str) -> None:

@@ -105,7 +105,7 @@ pub fn layers(
         }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
-        if shape == Keywords::Run && key == LIVE_KEYWORD {
+        if shape == Keywords::Run && key == LIVE_KEYWORD && !value.is_object() {
             for (dotted, v) in live_shorthand(&value)? {
                 layers.set(dotted, v, &origin).map_err(from_facade)?;
             }
@@ -134,22 +134,15 @@ pub fn layers(
 }
 
 /// The keyword of the live view, as `train --live [HOST:PORT]`: `True`, `False`, `"HOST:PORT"`,
-/// or the `[live]` table as a dict.
+/// or the `[live]` table as a dict (`{"enabled": True, "rate": "max"}`).
 const LIVE_KEYWORD: &str = "live";
 
-/// The keys of `live=True` (`live.enabled`), `live=False`, `live="HOST:PORT"` (also
-/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them) and
-/// `live={...}` (the table, enabled unless it says `"enabled": False`).
+/// The keys of `live=True` (`live.enabled`), `live=False` and `live="HOST:PORT"` (also
+/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them). A dict is not
+/// short: it is the `[live]` table, as in a config file.
 fn live_shorthand(value: &Value) -> BindResult<Vec<(&'static str, Value)>> {
     match value {
         Value::Bool(on) => Ok(vec![("live.enabled", Value::Bool(*on))]),
-        Value::Object(table) => {
-            let mut keys = vec![(LIVE_KEYWORD, value.clone())];
-            if !table.contains_key("enabled") {
-                keys.push(("live.enabled", Value::Bool(true)));
-            }
-            Ok(keys)
-        }
         Value::String(text) => live_keys(text).map_err(from_facade),
         _ => Err(BindError::Type(
             "`live` must be True, False, \"HOST:PORT\" or a dict of [live] keys (enabled, address, port, rate)".into(),

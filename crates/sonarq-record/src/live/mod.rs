@@ -1,7 +1,7 @@
 //! The live view: the log's topics over the Foxglove WebSocket protocol while a run goes on, so
 //! that Foxglove (**Open connection** → `ws://127.0.0.1:8765`) shows the robot learning.
 //!
-//! - [`config`]: [`LiveConfig`] (`[live]`: `enabled`, `address`, `port`, `rate`) and
+//! - [`config`]: [`LiveConfig`] (`[live]`: `enabled`, `address`, `port`, `rate`), [`LiveAddress`] and
 //!   [`LiveRate`].
 //! - [`throttle`]: [`Throttle`], which holds a watched run to its rate and picks the published
 //!   steps (at most [`MAX_PUBLISH_HZ`] a second).
