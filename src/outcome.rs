@@ -23,8 +23,9 @@ pub struct WindowRow {
     pub figures: MetricsSummary,
 }
 
-/// Progress reported to the caller once per window (and at the end).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Progress reported to the caller once per window (and at the end); a run that serves a live
+/// view reports once more at its start, with [`Progress::live_url`].
+#[derive(Debug, Clone, PartialEq)]
 pub struct Progress {
     /// Policy steps done.
     pub step: u64,
@@ -32,8 +33,24 @@ pub struct Progress {
     pub total: u64,
     /// Failures so far.
     pub failures: u64,
-    /// Metres per failure in the latest window.
+    /// Metres per failure in the latest window (NaN in the live view's start report).
     pub window_m_per_failure: f64,
+    /// The live view's URL (`ws://127.0.0.1:8765`) in the start report of a run that serves one;
+    /// `None` in every other report.
+    pub live_url: Option<String>,
+}
+
+impl Progress {
+    /// The start report of a run of `total` steps whose live view is at `url`.
+    pub fn live(url: &str, total: u64) -> Self {
+        Self { step: 0, total, failures: 0, window_m_per_failure: f64::NAN, live_url: Some(url.to_owned()) }
+    }
+
+    /// The line to show a user when this report announces a live view:
+    /// `live view: ws://127.0.0.1:8765 (in Foxglove: Open connection)`.
+    pub fn live_notice(&self) -> Option<String> {
+        self.live_url.as_ref().map(|url| format!("live view: {url} (in Foxglove: Open connection)"))
+    }
 }
 
 /// Everything a finished (or interrupted) run produced, before it is written to disk.

@@ -42,9 +42,10 @@ pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
 /// `agent.epsilon_decay_steps`, and learns from the `[reward]` terms; the readings pass through
 /// the `coding.min_of_last` filter (cleared after every recovery and jump) before coding.
 /// Generic, so each learner gets its own compiled loop (no dynamic dispatch per step).
-/// `mcap_path` turns recording on (with `config.record`); `map.enabled` maps the first world
-/// ([`crate::mapping`]); `stop` is polled every step (Ctrl-C);
-/// `progress` is called after every window.
+/// `mcap_path` turns recording on (with `config.record`); `live.enabled` serves the first world's
+/// topics live and paces its steps to `live.rate` ([`sonarq_record::live`]); `map.enabled` maps the
+/// first world ([`crate::mapping`]); `stop` is polled every step (Ctrl-C); `progress` is called
+/// after every window, and first with the live view's URL ([`Progress::live_url`]).
 pub fn run<L: Learner>(
     worlds: &[Arc<World>],
     config: &ValidConfig,
@@ -68,7 +69,10 @@ pub fn run<L: Learner>(
     let decay = mode == Mode::Train && config.agent.epsilon_decay_steps > 0;
     let coder = config.coding;
     let mut filter = RangeFilter::new(coder.min_of_last, envs[0].num_sonars())?;
-    let mut log = StepLog::open(mcap_path, &config.record, &envs[0])?;
+    let mut log = StepLog::open(mcap_path, &config.record, &config.live, &envs[0])?;
+    if let Some(url) = log.live_url() {
+        progress(&Progress::live(url, config.steps));
+    }
     let mut tally = Tally::new(worlds, config);
     let mut map = RunMap::open(config, &envs[0])?;
     let mut x = coder.code(filter.apply(envs[0].readings())?)?;
@@ -89,7 +93,7 @@ pub fn run<L: Learner>(
             Mode::Eval => agent.act(&x)?,
         };
         let env = &mut envs[current];
-        let logged = log.before_step(step, current, env);
+        let logged = log.before_step(step, current, env, stop);
         let outcome = env.step(d.action)?;
         tally.record_step(step, &outcome, env.pose());
         map.observe(current, env)?;

@@ -1,9 +1,16 @@
-//! What a run logs to `run.mcap` as it goes: the recorder, fed from the loop, with the buffers a
-//! recorded step needs. With several worlds only the first is logged (its scene is the file's).
+//! What a run logs as it goes: `run.mcap` (the recorder) and the live view (the same topics over
+//! the Foxglove WebSocket protocol), fed from the loop, with the buffers a recorded or shown step
+//! needs. With several worlds only the first is logged (its scene is the file's and the view's).
+//!
+//! The two are independent message builders: the file keeps `record.every`'s steps, the view
+//! the steps its throttle picks while a viewer is connected. Neither reads anything the loop
+//! computes with, so neither changes the run's numbers.
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::Decision;
+use sonarq_record::live::{LiveConfig, LiveView};
 use sonarq_record::{Event, EventKind, RecordConfig, RecordStats, Recorder, StepRecord};
 use sonarq_sim::{Env, RecoveryOutcome, StepOutcome};
 
@@ -11,34 +18,56 @@ use crate::error::Result;
 use crate::outcome::WindowRow;
 use crate::scene::scene_info;
 
-/// The run's log, if recording is on.
+/// The run's log, if recording is on, and its live view, if served.
 pub(crate) struct StepLog {
     recorder: Option<Recorder>,
+    live: Option<LiveView>,
     /// Whether the step in progress is logged (its world is the first).
     logging: bool,
-    /// Whether the step in progress carries its sonar rays (a recorded step).
+    /// Whether the step in progress carries its sonar rays into the file (a recorded step).
     recorded: bool,
+    /// Whether the live view publishes the step in progress.
+    shown: bool,
     sensed: Vec<f64>,
 }
 
 impl StepLog {
-    /// The log of a run whose first world `env` is in; nothing when `mcap_path` is `None` or
-    /// recording is off.
-    pub(crate) fn open(mcap_path: Option<&Path>, config: &RecordConfig, env: &Env) -> Result<Self> {
+    /// The log of a run whose first world `env` is in: the live view if `live.enabled` (started
+    /// first, so that a taken port fails before any file is written), and the file unless
+    /// `mcap_path` is `None` or recording is off.
+    pub(crate) fn open(
+        mcap_path: Option<&Path>,
+        record: &RecordConfig,
+        live: &LiveConfig,
+        env: &Env,
+    ) -> Result<Self> {
+        let scene = scene_info(env);
+        let live = LiveView::start_if_enabled(live, record, &scene)?;
         let recorder = match mcap_path {
-            Some(path) => Recorder::create_if_enabled(path, config, &scene_info(env))?,
+            Some(path) => Recorder::create_if_enabled(path, record, &scene)?,
             None => None,
         };
-        Ok(Self { recorder, logging: false, recorded: false, sensed: Vec::new() })
+        Ok(Self { recorder, live, logging: false, recorded: false, shown: false, sensed: Vec::new() })
     }
 
-    /// Before policy step `step` in world `world`: whether the step is logged. Keeps the
-    /// readings the action is chosen from, for `/agent`.
-    pub(crate) fn before_step(&mut self, step: u64, world: usize, env: &Env) -> bool {
-        self.logging = world == 0 && self.recorder.is_some();
+    /// The live view's URL (`ws://127.0.0.1:8765`), if it is served.
+    pub(crate) fn live_url(&self) -> Option<&str> {
+        self.live.as_ref().map(LiveView::url)
+    }
+
+    /// Before policy step `step` in world `world`: whether the step is logged. Holds the loop to
+    /// the live view's rate while its world is shown (returning early once `stop` is set), and
+    /// keeps the readings the action is chosen from, for `/agent`.
+    pub(crate) fn before_step(&mut self, step: u64, world: usize, env: &Env, stop: &AtomicBool) -> bool {
+        self.logging = world == 0 && (self.recorder.is_some() || self.live.is_some());
         self.recorded = self.logging && self.recorder.as_ref().is_some_and(|r| r.config().records(step));
+        self.shown = false;
+        if let Some(live) = self.live.as_mut().filter(|_| world == 0) {
+            live.pace(step, stop);
+            self.shown = live.wants(step);
+        }
         self.sensed.clear();
-        if self.recorded {
+        if self.recorded || self.shown {
             self.sensed.extend_from_slice(env.readings());
         }
         self.logging
@@ -55,22 +84,29 @@ impl StepLog {
         outcome: &StepOutcome,
         x: &[f64],
     ) -> Result<()> {
-        let Some(rec) = self.recorder.as_mut() else { return Ok(()) };
-        // Every step feeds `/robot/path`; only recorded steps carry the rays, exactly as the
-        // sonars sensed them (noise and dropouts included: no second, noiseless cast).
+        // Every step feeds `/robot/path`; only recorded or shown steps carry the rays, exactly
+        // as the sonars sensed them (noise and dropouts included: no second, noiseless cast).
+        // Each of the two reads the rays only of the steps it takes.
+        let captured = self.recorded || self.shown;
         let pose = env.pose();
-        rec.record_step(&StepRecord {
+        let rec = StepRecord {
             step,
             pose: [pose.x, pose.y, pose.theta],
-            ray_ranges: if self.recorded { env.sensed_rays() } else { &[] },
+            ray_ranges: if captured { env.sensed_rays() } else { &[] },
             readings_m: &self.sensed,
-            x: if self.recorded { x } else { &[] },
+            x: if captured { x } else { &[] },
             cluster: d.cluster,
             action: d.action,
             td_error: d.td_error,
             q_row,
             reward: outcome.reward,
-        })?;
+        };
+        if let Some(file) = self.recorder.as_mut() {
+            file.record_step(&rec)?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.step(&rec, self.shown)?;
+        }
         Ok(())
     }
 
@@ -82,27 +118,45 @@ impl StepLog {
         outcome: &StepOutcome,
         recovery: &RecoveryOutcome,
     ) -> Result<()> {
-        let Some(rec) = self.recorder.as_mut() else { return Ok(()) };
         // The simulator reports only where the recovery left the robot.
         let p = env.pose();
-        rec.record_recovery(step, &[[p.x, p.y, p.theta]])?;
-        for event in failure_events(step, outcome, recovery) {
-            rec.record_event(&event)?;
+        let poses = [[p.x, p.y, p.theta]];
+        let events = failure_events(step, outcome, recovery);
+        if let Some(file) = self.recorder.as_mut() {
+            file.record_recovery(step, &poses)?;
+            for event in &events {
+                file.record_event(event)?;
+            }
+        }
+        if let Some(live) = self.live.as_mut() {
+            // Published if the failing step was; the view's path takes the pose either way.
+            live.recovery(step, &poses)?;
+            for event in &events {
+                live.event(event)?;
+            }
         }
         Ok(())
     }
 
     /// A finished learning-curve window.
     pub(crate) fn window(&mut self, row: &WindowRow) -> Result<()> {
-        if let Some(rec) = self.recorder.as_mut() {
-            rec.record_metrics(row.end_step.saturating_sub(1), row)?;
+        let last_step = row.end_step.saturating_sub(1);
+        if let Some(file) = self.recorder.as_mut() {
+            file.record_metrics(last_step, row)?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.metrics(last_step, row)?;
         }
         Ok(())
     }
 
-    /// Finishes the file; what it holds.
+    /// Finishes the file and stops the live view (both, whichever fails); what the file holds.
     pub(crate) fn finish(self) -> Result<Option<RecordStats>> {
-        Ok(self.recorder.map(Recorder::finish).transpose()?)
+        let stats = self.recorder.map(Recorder::finish).transpose();
+        let stopped = self.live.map(LiveView::finish).transpose();
+        let stats = stats?;
+        stopped?;
+        Ok(stats)
     }
 }
 

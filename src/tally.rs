@@ -120,6 +120,7 @@ impl Tally {
             total: self.planned,
             failures: self.total.summary().failures,
             window_m_per_failure: row.figures.mean_distance_between_failures_m,
+            live_url: None,
         }
     }
 

@@ -19,6 +19,8 @@ ALTERNATIVES = {
     "env.sonar.caster": "query_pipeline",
     "record.compression": "lz4",
     "coding.scale": "log",
+    "live.address": "localhost",
+    "live.rate": "max",
 }
 
 

@@ -39,6 +39,12 @@
 //!
 //! [map]                    # sonarq_map::MapConfig: occupancy-grid mapping (train --map)
 //! enabled = false          # resolution_m, l_free, l_occ, ..., [map.odometry] noise
+//!
+//! [live]                   # the live view, Foxglove WebSocket protocol (train --live)
+//! enabled = false
+//! address = "127.0.0.1"
+//! port = 8765              # 0: a free port, printed at start
+//! rate = "realtime"        # or steps per second (a number), or "max"
 //! ```
 //!
 //! A preset ([`presets`], `--preset wander`) is a layer under the file and the flags.
@@ -52,6 +58,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use sonarq_learn::{AgentConfig, CoarseCoder, GridConfig, GrowConfig, LearnError, LearnerKind, LinearConfig};
 use sonarq_map::{MapConfig, MapError};
+use sonarq_record::live::{LiveAddress, LiveConfig, LiveRate};
 use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
@@ -97,6 +104,9 @@ pub struct RunConfig {
     /// Map building while the robot drives (`enabled`, the grid, the sensor model, odometry
     /// noise): `map.yaml`, `map.pgm`, `map.png` and `summary.json`'s `map`.
     pub map: MapConfig,
+    /// The live view over the Foxglove WebSocket protocol (`train --live`), independent of the
+    /// log: the first world's topics, paced to `live.rate`.
+    pub live: LiveConfig,
 }
 
 /// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
@@ -143,6 +153,7 @@ impl Default for RunConfig {
             record: RecordConfig { every: DEFAULT_RECORD_EVERY, ..RecordConfig::default() },
             worlds: WorldsConfig::default(),
             map: MapConfig::default(),
+            live: LiveConfig::default(),
         }
     }
 }
@@ -182,6 +193,7 @@ impl RunConfig {
         self.reward.validate(self.env.actions.len(), self.env.danger_zone_m)?;
         self.record.validate().map_err(|e| record_field("record", e))?;
         self.map.validate().map_err(map_field)?;
+        self.live.validate().map_err(|e| record_field("live", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         if self.agent.n_inputs != sonars {
             return Err(Error::invalid(
@@ -242,6 +254,32 @@ impl Deref for ValidConfig {
     fn deref(&self) -> &RunConfig {
         &self.0
     }
+}
+
+/// The config keys that `train --live HOST:PORT` and Python's `live="HOST:PORT"` set:
+/// `live.enabled = true`, and `live.address` and `live.port` where `text` gives them (`HOST:PORT`,
+/// `[IPv6]:PORT`, `HOST` or `PORT`; empty: the configured address). A bad one is an error
+/// naming `live.address` or `live.port` and the text.
+pub fn live_keys(text: &str) -> Result<Vec<(&'static str, serde_json::Value)>> {
+    let address = if text.is_empty() {
+        LiveAddress::default()
+    } else {
+        text.parse::<LiveAddress>().map_err(|e| record_field("live", e))?
+    };
+    let mut keys = vec![("live.enabled", serde_json::Value::Bool(true))];
+    if let Some(host) = address.host {
+        keys.push(("live.address", serde_json::Value::String(host)));
+    }
+    if let Some(port) = address.port {
+        keys.push(("live.port", serde_json::Value::from(port)));
+    }
+    Ok(keys)
+}
+
+/// `live.rate` from `train --live-rate`'s text: `realtime`, `max` or steps per second; a bad
+/// one is an error naming `live.rate`.
+pub fn parse_live_rate(text: &str) -> Result<LiveRate> {
+    text.parse().map_err(|e| record_field("live", e))
 }
 
 /// A learning-core validation error, its field put under `table`.
@@ -371,5 +409,32 @@ mod tests {
         assert_eq!((c.map.resolution_m, c.map.odometry.trans_per_m), (0.05, 0.05));
         let err = RunConfig::from_toml_str("[map]\nresolution = 0.1\n", "c.toml").unwrap_err().to_string();
         assert!(err.starts_with("c.toml:2:") && err.contains("resolution"), "{err}");
+    }
+
+    #[test]
+    fn live_validation_names_the_dotted_key() {
+        let mut c = RunConfig::default();
+        c.live.rate = sonarq_record::live::LiveRate::StepsPerSecond(-2.0);
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`live.rate` = -2"), "{msg}");
+        let mut c = RunConfig::default();
+        c.live.address = "no such host!".into();
+        let msg = c.validate().unwrap_err().to_string();
+        assert!(msg.contains("`live.address`"), "{msg}");
+    }
+
+    #[test]
+    fn the_live_table_reads_words_numbers_and_rejects_unknown_keys() {
+        let c = RunConfig::from_toml_str("[live]\nenabled = true\nport = 0\nrate = 25\n", "c.toml").unwrap();
+        assert!(c.live.enabled && c.live.port == 0);
+        assert_eq!(c.live.rate, sonarq_record::live::LiveRate::StepsPerSecond(25.0));
+        let c = RunConfig::from_toml_str("[live]\nrate = \"max\"\n", "c.toml").unwrap();
+        assert_eq!((c.live.rate, c.live.address.as_str()), (sonarq_record::live::LiveRate::Max, "127.0.0.1"));
+        let err = RunConfig::from_toml_str("[live]\nrate = \"fast\"\n", "c.toml").unwrap_err().to_string();
+        assert!(err.starts_with("c.toml:2:") && err.contains("fast"), "{err}");
+        let err = RunConfig::from_toml_str("[live]\nprot = 1\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("prot"), "{err}");
+        let err = RunConfig::from_toml_str("[live]\nport = 70000\n", "c.toml").unwrap_err().to_string();
+        assert!(err.contains("70000"), "{err}");
     }
 }

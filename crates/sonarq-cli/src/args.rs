@@ -8,13 +8,14 @@ use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::{Value, json};
-use sonarq::config::{ConfigLayers, parse_record_every};
+use sonarq::config::{ConfigLayers, live_keys, parse_record_every};
 use sonarq::learn::{LearnerKind, PolicyKind};
+use sonarq::record::live::LiveRate;
 use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 10] = [
+pub const FLAG_KEYS: [(&str, &str); 12] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -25,6 +26,8 @@ pub const FLAG_KEYS: [(&str, &str); 10] = [
     ("--robot", "env.robot.preset"),
     ("--record", "record.every"),
     ("--map", "map.enabled"),
+    ("--live", "live.enabled"),
+    ("--live-rate", "live.rate"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
@@ -104,6 +107,29 @@ pub struct RunArgs {
     /// `map.yaml` + `map.pgm` (ROS `map_server`), `map.png`, and summary.json's `map` figures.
     #[arg(long)]
     pub map: bool,
+    /// Serve a live view over the Foxglove WebSocket protocol (live.enabled).
+    #[arg(
+        long,
+        value_name = "HOST:PORT",
+        num_args = 0..=1,
+        default_missing_value = "",
+        value_parser = parse_live,
+        help = "Serve the run live over the Foxglove WebSocket protocol (live.enabled): in Foxglove, \
+                Open connection → ws://127.0.0.1:8765 and watch the robot learn; the same topics \
+                as run.mcap, the scene re-sent to late viewers. An address sets live.address and \
+                live.port (e.g. --live 0.0.0.0:9000; port 0 picks a free one, printed at start)"
+    )]
+    pub live: Option<LiveKeys>,
+    /// How fast a live run goes (live.rate).
+    #[arg(
+        long,
+        value_name = "realtime|max|N",
+        value_parser = parse_live_rate,
+        help = "How fast a --live run goes (live.rate): realtime (10 steps a second, the log's clock), \
+                N steps a second, or max (unpaced); at most 30 steps a second are shown \
+                [default: realtime]"
+    )]
+    pub live_rate: Option<LiveRate>,
     /// Any config key, as KEY=VALUE with a TOML value (e.g. `--set agent.eta=0.02 --set
     /// env.sonar.dropout_prob=0.05`); repeatable, applied after the other flags.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -137,8 +163,7 @@ impl RunArgs {
         if let Some(path) = &self.config {
             layers.add_file(path)?;
         }
-        for (flag, value) in self.flag_values() {
-            let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map_or(flag, |(_, k)| k);
+        for (flag, key, value) in self.flag_values() {
             layers.set(key, value, flag)?;
         }
         for assignment in &self.set {
@@ -147,12 +172,14 @@ impl RunArgs {
         Ok(layers)
     }
 
-    /// The parameter flags given, with their values.
-    fn flag_values(&self) -> Vec<(&'static str, Value)> {
+    /// The parameter flags given, with the keys they set and their values (`--live HOST:PORT`
+    /// also sets `live.address` and `live.port`).
+    fn flag_values(&self) -> Vec<(&'static str, &'static str, Value)> {
         let mut v = Vec::new();
-        let mut push = |flag, value: Option<Value>| {
+        let mut push = |flag: &'static str, value: Option<Value>| {
             if let Some(value) = value {
-                v.push((flag, value));
+                let key = FLAG_KEYS.iter().find(|(f, _)| *f == flag).map_or(flag, |(_, k)| *k);
+                v.push((flag, key, value));
             }
         };
         push("--steps", self.steps.map(|x| json!(x)));
@@ -165,6 +192,10 @@ impl RunArgs {
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
         push("--map", self.map.then_some(Value::Bool(true)));
+        push("--live-rate", self.live_rate.map(|r| json!(r)));
+        if let Some(LiveKeys(keys)) = &self.live {
+            v.extend(keys.iter().map(|(key, value)| ("--live", *key, value.clone())));
+        }
         v
     }
 }
@@ -174,6 +205,20 @@ pub fn parse_record(value: &str) -> Result<u64, String> {
     parse_record_every(value)
         .ok_or_else(|| format!("expected off, every or a number of steps, got {value:?}"))
 }
+
+/// Parses `--live`'s optional `HOST:PORT`, `HOST` or `PORT` into the keys it sets.
+fn parse_live(value: &str) -> Result<LiveKeys, String> {
+    live_keys(value).map(LiveKeys).map_err(|e| e.to_string())
+}
+
+/// Parses `--live-rate`: `realtime`, `max` or steps per second.
+fn parse_live_rate(value: &str) -> Result<LiveRate, String> {
+    sonarq::config::parse_live_rate(value).map_err(|e| e.to_string())
+}
+
+/// The config keys `--live [HOST:PORT]` sets, and their values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiveKeys(pub Vec<(&'static str, Value)>);
 
 /// Parses `--policy` into its canonical name.
 fn parse_policy(name: &str) -> Result<String, String> {

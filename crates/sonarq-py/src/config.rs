@@ -13,7 +13,7 @@ use pyo3::exceptions::PyDeprecationWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde_json::Value;
-use sonarq::config::parse_record_every;
+use sonarq::config::{live_keys, parse_record_every};
 use sonarq::{ConfigLayers, RunConfig, ValidConfig};
 
 use crate::error::{BindError, BindResult, from_facade};
@@ -105,6 +105,12 @@ pub fn layers(
         }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
+        if shape == Keywords::Run && key == LIVE_KEYWORD && !value.is_object() {
+            for (dotted, v) in live_shorthand(&value)? {
+                layers.set(dotted, v, &origin).map_err(from_facade)?;
+            }
+            continue;
+        }
         let dotted = match shape {
             Keywords::Agent if !AGENT_TOP_LEVEL.contains(&key.as_str()) => format!("agent.{key}"),
             // `record` is both a table (`record={"every": 1}`) and an old flat keyword.
@@ -125,6 +131,23 @@ pub fn layers(
         layers.set(&dotted, value, &origin).map_err(from_facade)?;
     }
     Ok(layers)
+}
+
+/// The keyword of the live view, as `train --live [HOST:PORT]`: `True`, `False`, `"HOST:PORT"`,
+/// or the `[live]` table as a dict (`{"enabled": True, "rate": "max"}`).
+const LIVE_KEYWORD: &str = "live";
+
+/// The keys of `live=True` (`live.enabled`), `live=False` and `live="HOST:PORT"` (also
+/// `live.address`, `live.port`; a bare `"PORT"` or `"HOST"` sets one of them). A dict is not
+/// short: it is the `[live]` table, as in a config file.
+fn live_shorthand(value: &Value) -> BindResult<Vec<(&'static str, Value)>> {
+    match value {
+        Value::Bool(on) => Ok(vec![("live.enabled", Value::Bool(*on))]),
+        Value::String(text) => live_keys(text).map_err(from_facade),
+        _ => Err(BindError::Type(
+            "`live` must be True, False, \"HOST:PORT\" or a dict of [live] keys (enabled, address, port, rate)".into(),
+        )),
+    }
 }
 
 /// The layers built into one validated configuration.

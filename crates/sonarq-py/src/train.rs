@@ -2,14 +2,15 @@
 //! effective configuration, from the one schema.
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sonarq::job::config_for_learner;
 use sonarq::learn::AnyLearner;
 use sonarq::run_dir::default_out_base;
-use sonarq::{AnyJob, LoadedWorld, Mode, RunDir, ValidConfig};
+use sonarq::{AnyJob, JobResult, LoadedWorld, Mode, RunDir, ValidConfig};
 
 use crate::agent::PyAgent;
 use crate::config::{Keywords, layers, valid_config};
@@ -26,18 +27,22 @@ use crate::world::worlds_arg;
 /// goes over it; keywords are the config file's top-level keys (`steps`, `seed`, `learner`,
 /// `agent={...}`, `env={...}`, ...) and win key by key. With `out`, every output is written there (a folder holding an earlier run's
 /// files needs `overwrite=True`); `out=True` picks a fresh `runs/<world>-<seed>-<time>` folder.
+/// `live` serves the run over the Foxglove WebSocket protocol as `train --live` does: `True`,
+/// `"HOST:PORT"` or the `[live]` table as a dict (see `crate::config`).
 #[pyfunction]
-#[pyo3(signature = (*, world, out = None, overwrite = false, config = None, **keywords))]
+#[pyo3(signature = (*, world, out = None, overwrite = false, config = None, live = None, **keywords))]
 pub fn train(
     py: Python<'_>,
     world: &Bound<'_, PyAny>,
     out: Option<&Bound<'_, PyAny>>,
     overwrite: bool,
     config: Option<&Bound<'_, PyAny>>,
+    live: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
     let worlds = worlds_arg(world)?;
-    let config = valid_config(py, config, keywords, Keywords::Run)?;
+    let keywords = with_live(py, keywords, live)?;
+    let config = valid_config(py, config, keywords.as_ref(), Keywords::Run)?;
     run_job(py, worlds, config, Mode::Train, None, out, overwrite)
 }
 
@@ -47,9 +52,10 @@ pub fn train(
 /// `agent` is an `Agent` or a checkpoint's path; the run takes its learner and `[agent]` keys
 /// from it (setting one to something else is an error; a preset's give way). `world`, `out`,
 /// `overwrite`, `config` and the keywords are those of `train` (e.g. `preset="wander"`, or the
-/// training run's `config.toml`, so the eval senses and moves as training did).
+/// training run's `config.toml`, so the eval senses and moves as training did), and `live`.
 #[pyfunction]
-#[pyo3(signature = (*, world, agent, out = None, overwrite = false, config = None, **keywords))]
+#[pyo3(signature = (*, world, agent, out = None, overwrite = false, config = None, live = None, **keywords))]
+#[expect(clippy::too_many_arguments, reason = "the Python function's keyword arguments")]
 pub fn evaluate(
     py: Python<'_>,
     world: &Bound<'_, PyAny>,
@@ -57,8 +63,11 @@ pub fn evaluate(
     out: Option<&Bound<'_, PyAny>>,
     overwrite: bool,
     config: Option<&Bound<'_, PyAny>>,
+    live: Option<&Bound<'_, PyAny>>,
     keywords: Option<&Bound<'_, PyDict>>,
 ) -> BindResult<Py<PyAny>> {
+    let keywords = with_live(py, keywords, live)?;
+    let keywords = keywords.as_ref();
     let worlds = worlds_arg(world)?;
     let learner = if let Ok(a) = agent.cast::<PyAgent>() {
         a.borrow().inner.clone()
@@ -72,6 +81,18 @@ pub fn evaluate(
     let config =
         config_for_learner(&layers, &learner).map_err(from_facade)?.validate().map_err(from_facade)?;
     run_job(py, worlds, config, Mode::Eval, Some(learner), out, overwrite)
+}
+
+/// The keywords with `live` among them (as the keyword `live`), unless it is `None`.
+fn with_live<'py>(
+    py: Python<'py>,
+    keywords: Option<&Bound<'py, PyDict>>,
+    live: Option<&Bound<'py, PyAny>>,
+) -> BindResult<Option<Bound<'py, PyDict>>> {
+    let Some(live) = live.filter(|l| !l.is_none()) else { return Ok(keywords.cloned()) };
+    let all = keywords.map_or_else(|| Ok(PyDict::new(py)), PyDictMethods::copy).map_err(BindError::Python)?;
+    all.set_item("live", live).map_err(BindError::Python)?;
+    Ok(Some(all))
 }
 
 /// Runs one job with the GIL released, its run folder from `out` (a path, `True` for a fresh
@@ -102,9 +123,46 @@ fn run_job(
         }
     };
     let job = AnyJob { worlds, config, mode, agent, out };
-    let stop = AtomicBool::new(false);
-    let result = py.detach(|| job.execute(&stop, &mut |_| {})).map_err(from_facade)?;
+    let result = execute_interruptibly(py, job)?;
     pythonize::pythonize(py, &result.summary).map(Bound::unbind).map_err(|e| BindError::State(e.to_string()))
+}
+
+/// How often a running job's caller looks for Ctrl-C.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Runs `job` on a worker thread while this (the main) thread, GIL released between looks,
+/// watches for Ctrl-C: a `KeyboardInterrupt` stops the run at its next step (every output
+/// written, the live view shut down, as `train` does on Ctrl-C) and is raised once it ended.
+/// A run with `live={"enabled": True}` prints its URL on stderr (the port may have been picked).
+fn execute_interruptibly(py: Python<'_>, job: AnyJob) -> BindResult<JobResult<AnyLearner>> {
+    let stop = AtomicBool::new(false);
+    let stop_flag = &stop;
+    let (result, interrupt) = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            let mut announce = |p: &sonarq::run::Progress| {
+                if let Some(notice) = p.live_notice() {
+                    eprintln!("{notice}");
+                }
+            };
+            job.execute(stop_flag, &mut announce)
+        });
+        let mut interrupt = None;
+        while !worker.is_finished() {
+            py.detach(|| std::thread::sleep(SIGNAL_POLL));
+            if interrupt.is_none()
+                && let Err(e) = py.check_signals()
+            {
+                stop_flag.store(true, Ordering::Relaxed);
+                interrupt = Some(e);
+            }
+        }
+        (worker.join(), interrupt)
+    });
+    let result = result.map_err(|_| BindError::State("the run's thread panicked".into()))?;
+    if let Some(interrupt) = interrupt {
+        return Err(BindError::Python(interrupt));
+    }
+    result.map_err(from_facade)
 }
 
 /// The effective configuration as a dict (what `train --print-config` prints): the defaults,

@@ -4,6 +4,7 @@ mod common;
 mod convert;
 mod generated;
 mod learners;
+mod live;
 mod map;
 mod schema;
 mod train;

@@ -35,6 +35,8 @@ fn other(key: &str, value: &Value) -> Value {
         ("env.sonar.caster", "query_pipeline"),
         ("record.compression", "lz4"),
         ("coding.scale", "log"),
+        ("live.address", "localhost"),
+        ("live.rate", "max"),
     ];
     match value {
         Value::Bool(b) => Value::Bool(!b),
@@ -118,6 +120,8 @@ fn every_parameter_flag_is_its_key() {
         ("--record", "3"),
         // A switch: no value, it sets its key to true.
         ("--map", ""),
+        ("--live", ""),
+        ("--live-rate", "max"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
@@ -131,4 +135,35 @@ fn every_parameter_flag_is_its_key() {
         };
         assert_eq!(by_flag, print_config(&["--set", &format!("{key}={literal}")]), "{flag} = {key}");
     }
+}
+
+#[test]
+fn live_with_an_address_sets_the_address_and_port_too() {
+    let by_flag = print_config(&["--live", "0.0.0.0:9000"]);
+    let by_set = print_config(&[
+        "--set",
+        "live.enabled=true",
+        "--set",
+        "live.address=\"0.0.0.0\"",
+        "--set",
+        "live.port=9000",
+    ]);
+    assert_eq!(by_flag, by_set, "--live HOST:PORT");
+    let v6 = print_config(&["--live", "[::1]:0"]);
+    let v6_set = print_config(&[
+        "--set",
+        "live.enabled=true",
+        "--set",
+        "live.address=\"::1\"",
+        "--set",
+        "live.port=0",
+    ]);
+    assert_eq!(v6, v6_set, "--live [IPv6]:PORT");
+    assert_eq!(
+        print_config(&["--live", "9001"]),
+        print_config(&["--set", "live.enabled=true", "--set", "live.port=9001"])
+    );
+    let o = train(&["--live", "localhost:99999", "--print-config"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("99999"), "a bad port is named: {err}");
 }
