@@ -149,6 +149,25 @@ pub struct StepOutcome {
     pub distance_m: f64,
 }
 
+/// Everything about an [`Env`] that changes as it runs — the pose, the RNG (its position in
+/// the stream included), the latest readings and rays, the failure and bump awaiting recovery,
+/// the escape's odometer and failure history — and nothing that its world and configuration
+/// fix. [`Env::state`] takes it, [`Env::set_state`] puts it back: an environment built on the
+/// same world and configuration then continues bit for bit as the original would. Serde makes
+/// it travel (the Python bindings pickle it); its fields are private, so only an `Env` makes one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvState {
+    rng: ChaCha8Rng,
+    pose: Pose,
+    clearance_m: Option<f64>,
+    readings: Vec<f64>,
+    sensed_rays: Vec<f64>,
+    failed: bool,
+    bump: Option<Bump>,
+    driven_m: f64,
+    escape: EscapeMemory,
+}
+
 /// One robot in one world.
 ///
 /// # Example
@@ -238,6 +257,55 @@ impl Env {
     /// Re-seeds the RNG with `ChaCha8Rng::seed_from_u64(seed)` (the pose is left alone).
     pub fn reseed(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    /// The environment's running state (see [`EnvState`]).
+    pub fn state(&self) -> EnvState {
+        EnvState {
+            rng: self.rng.clone(),
+            pose: self.pose,
+            clearance_m: self.clearance,
+            readings: self.readings.clone(),
+            sensed_rays: self.sonar.sensed_rays().to_vec(),
+            failed: self.failed,
+            bump: self.bump,
+            driven_m: self.driven_m,
+            escape: self.escape.clone(),
+        }
+    }
+
+    /// Puts back a state taken by [`Env::state`] from an environment on the same world and
+    /// configuration. A state whose readings or rays do not fit this environment's sonar ring,
+    /// or whose pose is not finite, is refused ([`SimError::StateMismatch`]) and nothing changes.
+    pub fn set_state(&mut self, state: EnvState) -> Result<()> {
+        let rays = self.sonar.sensed_rays().len();
+        let mismatch = |what: &'static str, expected: usize, got: usize| {
+            Err(SimError::StateMismatch { what, expected, got })
+        };
+        if state.readings.len() != self.readings.len() {
+            return mismatch("readings", self.readings.len(), state.readings.len());
+        }
+        if state.sensed_rays.len() != rays {
+            return mismatch("sensed rays", rays, state.sensed_rays.len());
+        }
+        if !state.pose.is_finite() {
+            return Err(SimError::PoseBlocked {
+                x: state.pose.x,
+                y: state.pose.y,
+                theta: state.pose.theta,
+                reason: "non-finite value in a restored state".into(),
+            });
+        }
+        self.sonar.set_sensed_rays(&state.sensed_rays);
+        self.rng = state.rng;
+        self.pose = state.pose;
+        self.clearance = state.clearance_m;
+        self.readings = state.readings;
+        self.failed = state.failed;
+        self.bump = state.bump;
+        self.driven_m = state.driven_m;
+        self.escape = state.escape;
+        Ok(())
     }
 
     /// Puts the robot at the world's start pose (or a seeded random free pose when the world

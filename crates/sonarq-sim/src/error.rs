@@ -178,6 +178,17 @@ pub enum SimError {
         got: usize,
     },
 
+    /// A restored environment state (`Env::set_state`) does not fit the environment.
+    #[error("the state does not fit this environment: expected {expected} {what}, got {got}")]
+    StateMismatch {
+        /// What was counted (e.g. `readings`).
+        what: &'static str,
+        /// How many this environment has.
+        expected: usize,
+        /// How many the state has.
+        got: usize,
+    },
+
     /// A pose was rejected (non-finite, or the robot would overlap an obstacle there).
     #[error("pose (x = {x} m, y = {y} m, theta = {theta} rad) is not free: {reason}")]
     PoseBlocked {

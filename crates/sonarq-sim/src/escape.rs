@@ -128,7 +128,7 @@ pub(crate) enum Escape {
 }
 
 /// The policy distance (metres driven so far) at recent failures and escapes.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub(crate) struct EscapeMemory {
     failures: VecDeque<f64>,
     escapes: VecDeque<f64>,

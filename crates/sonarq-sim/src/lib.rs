@@ -17,7 +17,7 @@ pub mod sonar;
 pub mod vec_env;
 pub mod world;
 
-pub use env::{Env, EnvConfig, StepOutcome};
+pub use env::{Env, EnvConfig, EnvState, StepOutcome};
 pub use error::{Result, SimError};
 pub use escape::EscapeConfig;
 pub use formats::{ImportOptions, supported_extensions};
@@ -29,7 +29,7 @@ pub use recovery::RecoveryOutcome;
 pub use robot::{Footprint, ROBOT_PRESETS, Robot, RobotConfig, SonarMount};
 pub use sonar::{Caster, Reduction, SonarArray, SonarConfig};
 pub use vec_env::{VecEnv, env_rng};
-pub use world::{Bounds, FreeGrid, NamedPoint, Obstacle, World};
+pub use world::{Bounds, FreeGrid, NamedPoint, Obstacle, World, WorldDef};
 
 /// The RNG every seeded part of the simulator uses (re-exported for callers that want to
 /// build one, e.g. for [`Env::with_rng`]).

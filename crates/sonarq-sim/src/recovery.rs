@@ -32,7 +32,7 @@ pub const FRONT_SECTOR_DEG: f64 = 35.0;
 const CENTRE_CONTACT_M: f64 = 0.02;
 
 /// What one recovery call did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct RecoveryOutcome {
     /// Rule moves executed (0 if the robot was already safe and nothing bumped).
     pub moves: usize,
@@ -66,7 +66,7 @@ pub(crate) enum RecoveryMove {
 }
 
 /// How the failure that started a recovery involved the bumper.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) enum Bump {
     /// A drive was stopped; `contact_y_m` is the contact's robot-frame lateral coordinate
     /// (positive: left), when known.

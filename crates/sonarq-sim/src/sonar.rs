@@ -246,6 +246,12 @@ impl SonarArray {
         &self.rays
     }
 
+    /// Overwrites the rays of the latest reading (a restored `EnvState`); the
+    /// caller checked that `rays` has one value per ray.
+    pub(crate) fn set_sensed_rays(&mut self, rays: &[f64]) {
+        self.rays.copy_from_slice(rays);
+    }
+
     /// Senses from `pose`, with the configured noise drawn from `rng`, into `out` (one reading
     /// per sonar, in metres; `out` shorter than the ring gets only its first readings).
     pub fn sense<R: Rng + ?Sized>(&mut self, world: &World, pose: Pose, rng: &mut R, out: &mut [f64]) {

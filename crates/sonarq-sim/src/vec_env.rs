@@ -7,7 +7,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::env::{Env, EnvConfig, StepOutcome};
+use crate::env::{Env, EnvConfig, EnvState, StepOutcome};
 use crate::error::{Result, SimError};
 use crate::recovery::RecoveryOutcome;
 use crate::world::World;
@@ -29,16 +29,20 @@ pub const MAX_ENVS: usize = 65_536;
 /// steps themselves. The results are the same either way.
 const PARALLEL_MIN_ENVS: usize = 4;
 
-/// One environment's share of [`VecEnv::step`]: recover if it failed, step, copy its readings.
+/// One environment's share of [`VecEnv::step`] and [`VecEnv::step_or_reset`]: recover if it
+/// failed, step with `action` (a reset step, `None`, only recovers), copy its readings.
 fn step_one(
     env: &mut Env,
     outcome: &mut StepOutcome,
     recovery: &mut Option<RecoveryOutcome>,
     row: &mut [f64],
-    action: usize,
+    action: Option<usize>,
 ) -> Result<()> {
     *recovery = if env.is_failed() { Some(env.recover()?) } else { None };
-    *outcome = env.step(action)?;
+    *outcome = match action {
+        Some(action) => env.step(action)?,
+        None => StepOutcome::default(),
+    };
     row.copy_from_slice(env.readings());
     Ok(())
 }
@@ -129,6 +133,18 @@ impl VecEnv {
     /// Steps environment `i` with `actions[i]`, in parallel; an environment that failed on its
     /// previous step first recovers (reported by [`VecEnv::recoveries`]). Returns the outcomes.
     pub fn step(&mut self, actions: &[usize]) -> Result<&[StepOutcome]> {
+        self.step_each(actions)
+    }
+
+    /// [`VecEnv::step`] where `None` makes environment `i` take a *reset step* instead of an
+    /// action: it recovers if it failed (reported by [`VecEnv::recoveries`]) and otherwise stays
+    /// where it is; its outcome is the default one (reward 0, no failure, nothing driven). This
+    /// is Gymnasium's next-step autoreset for the continuing task.
+    pub fn step_or_reset(&mut self, actions: &[Option<usize>]) -> Result<&[StepOutcome]> {
+        self.step_each(actions)
+    }
+
+    fn step_each<A: Copy + Into<Option<usize>> + Sync>(&mut self, actions: &[A]) -> Result<&[StepOutcome]> {
         if actions.len() != self.envs.len() {
             return Err(SimError::BatchSize {
                 what: "actions",
@@ -136,7 +152,7 @@ impl VecEnv {
                 got: actions.len(),
             });
         }
-        if let Some(&action) = actions.iter().find(|&&a| a >= self.num_actions) {
+        if let Some(action) = actions.iter().filter_map(|&a| a.into()).find(|&a| a >= self.num_actions) {
             return Err(SimError::InvalidAction { action, count: self.num_actions });
         }
         let n = self.num_sonars;
@@ -148,7 +164,7 @@ impl VecEnv {
                 .zip(self.readings.chunks_exact_mut(n))
                 .zip(actions)
                 .try_for_each(|((((env, outcome), recovery), row), &action)| {
-                    step_one(env, outcome, recovery, row, action)
+                    step_one(env, outcome, recovery, row, action.into())
                 })?;
         } else {
             self.envs
@@ -158,10 +174,54 @@ impl VecEnv {
                 .zip(self.readings.par_chunks_exact_mut(n))
                 .zip(actions.par_iter())
                 .try_for_each(|((((env, outcome), recovery), row), &action)| {
-                    step_one(env, outcome, recovery, row, action)
+                    step_one(env, outcome, recovery, row, action.into())
                 })?;
         }
         Ok(&self.outcomes)
+    }
+
+    /// Re-seeds environment `i` with `ChaCha8Rng::seed_from_u64(seeds[i])` ([`Env::reseed`]; the
+    /// poses are left alone), so that it draws as a lone `Env` seeded with `seeds[i]` would.
+    pub fn reseed(&mut self, seeds: &[u64]) -> Result<()> {
+        if seeds.len() != self.envs.len() {
+            return Err(SimError::BatchSize { what: "seeds", expected: self.envs.len(), got: seeds.len() });
+        }
+        for (env, &seed) in self.envs.iter_mut().zip(seeds) {
+            env.reseed(seed);
+        }
+        Ok(())
+    }
+
+    /// Puts every environment at a seeded random free pose ([`Env::reset_random`]) and returns
+    /// all readings.
+    pub fn reset_random(&mut self) -> Result<&[f64]> {
+        let n = self.num_sonars;
+        self.envs.par_iter_mut().zip(self.readings.par_chunks_exact_mut(n)).try_for_each(|(env, row)| {
+            row.copy_from_slice(env.reset_random()?);
+            Ok::<(), SimError>(())
+        })?;
+        self.recoveries.fill(None);
+        Ok(&self.readings)
+    }
+
+    /// Every environment's running state ([`Env::state`]).
+    pub fn states(&self) -> Vec<EnvState> {
+        self.envs.iter().map(Env::state).collect()
+    }
+
+    /// Puts back one state per environment ([`Env::set_state`]), taken from a batch on the same
+    /// world and configuration; the last step's outcomes and recoveries are cleared.
+    pub fn set_states(&mut self, states: Vec<EnvState>) -> Result<()> {
+        if states.len() != self.envs.len() {
+            return Err(SimError::BatchSize { what: "states", expected: self.envs.len(), got: states.len() });
+        }
+        for (env, state) in self.envs.iter_mut().zip(states) {
+            env.set_state(state)?;
+        }
+        self.outcomes.fill(StepOutcome::default());
+        self.recoveries.fill(None);
+        self.gather_readings();
+        Ok(())
     }
 
     /// All readings, row-major: environment `i` is `readings()[i * num_sonars()..][..num_sonars()]`.

@@ -132,3 +132,109 @@ fn vec_env_rejects_bad_batches() {
     let start = world.start().expect("start");
     assert!(envs.envs().iter().all(|e| e.pose() == start));
 }
+
+/// `digest` of `steps` random-policy steps of `env` (recovering after failures), from `seed`.
+fn continue_digest(env: &mut Env, steps: usize, seed: u64) -> u64 {
+    let mut rng = common::SplitMix(seed);
+    let mut values = Vec::new();
+    for _ in 0..steps {
+        if env.is_failed() {
+            let r = env.recover().expect("recovers");
+            values.extend([r.moves as f64, f64::from(u8::from(r.escaped))]);
+        }
+        let o = env.step(rng.below(3)).expect("steps");
+        let p = env.pose();
+        values.extend([p.x, p.y, p.theta, o.reward, o.distance_m]);
+        values.extend_from_slice(env.readings());
+        values.extend_from_slice(env.sensed_rays());
+    }
+    common::digest(values)
+}
+
+#[test]
+fn a_restored_state_continues_bit_for_bit_mid_run() {
+    let world = common::shipped("office.toml");
+    let config =
+        EnvConfig { escape: sonarq_sim::EscapeConfig { enabled: true, ..Default::default() }, ..noisy() };
+    let mut env = Env::new(Arc::clone(&world), config.clone(), 5).expect("env");
+    continue_digest(&mut env, 400, 1);
+    let state = env.state();
+    let mut copy = Env::new(Arc::clone(&world), config, 99).expect("env");
+    copy.set_state(state.clone()).expect("the state fits");
+    assert_eq!(copy.state(), state, "set_state puts back exactly what state took");
+    assert_eq!(continue_digest(&mut copy, 400, 2), continue_digest(&mut env, 400, 2));
+}
+
+#[test]
+fn a_state_of_another_sonar_ring_is_refused_and_changes_nothing() {
+    let world = common::shipped("corridor.toml");
+    let eight = Env::new(Arc::clone(&world), EnvConfig::default(), 1).expect("env");
+    let mut robot = RobotConfig::default();
+    robot.sonars.truncate(4);
+    let mut other =
+        Env::new(Arc::clone(&world), EnvConfig { robot, ..EnvConfig::default() }, 1).expect("env");
+    let before = other.state();
+    let err = other.set_state(eight.state()).expect_err("readings of another length");
+    assert!(err.to_string().contains("readings"), "{err}");
+    let rays = EnvConfig { sonar: SonarConfig { rays: 3, ..SonarConfig::default() }, ..EnvConfig::default() };
+    let mut three = Env::new(world, rays, 1).expect("env");
+    let err = three.set_state(eight.state()).expect_err("rays of another count");
+    assert!(err.to_string().contains("sensed rays"), "{err}");
+    assert_eq!(other.state(), before);
+}
+
+#[test]
+fn a_reset_step_recovers_a_failed_env_and_holds_the_others() {
+    let world = common::shipped("corridor.toml");
+    let mut envs = VecEnv::new(&world, &noisy(), 2, 3).expect("envs");
+    let mut failed = None;
+    for _ in 0..2000 {
+        let outcomes = envs.step(&[0, 1]).expect("steps");
+        if let Some(i) = outcomes.iter().position(|o| o.failure) {
+            failed = Some(i);
+            break;
+        }
+    }
+    let i = failed.expect("driving on in a corridor fails");
+    let other = 1 - i;
+    let (held_pose, held) = (envs.envs()[other].pose(), envs.envs()[other].state());
+    let mut actions = [Some(0), Some(0)];
+    actions[i] = None;
+    actions[other] = if envs.envs()[other].is_failed() { Some(0) } else { None };
+    let outcomes = envs.step_or_reset(&actions).expect("steps").to_vec();
+    assert!(envs.recoveries()[i].is_some(), "the failed env recovered");
+    assert!(!envs.envs()[i].is_failed());
+    assert_eq!(outcomes[i], sonarq_sim::StepOutcome::default(), "a reset step drives nothing");
+    if actions[other].is_none() {
+        assert_eq!(envs.envs()[other].pose(), held_pose, "a reset step of a healthy env holds it");
+        assert_eq!(envs.envs()[other].state(), held);
+        assert!(envs.recoveries()[other].is_none());
+    }
+    let n = envs.num_sonars();
+    assert_eq!(&envs.readings()[i * n..(i + 1) * n], envs.envs()[i].readings());
+}
+
+#[test]
+fn reseeded_batch_draws_as_lone_envs_so_seeded() {
+    let world = common::shipped("office.toml");
+    let mut envs = VecEnv::new(&world, &noisy(), 3, 0).expect("envs");
+    envs.reseed(&[10, 11, 12]).expect("one seed each");
+    envs.reset().expect("resets");
+    envs.reset_random().expect("random poses");
+    for (i, seed) in (10..13).enumerate() {
+        let mut lone = Env::new(Arc::clone(&world), noisy(), 0).expect("env");
+        lone.reseed(seed);
+        lone.reset().expect("resets");
+        lone.reset_random().expect("random pose");
+        assert_eq!(envs.envs()[i].state(), lone.state(), "env {i}");
+    }
+    assert!(envs.reseed(&[1]).is_err(), "one seed per environment");
+    let states = envs.states();
+    let mut copy = VecEnv::new(&world, &noisy(), 3, 7).expect("envs");
+    copy.set_states(states).expect("the states fit");
+    assert_eq!(copy.readings(), envs.readings());
+    for _ in 0..50 {
+        let a = envs.step(&[0, 1, 2]).expect("steps").to_vec();
+        assert_eq!(copy.step(&[0, 1, 2]).expect("steps"), a.as_slice());
+    }
+}

@@ -9,6 +9,7 @@
 //! | `query` | the scene: ray casts, clearances, sonar ray sets, random free poses |
 //! | `edge_grid` | the uniform grid of a large scene's edges that sonar rays walk in ray order |
 //! | `grid` | [`FreeGrid`], the free-cell grid (coverage, the region reachable from the start) |
+//! | `definition` | [`WorldDef`], a world by value (serde), rebuilt bit for bit |
 //!
 //! A world must be *closed*: the free space the robot can reach — from the start pose, or, in a
 //! world without one, any free cell of the [`FreeGrid`] not connected to the outside — must not
@@ -17,6 +18,7 @@
 //! their centres crosses no obstacle), when the world is built.
 
 mod build;
+mod definition;
 mod edge_grid;
 mod grid;
 #[cfg(test)]
@@ -29,6 +31,7 @@ use std::fmt;
 use rand::Rng;
 
 pub use build::{CIRCLE_OUTLINE_SEGMENTS, MAX_COORD_M, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_SEGMENTS};
+pub use definition::WorldDef;
 pub use grid::{COVERAGE_CELL_M, FreeGrid, MAX_GRID_CELLS};
 pub(crate) use query::Scene;
 pub use spec::{Bounds, NamedPoint, Obstacle};
@@ -65,6 +68,8 @@ pub struct World {
     start_line: usize,
     obstacles: Vec<Obstacle>,
     points: Vec<NamedPoint>,
+    /// The grid map's merged-box outlines the world was built with (for [`World::definition`]).
+    outlines: Vec<RayOutline>,
     segments: Vec<[f64; 4]>,
     bounds: Bounds,
     scene: Scene,
@@ -136,6 +141,7 @@ impl World {
             start_line: start.map_or(0, |(_, line)| line),
             obstacles: obstacles.into_iter().map(|(o, _)| o).collect(),
             points: points.into_iter().map(|(p, _)| p).collect(),
+            outlines,
             segments,
             bounds,
             scene,

@@ -6,7 +6,11 @@ use std::ops::Range;
 use crate::pose::Pose;
 
 /// One static obstacle, in metres and degrees (the native world format's vocabulary).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Serde gives it the shape of a TOML table with its kind named (`{kind = "box", center = [..],
+/// size = [..], angle_deg = 0}`), for [`crate::world::WorldDef`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Obstacle {
     /// A polyline of wall segments (infinitely thin); `closed` joins the last point to the first.
     Wall {
@@ -105,7 +109,7 @@ impl Bounds {
 
 /// A named point of interest kept from a world file (an ARIA `Goal` cairn, a TOML `[[point]]`):
 /// not an obstacle, just a labelled pose.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NamedPoint {
     /// The point's label (may be empty).
     pub name: String,
@@ -133,7 +137,7 @@ pub(crate) struct WorldSpec {
 /// The outline of the union of some of a world's boxes (the cells of a grid map, merged): the
 /// edges sonar rays are cast against in place of the boxes' own, fewer and without the ones two
 /// boxes share. A ray from free space meets the outline where it meets the first box.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct RayOutline {
     /// The obstacles (indices into [`WorldSpec::obstacles`]) whose union it outlines.
     pub obstacles: Range<usize>,
