@@ -1,17 +1,16 @@
-//! `sonarq.Env` and `sonarq.VecEnv`: the simulator from Python.
+//! `sonarq.Env`: the simulator from Python (`sonarq.VecEnv` is [`crate::vec_env`]).
 
 use std::sync::Arc;
 
-use numpy::ndarray::ArrayView2;
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods, ToPyArray};
+use numpy::{PyArray1, PyArray2};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::sim::{Env, Pose, RecoveryOutcome, SimError, VecEnv};
+use sonarq::sim::{Env, Pose, RecoveryOutcome, SimError};
 
-use crate::arrays::float_array;
 use crate::config::{Keywords, valid_config};
 use crate::error::{BindError, BindResult};
+use crate::snapshot::{Counters, EnvSlot, Reduced, SNAPSHOT_VERSION, Snapshot, reduce};
 use crate::world::{PyWorld, world_arg};
 
 /// A step's info dict: `bumped`, `danger`, `distance` (metres).
@@ -22,6 +21,29 @@ fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bo
     d.set_item(intern!(py, "bumped"), outcome.bumped)?;
     d.set_item(intern!(py, "danger"), outcome.danger)?;
     d.set_item(intern!(py, "distance"), outcome.distance_m)?;
+    Ok(d)
+}
+
+/// The fields of recoveries as a dict (`moves`, `external_reset`, `escaped`, `escape_reset`,
+/// `escape_moves`, `escape_failures`, `escape_collisions`), each list of counts made a value by
+/// `counts` and each list of flags by `flags` (one recovery's Python ints and bools, or a
+/// batch's arrays).
+pub fn recovery_fields<'py, C: IntoPyObject<'py>, F: IntoPyObject<'py>>(
+    py: Python<'py>,
+    recoveries: &[RecoveryOutcome],
+    counts: impl Fn(Vec<usize>) -> C,
+    flags: impl Fn(Vec<bool>) -> F,
+) -> PyResult<Bound<'py, PyDict>> {
+    let count = |f: fn(&RecoveryOutcome) -> usize| counts(recoveries.iter().map(f).collect());
+    let flag = |f: fn(&RecoveryOutcome) -> bool| flags(recoveries.iter().map(f).collect());
+    let d = PyDict::new(py);
+    d.set_item(intern!(py, "moves"), count(|r| r.moves))?;
+    d.set_item(intern!(py, "external_reset"), flag(|r| r.external_reset))?;
+    d.set_item(intern!(py, "escaped"), flag(|r| r.escaped))?;
+    d.set_item(intern!(py, "escape_reset"), flag(|r| r.escape_reset))?;
+    d.set_item(intern!(py, "escape_moves"), count(|r| r.escape_moves))?;
+    d.set_item(intern!(py, "escape_failures"), count(|r| r.escape_failures))?;
+    d.set_item(intern!(py, "escape_collisions"), count(|r| r.escape_collisions))?;
     Ok(d)
 }
 
@@ -67,15 +89,44 @@ pub fn seed_arg(seed: &Bound<'_, PyAny>) -> BindResult<u64> {
 type StepResult<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, Bound<'py, PyDict>);
 
 /// One robot in one world: actions in, sonar ranges (metres) and a sparse penalty out.
+///
+/// `copy.deepcopy` and `pickle` carry its whole running state (see [`crate::snapshot`]).
 #[pyclass(name = "Env", module = "sonarq._sonarq")]
+#[derive(Clone)]
 pub struct PyEnv {
     pub(crate) inner: Env,
     seed: u64,
-    external_resets: u64,
-    escapes: u64,
-    escape_resets: u64,
-    escape_failures: u64,
+    counters: Counters,
     last_recovery: RecoveryOutcome,
+}
+
+impl PyEnv {
+    /// An `Env` wrapping `inner` with the binding's bookkeeping (e.g. one of a `VecEnv`'s).
+    pub(crate) fn from_parts(
+        inner: Env,
+        seed: u64,
+        counters: Counters,
+        last_recovery: RecoveryOutcome,
+    ) -> Self {
+        Self { inner, seed, counters, last_recovery }
+    }
+
+    /// The snapshot of this environment ([`Snapshot`] with one slot).
+    fn snapshot(&self) -> Snapshot {
+        let world = self.inner.world();
+        Snapshot {
+            version: SNAPSHOT_VERSION,
+            world: world.definition(),
+            world_source: world.source().to_owned(),
+            config: self.inner.config().clone(),
+            slots: vec![EnvSlot {
+                state: self.inner.state(),
+                seed: self.seed,
+                counters: self.counters,
+                last_recovery: self.last_recovery,
+            }],
+        }
+    }
 }
 
 #[pymethods]
@@ -97,12 +148,38 @@ impl PyEnv {
         Ok(Self {
             inner: env,
             seed,
-            external_resets: 0,
-            escapes: 0,
-            escape_resets: 0,
-            escape_failures: 0,
+            counters: Counters::default(),
             last_recovery: RecoveryOutcome::default(),
         })
+    }
+
+    /// Rebuilds a pickled `Env` from its snapshot bytes (what `__reduce__` gives `pickle`).
+    #[staticmethod]
+    fn _from_snapshot(bytes: &[u8]) -> BindResult<Self> {
+        let snapshot = Snapshot::from_bytes(bytes)?;
+        let world = snapshot.world()?;
+        let [slot] = <[EnvSlot; 1]>::try_from(snapshot.slots).map_err(|slots| {
+            BindError::Value(format!("an Env snapshot holds one environment, this one {}", slots.len()))
+        })?;
+        let mut inner = Env::new(world, snapshot.config, slot.seed)?;
+        inner.set_state(slot.state)?;
+        Ok(Self { inner, seed: slot.seed, counters: slot.counters, last_recovery: slot.last_recovery })
+    }
+
+    /// `pickle` support: the snapshot's bytes, rebuilt by `Env._from_snapshot`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> BindResult<Reduced<'py>> {
+        let bytes = slf.borrow().snapshot().to_bytes()?;
+        reduce(slf, &bytes)
+    }
+
+    /// A copy with its own running state (the world, which never changes, is shared).
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// As `__copy__`: nothing of an `Env` is shared but its immutable world.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
     }
 
     /// Back to the start pose (or a seeded random free pose); `seed` first reseeds the RNG.
@@ -136,10 +213,7 @@ impl PyEnv {
     /// returns the new ranges; `last_recovery` tells what it did.
     fn recover<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray1<f64>>> {
         let outcome = self.inner.recover()?;
-        self.external_resets += u64::from(outcome.external_reset);
-        self.escapes += u64::from(outcome.escaped);
-        self.escape_resets += u64::from(outcome.escape_reset);
-        self.escape_failures += outcome.escape_failures as u64;
+        self.counters.add(&outcome);
         self.last_recovery = outcome;
         Ok(PyArray1::from_slice(py, self.inner.readings()))
     }
@@ -148,16 +222,8 @@ impl PyEnv {
     /// `escape_moves`, `escape_failures`, `escape_collisions` (all 0 / false before the first).
     #[getter]
     fn last_recovery<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = &self.last_recovery;
-        let d = PyDict::new(py);
-        d.set_item(intern!(py, "moves"), r.moves)?;
-        d.set_item(intern!(py, "external_reset"), r.external_reset)?;
-        d.set_item(intern!(py, "escaped"), r.escaped)?;
-        d.set_item(intern!(py, "escape_reset"), r.escape_reset)?;
-        d.set_item(intern!(py, "escape_moves"), r.escape_moves)?;
-        d.set_item(intern!(py, "escape_failures"), r.escape_failures)?;
-        d.set_item(intern!(py, "escape_collisions"), r.escape_collisions)?;
-        Ok(d)
+        let r = std::slice::from_ref(&self.last_recovery);
+        recovery_fields(py, r, |v: Vec<usize>| v[0], |v: Vec<bool>| v[0])
     }
 
     /// Places the robot at `(x, y, theta)` and returns the ranges there.
@@ -199,25 +265,25 @@ impl PyEnv {
     /// Recoveries that gave up and placed the robot at a random free pose.
     #[getter]
     fn external_resets(&self) -> u64 {
-        self.external_resets
+        self.counters.external_resets
     }
 
     /// Failure-loop escape manoeuvres run.
     #[getter]
     fn escapes(&self) -> u64 {
-        self.escapes
+        self.counters.escapes
     }
 
     /// Failure-loop escapes that placed the robot at a random free pose.
     #[getter]
     fn escape_resets(&self) -> u64 {
-        self.escape_resets
+        self.counters.escape_resets
     }
 
     /// Failures of escape moves (bumper or danger zone during a manoeuvre).
     #[getter]
     fn escape_failures(&self) -> u64 {
-        self.escape_failures
+        self.counters.escape_failures
     }
 
     /// Number of actions.
@@ -236,6 +302,12 @@ impl PyEnv {
     #[getter]
     fn max_range(&self) -> f64 {
         self.inner.sonar().max_range_m()
+    }
+
+    /// Sonar beam width (the cone's full opening), radians.
+    #[getter]
+    fn beam_width(&self) -> f64 {
+        self.inner.config().sonar.beam_width_deg.to_radians()
     }
 
     /// The seed of the current RNG stream.
@@ -269,149 +341,5 @@ impl PyEnv {
         PyWorld {
             inner: sonarq::LoadedWorld::new(Arc::clone(self.inner.world()), self.inner.world().source()),
         }
-    }
-}
-
-/// B environments stepped in parallel (GIL released), bit-identical to stepping them one by one.
-#[pyclass(name = "VecEnv", module = "sonarq._sonarq")]
-pub struct PyVecEnv {
-    inner: VecEnv,
-}
-
-/// A fresh `(rows, cols)` array copied from row-major `flat` (one allocation).
-fn batch<'py>(
-    py: Python<'py>,
-    flat: &[f64],
-    rows: usize,
-    cols: usize,
-) -> BindResult<Bound<'py, PyArray2<f64>>> {
-    let view = ArrayView2::from_shape((rows, cols), flat).map_err(|e| BindError::Value(e.to_string()))?;
-    Ok(view.to_pyarray(py))
-}
-
-/// The batch's actions as indices: `int64` arrays are read in place, anything else through the
-/// float conversion; either way the same checks and the same errors.
-fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) -> BindResult<Vec<usize>> {
-    let invalid =
-        |a: f64| BindError::Value(format!("every action must be an integer in 0..{count}, got {a}"));
-    let wrong_shape =
-        |shape: &[usize]| BindError::Value(format!("`actions` must have shape ({n},), got {shape:?}"));
-    if let Ok(ints) = actions.extract::<PyReadonlyArray1<'_, i64>>() {
-        if ints.len() != n {
-            return Err(wrong_shape(ints.shape()));
-        }
-        return ints
-            .as_array()
-            .iter()
-            .map(|&a| usize::try_from(a).ok().filter(|&a| a < count).ok_or_else(|| invalid(a as f64)))
-            .collect();
-    }
-    let array = float_array(actions, "actions")?;
-    let view = array.as_array();
-    if view.ndim() != 1 || view.len() != n {
-        return Err(wrong_shape(view.shape()));
-    }
-    view.iter()
-        .map(
-            |&a| {
-                if a.fract() != 0.0 || a < 0.0 || a >= count as f64 {
-                    Err(invalid(a))
-                } else {
-                    Ok(a as usize)
-                }
-            },
-        )
-        .collect()
-}
-
-#[pymethods]
-impl PyVecEnv {
-    /// `VecEnv(world, n, *, config=None, **keywords)`, keywords as for `Env`.
-    #[new]
-    #[pyo3(signature = (world, n, *, config = None, **keywords))]
-    fn new(
-        py: Python<'_>,
-        world: &Bound<'_, PyAny>,
-        n: usize,
-        config: Option<&Bound<'_, PyAny>>,
-        keywords: Option<&Bound<'_, PyDict>>,
-    ) -> BindResult<Self> {
-        if n == 0 {
-            return Err(BindError::Value("`n` must be at least 1".into()));
-        }
-        let world = world_arg(world)?;
-        let config = valid_config(py, config, keywords, Keywords::Run)?;
-        Ok(Self { inner: VecEnv::new(&world.world, &config.env, n, config.seed)? })
-    }
-
-    /// Resets every environment; ranges of shape (n, sonars).
-    fn reset<'py>(&mut self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
-        let (n, s) = (self.inner.len(), self.inner.num_sonars());
-        let flat = self.inner.reset()?.to_vec();
-        batch(py, &flat, n, s)
-    }
-
-    /// Steps every environment: `(ranges (n, S), rewards (n,), failures (n,), bumped (n,))`.
-    #[expect(clippy::type_complexity, reason = "the Python tuple of four arrays")]
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        actions: &Bound<'py, PyAny>,
-    ) -> BindResult<(
-        Bound<'py, PyArray2<f64>>,
-        Bound<'py, PyArray1<f64>>,
-        Bound<'py, PyArray1<bool>>,
-        Bound<'py, PyArray1<bool>>,
-    )> {
-        let n = self.inner.len();
-        let acts = batch_actions(actions, n, self.inner.num_actions())?;
-        let inner = &mut self.inner;
-        py.detach(|| inner.step(&acts).map(|_| ()))?;
-        let outcomes = self.inner.outcomes();
-        let ranges = batch(py, self.inner.readings(), n, self.inner.num_sonars())?;
-        Ok((
-            ranges,
-            PyArray1::from_iter(py, outcomes.iter().map(|o| o.reward)),
-            PyArray1::from_iter(py, outcomes.iter().map(|o| o.failure)),
-            PyArray1::from_iter(py, outcomes.iter().map(|o| o.bumped)),
-        ))
-    }
-
-    /// Poses of every environment, shape (n, 3).
-    #[getter]
-    fn poses<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
-        let flat: Vec<f64> = self
-            .inner
-            .envs()
-            .iter()
-            .flat_map(|e| {
-                let p = e.pose();
-                [p.x, p.y, p.theta]
-            })
-            .collect();
-        batch(py, &flat, self.inner.len(), 3)
-    }
-
-    /// Number of environments.
-    fn __len__(&self) -> usize {
-        self.inner.len()
-    }
-
-    /// Number of actions.
-    #[getter]
-    fn n_actions(&self) -> usize {
-        self.inner.num_actions()
-    }
-
-    /// Number of sonars.
-    #[getter]
-    fn n_sonars(&self) -> usize {
-        self.inner.num_sonars()
-    }
-
-    /// Sonar maximum range, metres.
-    #[getter]
-    fn max_range(&self) -> f64 {
-        self.inner.envs().first().map_or(0.0, |e| e.sonar().max_range_m())
     }
 }

@@ -1,8 +1,9 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
 //! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`](mod@env)
-//! (`Env`, `VecEnv`), [`mapper`] (`Mapper`), [`train`] (`train`, `config`), [`config`] (keywords → the one config
-//! schema), [`arrays`] (NumPy conversions), [`error`] (the one Rust → Python error bridge).
+//! (`Env`), [`vec_env`] (`VecEnv`), [`snapshot`] (what `pickle` carries), [`mapper`] (`Mapper`),
+//! [`train`] (`train`, `config`), [`config`] (keywords → the one config schema), [`arrays`]
+//! (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 
 use pyo3::prelude::*;
 
@@ -13,7 +14,9 @@ pub mod config;
 pub mod env;
 pub mod error;
 pub mod mapper;
+pub mod snapshot;
 pub mod train;
+pub mod vec_env;
 pub mod world;
 
 /// The native module.
@@ -23,7 +26,7 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<agent::PyAgent>()?;
     m.add_class::<world::PyWorld>()?;
     m.add_class::<env::PyEnv>()?;
-    m.add_class::<env::PyVecEnv>()?;
+    m.add_class::<vec_env::PyVecEnv>()?;
     m.add_class::<mapper::PyMapper>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;

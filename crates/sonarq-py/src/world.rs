@@ -12,6 +12,7 @@ use sonarq::worlds::shipped_names;
 
 use crate::arrays::rows_to_array;
 use crate::error::{BindError, BindResult, from_facade};
+use crate::snapshot::{Reduced, WorldSnapshot, reduce};
 
 /// A world: walls and shapes as segments, bounds, and an optional start pose.
 #[pyclass(name = "World", module = "sonarq._sonarq", frozen)]
@@ -156,6 +157,22 @@ impl PyWorld {
     #[getter]
     fn start(&self) -> Option<(f64, f64, f64)> {
         self.inner.world.start().map(|p| (p.x, p.y, p.theta))
+    }
+
+    /// Rebuilds a pickled `World` from its bytes (what `__reduce__` gives `pickle`).
+    #[staticmethod]
+    fn _from_snapshot(bytes: &[u8]) -> BindResult<Self> {
+        let snapshot = WorldSnapshot::from_bytes(bytes)?;
+        let world = World::from_definition(snapshot.world)?;
+        Ok(Self { inner: LoadedWorld::new(Arc::new(world), snapshot.source) })
+    }
+
+    /// `pickle` support: the world by value (its definition), never re-read from its source.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> BindResult<Reduced<'py>> {
+        let inner = &slf.get().inner;
+        let bytes =
+            WorldSnapshot { world: inner.world.definition(), source: inner.source.clone() }.to_bytes()?;
+        reduce(slf, &bytes)
     }
 
     fn __repr__(&self) -> String {
