@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 VENV_ABS := $(abspath $(VENV))
 PY := $(VENV_ABS)/bin/python
-PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mcap-protobuf-support protobuf mypy ruff "matplotlib>=3.5"
+PY_DEPS := "maturin>=1.16,<2" pytest hypothesis numpy gymnasium mcap mcap-protobuf-support protobuf mypy ruff "matplotlib>=3.5" pillow pygame
 WHEEL_DIR := target/wheels
 # `make test` builds the wheel in the dev profile, reusing the test build's optimised
 # dependencies; `pip install .` and the benchmarks use release.

@@ -16,6 +16,7 @@ from sonarq._sonarq import (
     evaluate,
     train,
 )
+from sonarq.render import render_gif
 
 __all__ = [
     "Agent",
@@ -27,5 +28,6 @@ __all__ = [
     "coarse_code",
     "config",
     "evaluate",
+    "render_gif",
     "train",
 ]

@@ -1,6 +1,7 @@
 """Type stubs of the native module ``sonarq._sonarq``."""
 
 import pathlib
+from collections.abc import Sequence
 from os import PathLike
 from typing import Any, final
 
@@ -134,6 +135,8 @@ class World:
     @property
     def start(self) -> tuple[float, float, float] | None:
         """The start pose ``(x, y, theta)`` in metres and radians, or None."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """``pickle`` support: the world by value (its definition), never re-read from its source."""
 
 _World = World | _Path
 
@@ -146,11 +149,22 @@ class Env:
     (``seed=0``, ``env={"robot": {"preset": "disc"}, "sonar": {"rays": 3, "dropout_prob":
     0.05}}``, ...), exactly as in the file. The flat keywords of earlier versions (``robot``,
     ``sonar_rays``, ``max_range``, ``noise_std``, ``dropout``, ...) still work and warn.
+
+    Actions (the default ``env.actions``): 0 forward 0.10 m, 1 turn left 30 degrees then
+    forward 0.10 m, 2 the same to the right. ``copy.deepcopy`` and ``pickle`` carry the whole
+    running state (pose, RNG, failure and escape state, counters): the copy steps bit for bit
+    as the original would.
     """
 
     def __new__(
         cls, world: _World, *, config: _Path | dict[str, Any] | None = None, **keywords: Any
     ) -> Self: ...
+    def __copy__(self) -> Self:
+        """A copy with its own running state (the immutable world is shared)."""
+    def __deepcopy__(self, memo: Any, /) -> Self:
+        """As ``__copy__``: nothing is shared but the immutable world."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """``pickle`` support: the world by value and the whole running state."""
     def reset(self, *, seed: int | None = None) -> npt.NDArray[np.float64]:
         """Back to the start pose (or a seeded random free pose); ``seed`` reseeds first."""
     def reset_random(self) -> npt.NDArray[np.float64]:
@@ -204,6 +218,9 @@ class Env:
     def max_range(self) -> float:
         """Sonar maximum range, metres."""
     @property
+    def beam_width(self) -> float:
+        """Sonar beam width (the cone's full opening), radians."""
+    @property
     def seed(self) -> int:
         """The seed of the current RNG stream."""
     @property
@@ -249,20 +266,53 @@ class Mapper:
 class VecEnv:
     """``n`` environments stepped in parallel with the GIL released; failed ones recover first.
 
-    ``config`` and keywords as for ``Env``.
+    ``config`` and keywords as for ``Env``; environment ``i`` draws from stream ``i`` of the
+    seed until ``reseed``. ``copy.deepcopy`` and ``pickle`` carry every running state.
     """
 
     def __new__(
         cls, world: _World, n: int, *, config: _Path | dict[str, Any] | None = None, **keywords: Any
     ) -> Self: ...
+    def __copy__(self) -> Self:
+        """A copy with its own running state (the immutable world is shared)."""
+    def __deepcopy__(self, memo: Any, /) -> Self:
+        """As ``__copy__``: nothing is shared but the immutable world."""
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        """``pickle`` support: the world by value and the whole running state."""
     def reset(self) -> npt.NDArray[np.float64]:
-        """Reset every environment; ranges of shape (n, sonars)."""
+        """Reset every environment to the start pose; ranges of shape (n, sonars)."""
+    def reset_random(self) -> npt.NDArray[np.float64]:
+        """Every environment to a seeded random free pose in the safe zone; ranges (n, sonars)."""
+    def reseed(self, seeds: Sequence[int]) -> None:
+        """Reseed environment ``i`` with ``seeds[i]``, as ``Env.reset(seed=seeds[i])`` does."""
     def step(
         self, actions: npt.ArrayLike
     ) -> tuple[
         npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]
     ]:
         """Step every environment: ``(ranges, rewards, failures, bumped)``."""
+    def step_or_reset(
+        self, actions: npt.ArrayLike, resets: npt.ArrayLike
+    ) -> tuple[
+        npt.NDArray[np.float64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.float64],
+    ]:
+        """Step, or where ``resets[i]`` take a reset step (recover if failed, else stay; reward
+        0): ``(ranges, rewards, failures, bumped, danger, distance)``."""
+    @property
+    def last_recoveries(self) -> dict[str, npt.NDArray[Any]]:
+        """The last step's recoveries: ``recovered`` (n,) and the ``Env.last_recovery`` fields
+        as (n,) arrays."""
+    @property
+    def counters(self) -> dict[str, npt.NDArray[np.uint64]]:
+        """Per-environment (n,) counts: ``external_resets``, ``escapes``, ``escape_resets``,
+        ``escape_failures`` (as ``Env``'s attributes of those names)."""
+    def env(self, index: int) -> Env:
+        """A copy of environment ``index`` as a lone ``Env`` (e.g. to render it)."""
     def __len__(self) -> int: ...
     @property
     def poses(self) -> npt.NDArray[np.float64]:

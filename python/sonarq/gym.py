@@ -9,19 +9,35 @@ with ``s`` and, with ``start="random"`` (the default), the robot at a free pose 
 that RNG, so two seeds give two different rollouts and one seed repeats exactly
 (``start="fixed"``: the world's start pose). ``options={"restart": True}`` asks for a new
 random free pose without reseeding.
+
+``gymnasium.make_vec(id, n, vectorization_mode="vector_entry_point")`` gives
+``SonarqVectorEnv``: the same keywords, observations, rewards, flags and ``info`` as the
+``sync`` mode of the id, with Gymnasium's next-step autoreset, on the native ``VecEnv``.
+Frames (``render_mode="rgb_array"`` or ``"human"``) come from ``sonarq.render``. Install with
+``pip install 'sonarq[gym]'`` (``sonarq[human]`` adds pygame for the window).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import gymnasium
+try:
+    import gymnasium
+except ImportError as err:  # pragma: no cover - depends on the environment
+    raise ImportError(
+        "sonarq.gym needs gymnasium, which is not installed: pip install 'sonarq[gym]'"
+    ) from err
 import numpy as np
 from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
 
 from sonarq._sonarq import Env, VecEnv, World, coarse_code
+from sonarq.render import TopView, Trail, Window
 
 __all__ = ["SonarqEnv", "SonarqVectorEnv", "env_id"]
+
+RENDER_MODES = ["rgb_array", "human"]
+RENDER_FPS = 10
 
 DEFAULT_MAX_EPISODE_STEPS = 5000
 
@@ -29,6 +45,27 @@ DEFAULT_MAX_EPISODE_STEPS = 5000
 def env_id(world_name: str) -> str:
     """The registered id of a shipped world, e.g. ``l_corridor`` -> ``sonarq/LCorridor-v0``."""
     return "sonarq/" + "".join(part.capitalize() for part in world_name.split("_")) + "-v0"
+
+
+def _check_render_mode(render_mode: str | None) -> None:
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode must be None, 'rgb_array' or 'human', got {render_mode!r}")
+
+
+def _check_seed(seed: Any) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+
+
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    """An ``AutoresetMode``, or its name in any case with or without ``_``/``-``."""
+    if isinstance(mode, AutoresetMode):
+        return mode
+    wanted = str(mode).replace("_", "").replace("-", "").lower()
+    for member in AutoresetMode:
+        if member.value.lower() == wanted:
+            return member
+    raise ValueError(f"autoreset_mode must be 'next_step' or 'disabled', got {mode!r}")
 
 
 def _observation_space(observation: str, n_sonars: int, max_range: float) -> spaces.Box:
@@ -47,9 +84,16 @@ class SonarqEnv(gymnasium.Env):
     robot: ``"random"`` (a free pose drawn from the seed) or ``"fixed"`` (the world's start
     pose). Keywords other than those below go to ``sonarq.Env`` (``config=``, ``preset=``, or
     any config key: ``env={"sonar": {"dropout_prob": 0.05}}``, ...).
+
+    Actions: 0 forward 0.10 m, 1 turn left 30 degrees then forward 0.10 m, 2 the same to the
+    right (``env={"actions": [...]}`` changes them). The registered ids wrap it in a 5000-step
+    ``TimeLimit``. ``render_mode="rgb_array"`` returns top-view frames (``sonarq.render.TopView``:
+    cones, heading, path tail, failures; ``render_size`` pixels on the longer side);
+    ``"human"`` shows them in a pygame window (``pip install 'sonarq[human]'``).
+    ``copy.deepcopy`` and ``pickle`` carry the whole state: the copy steps as the original.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
+    metadata = {"render_modes": RENDER_MODES, "render_fps": RENDER_FPS}  # noqa: RUF012
 
     def __init__(
         self,
@@ -59,10 +103,11 @@ class SonarqEnv(gymnasium.Env):
         render_mode: str | None = None,
         seed: int = 0,
         start: str = "random",
+        render_size: int = 400,
         **env_options: Any,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        _check_render_mode(render_mode)
+        self._window = Window("sonarq", RENDER_FPS) if render_mode == "human" else None
         if start not in ("random", "fixed"):
             raise ValueError(f"start must be 'random' or 'fixed', got {start!r}")
         self._start = start
@@ -74,6 +119,8 @@ class SonarqEnv(gymnasium.Env):
         self.action_space = spaces.Discrete(self._env.n_actions)
         self._needs_recovery = False
         self._started = False
+        self._view = TopView(self._env.world, size=render_size) if render_mode is not None else None
+        self._trail = Trail()
 
     @property
     def sim(self) -> Env:
@@ -88,10 +135,8 @@ class SonarqEnv(gymnasium.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        if seed is not None and (
-            isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0
-        ):
-            raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        if seed is not None:
+            _check_seed(seed)
         super().reset(seed=seed)
         options = options or {}
         unknown = set(options) - {"restart"}
@@ -109,8 +154,13 @@ class SonarqEnv(gymnasium.Env):
             ranges = self._env.ranges
         if options.get("restart"):
             ranges = self._env.reset_random()
+        if seed is not None or options.get("restart") or not self._started:
+            self._trail.clear()
         self._started = True
         self._needs_recovery = False
+        self._trail.record(self._env)
+        if self.render_mode == "human":
+            self.render()
         return self._obs(ranges), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -120,95 +170,227 @@ class SonarqEnv(gymnasium.Env):
             raise RuntimeError("the episode terminated with a failure: call reset() to recover")
         ranges, reward, failure, info = self._env.step(int(action))
         self._needs_recovery = failure
+        self._trail.record(self._env, failure)
+        if self.render_mode == "human":
+            self.render()
         return self._obs(ranges), float(reward), bool(failure), False, info
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
+        """The frame (``rgb_array``), or shows it (``human``, returning None)."""
+        if self._view is None:
             return None
-        return top_view(self._env)
+        frame = self._view.frame(self._env, self._trail)
+        if self._window is not None:
+            self._window.show(frame)
+            return None
+        return frame
 
-
-def top_view(env: Env, size: int = 400) -> np.ndarray:
-    """A ``size`` x ``size`` RGB top view: walls black, robot blue, sonar beams red."""
-    bounds = env.world.bounds
-    span = max(bounds[2] - bounds[0], bounds[3] - bounds[1], 1e-6)
-    scale = (size - 1) / span
-    image = np.full((size, size, 3), 255, dtype=np.uint8)
-
-    def draw(segments: np.ndarray, colour: tuple[int, int, int]) -> None:
-        for x1, y1, x2, y2 in segments:
-            n = int(max(abs(x2 - x1), abs(y2 - y1)) * scale) + 2
-            xs = ((np.linspace(x1, x2, n) - bounds[0]) * scale).astype(int)
-            ys = (size - 1 - (np.linspace(y1, y2, n) - bounds[1]) * scale).astype(int)
-            keep = (xs >= 0) & (xs < size) & (ys >= 0) & (ys < size)
-            image[ys[keep], xs[keep]] = colour
-
-    x, y, theta = env.pose
-    c, s = np.cos(theta), np.sin(theta)
-    beams = []
-    for (mx, my, heading), r in zip(env.sonar_poses(), env.ranges):
-        ox, oy = x + c * mx - s * my, y + s * mx + c * my
-        beams.append((ox, oy, ox + r * np.cos(theta + heading), oy + r * np.sin(theta + heading)))
-    draw(np.array(beams), (220, 40, 40))
-    draw(env.world.segments, (0, 0, 0))
-    outline = env.outline()
-    draw(np.hstack([outline, np.roll(outline, -1, axis=0)]), (30, 80, 220))
-    return image
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
 
 
 class SonarqVectorEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` robots stepped together by ``sonarq.VecEnv`` (the GIL released).
 
-    A failed robot recovers (the paper's rule-based recovery) before its next action, so every
-    step executes every action: the task stays continuing, and ``terminated`` marks failures.
+    It behaves as ``gymnasium.make_vec(id, num_envs, vectorization_mode="sync")`` of the same id
+    does, step for step: the same keywords as ``SonarqEnv`` (``observation``, ``render_mode``,
+    ``start``, ``render_size``, any ``sonarq.Env`` keyword), the same observations, rewards,
+    flags and ``info`` (``bumped``, ``danger``, ``distance`` of the stepped robots and, after a
+    failure, the ``recovery`` dict, each with its ``_key`` mask). Autoreset is Gymnasium's
+    ``NEXT_STEP`` by default: the step after a terminated (failure) or truncated step is a reset
+    step for that robot — it recovers in place (or, after a truncation, stays where it is),
+    reward 0, not terminated — and its action is ignored. ``autoreset_mode="disabled"`` leaves
+    the resets to the caller (``reset(options={"reset_mask": ...})``). ``reset(seed=s)`` seeds
+    robot ``i`` with ``s + i`` as ``sync`` mode does (a list gives one seed each); an unseeded
+    first reset uses ``seed + i``. ``render()`` returns a tuple of frames, one per robot (as
+    ``sync`` mode); ``"human"`` shows robot 0's. ``copy.deepcopy`` and ``pickle`` carry the
+    whole state.
     """
 
-    metadata = {"autoreset_mode": gymnasium.vector.AutoresetMode.SAME_STEP}  # noqa: RUF012
+    metadata = {  # noqa: RUF012
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+        "render_modes": RENDER_MODES,
+        "render_fps": RENDER_FPS,
+    }
 
     def __init__(
         self,
         world: Any = "corridor",
         num_envs: int = 8,
         *,
+        observation: str = "ranges",
+        render_mode: str | None = None,
         seed: int = 0,
+        start: str = "random",
+        render_size: int = 400,
         max_episode_steps: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         **env_options: Any,
     ) -> None:
+        _check_render_mode(render_mode)
+        if start not in ("random", "fixed"):
+            raise ValueError(f"start must be 'random' or 'fixed', got {start!r}")
+        mode = _autoreset_mode(autoreset_mode)
+        if mode is AutoresetMode.SAME_STEP:
+            raise ValueError("autoreset_mode must be 'next_step' or 'disabled' (same-step is not supported)")
+        if max_episode_steps is not None and max_episode_steps < 1:
+            raise ValueError(f"max_episode_steps must be None or at least 1, got {max_episode_steps}")
+        self._window = Window("sonarq", RENDER_FPS) if render_mode == "human" else None
         self._vec = VecEnv(world, num_envs, seed=seed, **env_options)
+        self.metadata = {**type(self).metadata, "autoreset_mode": mode}
+        self.render_mode = render_mode
+        self.num_envs = num_envs
+        self._seed = seed
+        self._start = start
+        self._observation = observation
+        self._max_range = self._vec.max_range
         self._max_episode_steps = max_episode_steps
         self._elapsed = np.zeros(num_envs, dtype=np.int64)
-        self._seed = seed
-        self._options = dict(env_options)
-        self._world = world
-        self.num_envs = num_envs
-        max_range = self._vec.max_range
-        self.single_observation_space = spaces.Box(0.0, max_range, (self._vec.n_sonars,), np.float32)
+        self._needs_recovery = np.zeros(num_envs, dtype=bool)
+        self._autoreset = np.zeros(num_envs, dtype=bool)
+        self._started = False
+        self.single_observation_space = _observation_space(observation, self._vec.n_sonars, self._max_range)
         self.single_action_space = spaces.Discrete(self._vec.n_actions)
         self.observation_space = gymnasium.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space, num_envs)
-        self._max_range = max_range
+        self._views = [TopView(self._vec.env(0).world, size=render_size)] if render_mode is not None else []
+        self._trails = [Trail() for _ in range(num_envs)]
+
+    @property
+    def sim(self) -> VecEnv:
+        """The underlying ``sonarq.VecEnv``."""
+        return self._vec
+
+    def _obs(self, ranges: np.ndarray) -> np.ndarray:
+        if self._observation == "coded":
+            return coarse_code(ranges).astype(np.float32)
+        return np.clip(ranges, 0.0, self._max_range).astype(np.float32)
+
+    def _seeds(self, seed: int | list[int] | None) -> list[int]:
+        if seed is None:
+            seeds = [self._seed + i for i in range(self.num_envs)]
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} ints, got {len(seeds)}")
+        for s in seeds:
+            _check_seed(s)
+        return seeds
 
     def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+        self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
-        if seed is not None:
-            self._seed = seed
-            self._vec = VecEnv(self._world, self.num_envs, seed=seed, **self._options)
-        ranges = self._vec.reset()
-        self._elapsed[:] = 0
-        return np.clip(ranges, 0.0, self._max_range).astype(np.float32), {}
+        """Seeded (or first): robot ``i`` reseeded and placed as ``SonarqEnv.reset(seed=...)``
+        does; otherwise failed robots recover in place. ``options``: ``restart`` (new random
+        poses), ``reset_mask`` (which robots to reset; the others are left alone)."""
+        options = options or {}
+        unknown = set(options) - {"restart", "reset_mask"}
+        if unknown:
+            raise ValueError(f"unknown reset options: {sorted(unknown)}")
+        mask = np.ones(self.num_envs, dtype=bool)
+        if "reset_mask" in options:
+            mask = np.asarray(options["reset_mask"], dtype=bool)
+            if mask.shape != (self.num_envs,):
+                raise ValueError(f"reset_mask must have shape ({self.num_envs},), got {mask.shape}")
+        if seed is not None or not self._started:
+            if not mask.all():
+                raise ValueError("a seeded (or first) reset resets every robot: give no reset_mask")
+            self._vec.reseed(self._seeds(seed))
+            ranges = self._vec.reset()
+            if self._start == "random":
+                ranges = self._vec.reset_random()
+            infos: dict[str, Any] = {}
+            for trail in self._trails:
+                trail.clear()
+        else:
+            ranges, infos = self._reset_steps(mask)
+        if options.get("restart"):
+            ranges = self._vec.reset_random()
+            for trail in self._trails:
+                trail.clear()
+        self._started = True
+        self._elapsed[mask] = 0
+        self._needs_recovery[mask] = False
+        self._autoreset[mask] = False
+        self._record(np.zeros(self.num_envs, dtype=bool))
+        return self._obs(ranges), infos
+
+    def _reset_steps(self, mask: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
+        """Reset steps for the masked robots (failed ones recover); the others stay put."""
+        actions = np.zeros(self.num_envs, dtype=np.int64)
+        ranges = self._vec.step_or_reset(actions, np.ones(self.num_envs, dtype=bool))[0]
+        return ranges, self._recovery_info({})
+
+    def _recovery_info(self, infos: dict[str, Any]) -> dict[str, Any]:
+        recoveries = self._vec.last_recoveries
+        recovered = recoveries.pop("recovered")
+        if recovered.any():
+            nested: dict[str, Any] = {}
+            for key, values in recoveries.items():
+                values[~recovered] = 0
+                nested[key], nested[f"_{key}"] = values, recovered.copy()
+            infos["recovery"], infos["_recovery"] = nested, recovered
+        return infos
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        ranges, rewards, failures, bumped = self._vec.step(np.asarray(actions))
-        obs = np.clip(ranges, 0.0, self._max_range).astype(np.float32)
-        self._elapsed += 1
-        self._elapsed[failures] = 0
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        actions = np.asarray(actions)
+        if self.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP:
+            resets = self._autoreset.copy()
+        else:
+            if self._needs_recovery.any():
+                raise RuntimeError(
+                    "autoreset_mode='disabled': reset(options={'reset_mask': ...}) the failed robots first"
+                )
+            resets = np.zeros(self.num_envs, dtype=bool)
+        ranges, rewards, failures, bumped, danger, distance = self._vec.step_or_reset(actions, resets)
+        stepped = ~resets
+        infos: dict[str, Any] = {}
+        if stepped.any():
+            for key, values in (("bumped", bumped), ("danger", danger), ("distance", distance)):
+                infos[key], infos[f"_{key}"] = values, stepped.copy()
+        self._recovery_info(infos)
+        self._elapsed[resets] = 0
+        self._elapsed[stepped] += 1
         if self._max_episode_steps is None:
             truncated = np.zeros(self.num_envs, dtype=bool)
         else:
-            truncated = self._elapsed >= self._max_episode_steps
-            self._elapsed[truncated] = 0
-        return obs, rewards, failures, truncated, {"bumped": bumped}
+            truncated = stepped & (self._elapsed >= self._max_episode_steps)
+        self._needs_recovery = failures.copy()
+        self._autoreset = failures | truncated
+        self._record(failures, stepped)
+        return self._obs(ranges), rewards, failures, truncated, infos
+
+    def _record(self, failures: np.ndarray, stepped: np.ndarray | None = None) -> None:
+        if not self._views:
+            return
+        poses = self._vec.poses
+        for i, trail in enumerate(self._trails):
+            if stepped is None or stepped[i]:
+                trail.path.append((poses[i, 0], poses[i, 1]))
+                if failures[i]:
+                    trail.failures.append((poses[i, 0], poses[i, 1]))
+        if self._window is not None:
+            self.render()
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One frame per robot (``rgb_array``, as ``sync`` mode gives), or shows robot 0's
+        (``human``, returning None)."""
+        if not self._views:
+            return None
+        view = self._views[0]
+        if self._window is not None:
+            self._window.show(view.frame(self._vec.env(0), self._trails[0]))
+            return None
+        return tuple(view.frame(self._vec.env(i), trail) for i, trail in enumerate(self._trails))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._window is not None:
+            self._window.close()
 
 
 def _register() -> None:

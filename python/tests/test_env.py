@@ -264,3 +264,22 @@ def test_the_failure_loop_escape_is_reported_by_recover(repo) -> None:
         "escape_collisions",
     }
     assert isinstance(escaped["escaped"], bool) and escaped["escape_moves"] >= 1
+
+
+def test_vec_env_counts_recoveries_and_escapes_as_env_does() -> None:
+    keywords = {"seed": 4, "env": {"escape": {"enabled": True}}}
+    vec = sonarq.VecEnv("office", 1, **keywords)
+    env = sonarq.Env("office", **keywords)
+    np.testing.assert_array_equal(vec.reset(), env.reset()[None, :])
+    rng = np.random.default_rng(0)
+    for _ in range(3000):
+        a = int(rng.integers(0, 3))
+        if env.failed:
+            env.recover()
+        env.step(a)
+        vec.step(np.array([a]))
+    np.testing.assert_array_equal(vec.poses[0], env.pose)
+    counters = vec.counters
+    assert counters["escapes"][0] > 0, "random driving in the office loops into failures"
+    for key in ("external_resets", "escapes", "escape_resets", "escape_failures"):
+        assert counters[key].dtype == np.uint64 and counters[key][0] == getattr(env, key), key

@@ -10,6 +10,7 @@ import pytest
 import sonarq
 import sonarq.gym as sgym
 from gymnasium.utils.env_checker import check_env
+from sonarq import render
 
 
 def test_every_shipped_world_is_registered() -> None:
@@ -84,9 +85,9 @@ def test_render_rgb_array() -> None:
     env = gymnasium.make("sonarq/Office-v0", render_mode="rgb_array")
     env.reset(seed=0)
     frame = env.render()
-    assert frame.shape == (400, 400, 3) and frame.dtype == np.uint8
-    assert (frame == 0).all(axis=2).any(), "walls are drawn"
-    assert ((frame[..., 0] > 200) & (frame[..., 1] < 80)).any(), "sonar beams are drawn"
+    assert frame.shape == (259, 400, 3) and frame.dtype == np.uint8, "the longer side 400, the world's aspect"
+    assert (frame == np.array(render.WALL, np.uint8)).all(axis=2).any(), "walls are drawn"
+    assert (frame == np.array(render.ECHO, np.uint8)).all(axis=2).any(), "sonar cones are drawn"
 
 
 def test_vector_env() -> None:
