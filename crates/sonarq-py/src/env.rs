@@ -1,4 +1,4 @@
-//! `sonarq.Env`: the simulator from Python (`sonarq.VecEnv` is [`crate::vec_env`]).
+//! `sonarq.Env`: the simulator from Python, one robot at a time.
 
 use std::sync::Arc;
 
