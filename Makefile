@@ -59,8 +59,8 @@ results: ## Run experiments/ (release wheel) and write docs/RESULTS.md + docs/re
 	$(PY) experiments/make_results.py
 
 .PHONY: bench
-bench: ## Criterion benchmarks (release)
-	cargo bench --locked
+bench: ## Criterion benchmarks (release; no HTML plots: criterion's plotters backend needs system fonts the bundled ab_glyph build does not register)
+	cargo bench --locked -- --noplot
 
 .PHONY: bench-py
 bench-py: ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1

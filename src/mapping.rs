@@ -312,7 +312,7 @@ mod tests {
         });
         let (all, some) = (figures(&every).updates, figures(&default).updates);
         assert_eq!(all, 1 + every.total.steps + every.total.failures);
-        assert!(some < all && some >= 2000 / 3, "{some} of {all}");
+        assert!(some < all && some >= 2000 / 4, "{some} of {all}");
         assert_eq!(figures(&never).updates, 1, "only the first readings: nothing moves 100 m");
         assert_eq!(
             figures(&restarts).updates,

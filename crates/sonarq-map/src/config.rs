@@ -78,11 +78,11 @@ pub struct MapConfig {
     /// A run adds the readings to the map once the robot has moved at least this far (metres,
     /// within [0, `MAX_LINEAR_UPDATE_M`]) or turned `angular_update_deg` since the last update,
     /// and after every placement (gmapping's `linearUpdate`); 0 with 0 maps after every step.
-    /// [`crate::Mapper::update`] itself always updates. Default 0.15 (every second forward
+    /// [`crate::Mapper::update`] itself always updates. Default 0.25 (every third forward
     /// step of 0.1 m: consecutive 5 m cones overlap almost wholly).
     pub linear_update_m: f64,
     /// The turn that triggers an update as `linear_update_m` does, in degrees, within [0,
-    /// `MAX_ANGULAR_UPDATE_DEG`]. Default 45 (every second turning action of the paper's 30°:
+    /// `MAX_ANGULAR_UPDATE_DEG`]. Default 60 (every second turning action of the paper's 30°:
     /// the eight cones span 180°, so one turn mostly re-covers what a neighbour saw).
     pub angular_update_deg: f64,
     /// Odometry noise for the caller's dead reckoning ([`crate::Odometry`]); the mapper itself
@@ -103,8 +103,8 @@ impl Default for MapConfig {
             occupied_thickness_m: 0.05,
             occupied_thresh: 0.65,
             free_thresh: 0.25,
-            linear_update_m: 0.15,
-            angular_update_deg: 45.0,
+            linear_update_m: 0.25,
+            angular_update_deg: 60.0,
             odometry: OdometryNoise::default(),
         }
     }

@@ -82,9 +82,9 @@ fn eval_map_maps_too() {
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("map.yaml").exists() && out.join("map.png").exists());
-    // The default thresholds: at least every third step (a 0.1 m step, or a 30° turn and a
-    // step, the third of which passes 0.15 m or 45°), at most every step and recovery.
+    // The default thresholds (0.25 m, 60°): about every third step (three 0.1 m steps pass
+    // 0.25 m), at most every step and recovery.
     let (updates, failures) = (summary(&out)["map"]["updates"].as_u64(), summary(&out)["failures"].as_u64());
     let (updates, failures) = (updates.unwrap(), failures.unwrap());
-    assert!(updates > 500 / 3 && updates < 1 + 500 + failures, "{updates} updates, {failures} failures");
+    assert!(updates > 500 / 4 && updates < 1 + 500 + failures, "{updates} updates, {failures} failures");
 }
