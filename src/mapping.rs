@@ -94,6 +94,29 @@ pub struct MapOutcome {
     pub summary: MapSummary,
 }
 
+/// A window's map figures (one `metrics.csv` row's `map_*` columns): NaN where
+/// [`MapMetrics`] has none (nothing mapped occupied yet, say).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MapWindow {
+    /// Mapped-occupied cells within one cell of a true wall, as a share of them.
+    pub map_occupied_precision: f64,
+    /// True wall cells within one cell of a mapped-occupied one, as a share of them.
+    pub map_occupied_recall: f64,
+    /// The share of the reachable free space the map knows.
+    pub map_explored_free_fraction: f64,
+}
+
+impl From<&MapMetrics> for MapWindow {
+    fn from(m: &MapMetrics) -> Self {
+        let or_nan = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        Self {
+            map_occupied_precision: or_nan(m.occupied_precision),
+            map_occupied_recall: or_nan(m.occupied_recall),
+            map_explored_free_fraction: or_nan(m.explored_free_fraction),
+        }
+    }
+}
+
 /// A pose as the mapper takes it.
 fn pose_array(p: Pose) -> [f64; 3] {
     [p.x, p.y, p.theta]
@@ -187,6 +210,12 @@ impl RunMap {
             odometry.reset(truth);
         }
         b.update(truth, env)
+    }
+
+    /// The map's figures now, for a window's row, if mapping is on.
+    pub(crate) fn window(&self) -> Result<Option<MapWindow>> {
+        let Some(b) = self.0.as_ref() else { return Ok(None) };
+        Ok(Some(MapWindow::from(&b.mapper.metrics(&b.truth)?)))
     }
 
     /// The finished map and its figures, if mapping was on.
@@ -319,6 +348,34 @@ mod tests {
             5,
             "the first readings and the restarts after steps 500, 1000, 1500, 2000"
         );
+    }
+
+    #[test]
+    fn every_window_carries_the_maps_figures_into_metrics_csv() {
+        let plain = train(&["corridor"], 3000, |c| c.window = 1000);
+        let mapped = train(&["corridor"], 3000, |c| {
+            c.window = 1000;
+            c.map.enabled = true;
+        });
+        assert!(plain.windows.iter().all(|w| w.map.is_none()));
+        let header =
+            |o: &RunOutcome| crate::outputs::metrics_csv(&o.windows).lines().next().unwrap_or("").to_owned();
+        assert!(!header(&plain).contains("map_"), "{}", header(&plain));
+        assert!(
+            header(&mapped)
+                .ends_with(",map_occupied_precision,map_occupied_recall,map_explored_free_fraction")
+        );
+        let explored: Vec<f64> = mapped
+            .windows
+            .iter()
+            .map(|w| w.map.expect("a mapped window").map_explored_free_fraction)
+            .collect();
+        assert_eq!(explored.len(), 3);
+        assert!(explored[0] > 0.0 && explored.windows(2).all(|p| p[1] >= p[0] - 0.05), "{explored:?}");
+        let last = figures(&mapped).metrics.explored_free_fraction;
+        assert_eq!(Some(explored[2]), last, "the last window's figures are the summary's");
+        let row = crate::outputs::metrics_csv(&mapped.windows).lines().nth(1).unwrap_or("").to_owned();
+        assert_eq!(row.split(',').count(), 23, "{row}");
     }
 
     #[test]

@@ -7,7 +7,7 @@ use sonarq_learn::Agent;
 use sonarq_record::RecordStats;
 use sonarq_sim::MetricsSummary;
 
-use crate::mapping::MapOutcome;
+use crate::mapping::{MapOutcome, MapWindow};
 
 /// The figures of one learning-curve window (one `metrics.csv` row).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -21,6 +21,9 @@ pub struct WindowRow {
     /// The window's own figures.
     #[serde(flatten)]
     pub figures: MetricsSummary,
+    /// The map's figures at the window's end, when the run maps (`map.enabled`).
+    #[serde(flatten)]
+    pub map: Option<MapWindow>,
 }
 
 /// Progress reported to the caller once per window (and at the end); a run that serves a live

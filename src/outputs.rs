@@ -193,15 +193,25 @@ pub const METRICS_COLUMNS: [&str; 20] = [
     "cumulative_distance_m",
 ];
 
-/// `metrics.csv`: a header, then one row per window.
+/// The columns `metrics.csv` adds when the run maps.
+pub const MAP_METRICS_COLUMNS: [&str; 3] =
+    ["map_occupied_precision", "map_occupied_recall", "map_explored_free_fraction"];
+
+/// `metrics.csv`: a header, then one row per window; [`MAP_METRICS_COLUMNS`] at the end when the
+/// run mapped.
 pub fn metrics_csv(windows: &[WindowRow]) -> String {
+    let mapped = windows.iter().any(|w| w.map.is_some());
     let mut text = METRICS_COLUMNS.join(",");
+    if mapped {
+        text.push(',');
+        text.push_str(&MAP_METRICS_COLUMNS.join(","));
+    }
     text.push('\n');
     for w in windows {
         let f = &w.figures;
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}{}",
             w.window,
             w.end_step,
             f.steps,
@@ -221,7 +231,11 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
             f.free_cells,
             f.failures_per_100m,
             f.failures_per_1000_steps,
-            w.cumulative_distance_m
+            w.cumulative_distance_m,
+            w.map.map_or_else(String::new, |m| format!(
+                ",{},{},{}",
+                m.map_occupied_precision, m.map_occupied_recall, m.map_explored_free_fraction
+            ))
         );
     }
     text

@@ -139,7 +139,7 @@ pub fn run<L: Learner>(
             code_afresh(&coder, &mut filter, envs[current].readings(), &mut x)?;
             map.placed(current, &envs[current])?;
         }
-        if let Some(row) = tally.end_of_step(step) {
+        if let Some(row) = tally.end_of_step(step, &map)? {
             log.window(&row)?;
             progress(&tally.progress(step + 1, &row));
         }
@@ -148,7 +148,7 @@ pub fn run<L: Learner>(
         // The schedule belongs to the run: the agent keeps the configured ε, as config.toml says.
         agent.set_epsilon(config.agent.epsilon);
     }
-    if let Some(row) = tally.flush_partial_window() {
+    if let Some(row) = tally.flush_partial_window(&map)? {
         log.window(&row)?;
         progress(&tally.progress(tally.steps(), &row));
     }

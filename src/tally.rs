@@ -8,6 +8,8 @@ use sonarq_record::RecordStats;
 use sonarq_sim::{Pose, RecoveryOutcome, RunMetrics, StepOutcome, World};
 
 use crate::config::RunConfig;
+use crate::error::Result;
+use crate::mapping::{MapWindow, RunMap};
 use crate::outcome::{Progress, RunOutcome, WindowRow};
 
 /// The figures of a run as it goes: every accumulator counts towards the world the robot is in.
@@ -84,18 +86,23 @@ impl Tally {
         }
     }
 
-    /// Closes the window if `step` was its last step.
-    pub(crate) fn end_of_step(&mut self, step: u64) -> Option<WindowRow> {
-        (step + 1).is_multiple_of(self.window_len).then(|| self.close_window(step + 1))
+    /// Closes the window if `step` was its last step, with the map's figures (if it maps).
+    pub(crate) fn end_of_step(&mut self, step: u64, map: &RunMap) -> Result<Option<WindowRow>> {
+        if !(step + 1).is_multiple_of(self.window_len) {
+            return Ok(None);
+        }
+        Ok(Some(self.close_window(step + 1, map.window()?)))
     }
 
     /// Closes the window in progress, if it holds any step (the end of a run).
-    pub(crate) fn flush_partial_window(&mut self) -> Option<WindowRow> {
-        let steps = self.window.summary().steps;
-        (steps > 0).then(|| self.close_window(self.total.summary().steps))
+    pub(crate) fn flush_partial_window(&mut self, map: &RunMap) -> Result<Option<WindowRow>> {
+        if self.window.summary().steps == 0 {
+            return Ok(None);
+        }
+        Ok(Some(self.close_window(self.total.summary().steps, map.window()?)))
     }
 
-    fn close_window(&mut self, end_step: u64) -> WindowRow {
+    fn close_window(&mut self, end_step: u64, map: Option<MapWindow>) -> WindowRow {
         let figures = self.window.summary();
         self.window.clear();
         let row = WindowRow {
@@ -103,6 +110,7 @@ impl Tally {
             end_step,
             cumulative_distance_m: self.total.summary().distance_m,
             figures,
+            map,
         };
         self.windows.push(row);
         row

@@ -42,6 +42,12 @@ fn train_map_writes_a_ros_map_that_loads_back_as_a_world() {
     }
     let config = std::fs::read_to_string(out.join("config.toml")).unwrap();
     assert!(config.contains("[map]\nenabled = true"), "config.toml says the run mapped");
+    let csv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    let header = csv.lines().next().unwrap_or_default();
+    assert!(
+        header.ends_with(",map_occupied_precision,map_occupied_recall,map_explored_free_fraction"),
+        "{header}"
+    );
     let world = LoadedWorld::resolve(&out.join("map.yaml").display().to_string()).expect("the map loads");
     assert!(!world.world.segments().is_empty(), "the mapped walls became obstacles");
     let b = world.world.bounds();
