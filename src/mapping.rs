@@ -218,6 +218,13 @@ impl RunMap {
         Ok(Some(MapWindow::from(&b.mapper.metrics(&b.truth)?)))
     }
 
+    /// The map's grid and its cells as ROS `OccupancyGrid` values (−1 unknown, 0 free, 100
+    /// occupied), if mapping is on.
+    pub(crate) fn occupancy(&self) -> Option<(GridSpec, Vec<i8>)> {
+        let b = self.0.as_ref()?;
+        Some((*b.mapper.grid(), b.mapper.trinary().iter().map(|c| c.ros_value()).collect()))
+    }
+
     /// The finished map and its figures, if mapping was on.
     pub(crate) fn finish(self) -> Result<Option<MapOutcome>> {
         let Some(b) = self.0 else { return Ok(None) };

@@ -141,6 +141,7 @@ pub fn run<L: Learner>(
         }
         if let Some(row) = tally.end_of_step(step, &map)? {
             log.window(&row)?;
+            log.map(step, &map)?;
             progress(&tally.progress(step + 1, &row));
         }
     }
@@ -150,6 +151,7 @@ pub fn run<L: Learner>(
     }
     if let Some(row) = tally.flush_partial_window(&map)? {
         log.window(&row)?;
+        log.map(row.end_step.saturating_sub(1), &map)?;
         progress(&tally.progress(tally.steps(), &row));
     }
     let record_stats = log.finish()?;

@@ -11,10 +11,11 @@ use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::Decision;
 use sonarq_record::live::{LiveConfig, LiveView};
-use sonarq_record::{Event, EventKind, RecordConfig, RecordStats, Recorder, StepRecord};
+use sonarq_record::{Event, EventKind, MapGrid, RecordConfig, RecordStats, Recorder, StepRecord};
 use sonarq_sim::{Env, RecoveryOutcome, StepOutcome};
 
 use crate::error::Result;
+use crate::mapping::RunMap;
 use crate::outcome::WindowRow;
 use crate::scene::scene_info;
 
@@ -146,6 +147,29 @@ impl StepLog {
         }
         if let Some(live) = self.live.as_mut() {
             live.metrics(last_step, row)?;
+        }
+        Ok(())
+    }
+
+    /// The occupancy map of `run_map` at a window's end (its last step `last_step`), on `/map`,
+    /// if the run maps and anything logs.
+    pub(crate) fn map(&mut self, last_step: u64, run_map: &RunMap) -> Result<()> {
+        if self.recorder.is_none() && self.live.is_none() {
+            return Ok(());
+        }
+        let Some((grid, occupancy)) = run_map.occupancy() else { return Ok(()) };
+        let map = MapGrid {
+            origin_m: grid.origin(),
+            resolution_m: grid.resolution_m(),
+            width: grid.width(),
+            height: grid.height(),
+            occupancy: &occupancy,
+        };
+        if let Some(file) = self.recorder.as_mut() {
+            file.record_map(last_step, &map)?;
+        }
+        if let Some(live) = self.live.as_mut() {
+            live.map(last_step, &map)?;
         }
         Ok(())
     }

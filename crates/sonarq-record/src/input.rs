@@ -105,3 +105,19 @@ pub struct Event {
     /// kind here: the recorder writes them.
     pub detail: String,
 }
+
+/// An occupancy map to log on `/map` as a `foxglove.Grid`: cells row-major from the bottom row
+/// (smallest y), x fastest, each a ROS `OccupancyGrid` value (−1 unknown, 0 free, 100 occupied).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapGrid<'a> {
+    /// World position of the grid's lower-left corner, metres.
+    pub origin_m: [f64; 2],
+    /// Side of a square cell, metres (positive).
+    pub resolution_m: f64,
+    /// Cells per row.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// `width × height` values in −1..=100.
+    pub occupancy: &'a [i8],
+}

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, SceneInfo, StepRecord};
+use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
 use crate::mcap_sink::McapSink;
 use crate::stats::RecordStats;
 use crate::topics::Topics;
@@ -98,6 +98,11 @@ impl Recorder {
     /// Logs an event on `/events` (whatever [`RecordConfig::every`] is).
     pub fn record_event(&mut self, event: &Event) -> Result<()> {
         self.topics.event(&mut self.sink, event)
+    }
+
+    /// Logs the occupancy map on `/map` at the time of `last_step`. See [`Topics::map`].
+    pub fn record_map(&mut self, last_step: u64, map: &MapGrid<'_>) -> Result<()> {
+        self.topics.map(&mut self.sink, last_step, map)
     }
 
     /// Logs one window's figures — any row that serialises to a JSON object — on `/metrics` at

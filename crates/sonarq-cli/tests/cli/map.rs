@@ -94,3 +94,38 @@ fn eval_map_maps_too() {
     let (updates, failures) = (updates.unwrap(), failures.unwrap());
     assert!(updates > 500 / 4 && updates < 1 + 500 + failures, "{updates} updates, {failures} failures");
 }
+
+#[test]
+fn a_recorded_map_run_logs_the_growing_map_on_slash_map_every_window() {
+    use prost::Message;
+
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = train(&["--map", "--steps", "3000", "--quiet", "--out", &out.display().to_string()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let bytes = std::fs::read(out.join("run.mcap")).unwrap();
+    let grids: Vec<foxglove::messages::Grid> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.channel.topic == "/map")
+        .map(|m| foxglove::messages::Grid::decode(&m.data[..]).expect("a foxglove.Grid"))
+        .collect();
+    assert_eq!(grids.len(), 3, "one map per 1000-step window");
+    let last = grids.last().unwrap();
+    assert_eq!((last.frame_id.as_str(), last.cell_stride), ("world", 1));
+    let occupied = |g: &foxglove::messages::Grid| g.data.split(|&b| b != 100).map(<[u8]>::len).sum::<usize>();
+    assert!(occupied(&grids[0]) > 0 && occupied(last) >= occupied(&grids[0]), "the map grows");
+    let map = &summary(&out)["map"];
+    let (width, height) = (map["width_cells"].as_u64().unwrap(), map["height_cells"].as_u64().unwrap());
+    assert_eq!(
+        (u64::from(last.column_count), last.data.len() as u64),
+        (width, width * height),
+        "the whole grid"
+    );
+
+    let plain = dir.path().join("plain");
+    let o = train(&["--steps", "1000", "--quiet", "--out", &plain.display().to_string()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary = mcap::Summary::read(&std::fs::read(plain.join("run.mcap")).unwrap()).unwrap().unwrap();
+    assert!(summary.channels.values().all(|c| c.topic != "/map"), "no /map without --map");
+}

@@ -14,7 +14,7 @@ use super::throttle::Throttle;
 use super::ws_sink::WsSink;
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, SceneInfo, StepRecord};
+use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
 use crate::stats::RecordStats;
 use crate::topics::Topics;
 
@@ -195,6 +195,11 @@ impl LiveView {
             self.topics.metrics(&mut self.sink, last_step, row)?;
         }
         Ok(())
+    }
+
+    /// Publishes the occupancy map (every call: once per window, and it stands for late viewers).
+    pub fn map(&mut self, last_step: u64, map: &MapGrid<'_>) -> Result<()> {
+        self.topics.map(&mut self.sink, last_step, map)
     }
 
     /// Publishes the last path, gives it 200 ms to reach the viewers, stops the server (closing

@@ -13,6 +13,7 @@
 //! | `/events` | `foxglove.Log` (protobuf) | every event: failures (WARNING), recoveries (INFO), external resets (ERROR) |
 //! | `/agent` | `sonarq.AgentStep` (JSON) | every recorded step: step, cluster, action, TD error, Q row, reward, readings, coded input |
 //! | `/metrics` | `sonarq.WindowMetrics` (JSON) | every window: the caller's row, schema derived from the first row |
+//! | `/map` | `foxglove.Grid` (protobuf) | every window of a run that maps: the occupancy map (frame `world`, field `occupancy`, ROS values); declared with the first |
 //!
 //! The Foxglove messages are the SDK's own types (`foxglove::messages`), with the schemas
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
@@ -25,6 +26,7 @@ mod agent;
 mod channels;
 mod events;
 mod geometry;
+mod grid;
 mod json;
 mod metrics;
 mod sonars;
@@ -33,7 +35,7 @@ mod world;
 use std::collections::{BTreeMap, VecDeque};
 
 use foxglove::Encode;
-use foxglove::messages::{FrameTransform, LaserScan, Log, Quaternion, SceneUpdate, Vector3};
+use foxglove::messages::{FrameTransform, Grid, LaserScan, Log, Quaternion, SceneUpdate, Vector3};
 use serde::Serialize;
 
 pub use agent::{AGENT_STEP, agent_step_schema};
@@ -44,7 +46,7 @@ pub use world::{FRAME_ROBOT, FRAME_WORLD};
 
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, SceneInfo, StepRecord};
+use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
 use crate::sink::{ChannelId, Sink};
 use crate::stats::RecordStats;
 use crate::time::SimClock;
@@ -67,6 +69,8 @@ pub const TOPIC_AGENT: &str = "/agent";
 pub const TOPIC_METRICS: &str = "/metrics";
 /// Topic of the sonar cones.
 pub const TOPIC_CONES: &str = "/sonar/cones";
+/// Topic of the occupancy map a run builds.
+pub const TOPIC_MAP: &str = "/map";
 
 /// Topic of sonar `i`'s scans: `/sonar/<i>`.
 pub fn sonar_topic(i: usize) -> String {
@@ -84,6 +88,8 @@ struct Ids {
     /// Sonar `i` is `sonar0 + i`.
     sonar0: u16,
     metrics: ChannelId,
+    /// Declared with the first map (a run that does not map has no `/map`).
+    map: ChannelId,
 }
 
 /// Builds every message of the log and hands it to a [`Sink`]. See the [module docs](self).
@@ -131,7 +137,8 @@ impl Topics {
         }
         // Described properly once the first row shows its fields.
         let metrics = channels.push(json_spec(TOPIC_METRICS, WINDOW_METRICS, &serde_json::Value::Null));
-        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics };
+        let map = channels.push(protobuf_spec::<Grid>(TOPIC_MAP.into(), none()));
+        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map };
         for id in 0..metrics.0 {
             channels.declare(ChannelId(id), sink)?;
         }
@@ -284,6 +291,16 @@ impl Topics {
         // The latest row stands: a live viewer that subscribes later (or only once this first
         // row declared the channel) gets it at once.
         self.channels.write(sink, id, t, &self.buf, Some(0))
+    }
+
+    /// Logs the occupancy map on `/map` at the time of `last_step` (declaring the channel with
+    /// the first map); the latest map stands for a live viewer that connects later.
+    pub fn map<S: Sink + ?Sized>(&mut self, sink: &mut S, last_step: u64, map: &MapGrid<'_>) -> Result<()> {
+        grid::validate(map)?;
+        let id = self.ids.map;
+        self.channels.declare(id, sink)?;
+        let t = self.channels.stamp(id, self.clock.step_time_ns(last_step));
+        self.publish_latched(sink, id, t, 0, &grid::grid_message(map, t))
     }
 
     /// Publishes the path if it changed since it was last sent: call once at the end.
