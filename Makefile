@@ -67,7 +67,7 @@ bench-py: ## Python steps/s: Env, Gymnasium, VecEnv, train, against CartPole-v1
 	$(MAKE) wheel WHEEL_PROFILE=release
 	$(PY) benches/python_step.py
 
-# `make bench-compare`: sonarq against IR-SIM and a NumPy learning step, in its own venv (never
+# `make bench-compare`: sonarq against IR-SIM, irsim-x and a NumPy learning step, in own venvs (never
 # part of `make test`: it takes minutes).
 COMPARE_VENV ?= .venv-compare
 COMPARE_VENV_ABS := $(abspath $(COMPARE_VENV))
@@ -81,13 +81,27 @@ $(COMPARE_VENV_ABS)/.deps:
 	$(COMPARE_PY) -m pip install --quiet $(COMPARE_DEPS)
 	touch $@
 
+# irsim-x (C++/pybind11 sdist, built here: needs a C++17 compiler) in a second venv, since its
+# module is also named `irsim`. If it does not build, the venv is removed and compare.py
+# falls back to irsim-x's stored figure (issue 17), labelled as such.
+COMPARE_X_VENV ?= .venv-compare-x
+COMPARE_X_VENV_ABS := $(abspath $(COMPARE_X_VENV))
+COMPARE_X_PY := $(COMPARE_X_VENV_ABS)/bin/python
+COMPARE_X_DEPS := "irsim-x==1.1.4" numpy
+
+$(COMPARE_X_VENV_ABS)/.deps:
+	$(PYTHON) -m venv $(COMPARE_X_VENV_ABS)
+	$(COMPARE_X_PY) -m pip install --quiet --upgrade pip
+	if $(COMPARE_X_PY) -m pip install --quiet $(COMPARE_X_DEPS); then touch $@; else \
+	  echo "irsim-x did not build: benches/compare.py uses its stored figure"; rm -rf $(COMPARE_X_VENV_ABS); fi
+
 .PHONY: bench-compare
-bench-compare: $(COMPARE_VENV_ABS)/.deps ## sonarq vs IR-SIM and NumPy (own venv): writes benches/RESULTS.md
+bench-compare: $(COMPARE_VENV_ABS)/.deps $(COMPARE_X_VENV_ABS)/.deps ## sonarq vs IR-SIM, irsim-x and NumPy (own venvs): writes benches/RESULTS.md
 	rm -rf $(COMPARE_WHEEL_DIR)
 	$(COMPARE_VENV_ABS)/bin/maturin build --release --locked --quiet --interpreter $(COMPARE_PY) --out $(COMPARE_WHEEL_DIR)
 	$(COMPARE_PY) -m pip install --quiet --force-reinstall --no-deps $(COMPARE_WHEEL_DIR)/*.whl
 	cargo build --release --locked --example agent_throughput
-	$(COMPARE_PY) benches/compare.py
+	IRSIMX_PYTHON=$(COMPARE_X_PY) $(COMPARE_PY) benches/compare.py
 
 .PHONY: fmt
 fmt: ## Format the Rust and Python code

@@ -1,9 +1,9 @@
-"""sonarq against IR-SIM and a NumPy learning step, side by side in one run.
+"""sonarq against IR-SIM, irsim-x and a NumPy learning step, side by side in one run.
 
 The same 20-wall corridor (a staircase of 9 straight legs, 1.5 m wide, closed at both ends) is
-built from one description below as an IR-SIM YAML world (20 linestring obstacles, a diff-drive
-disc robot of radius 0.25 m with an 8-beam 180° lidar, no rendering) and a sonarq TOML world
-(20 walls, the `disc` robot with 8 single-ray sonars). Measured, each ``REPEATS`` times:
+built from one description (``benches/corridor20.py``) as an IR-SIM YAML world (20 linestring
+obstacles, a diff-drive disc robot of radius 0.25 m with an 8-beam 180° lidar, no rendering) and
+a sonarq TOML world (20 walls, the `disc` robot with 8 single-ray sonars). Measured, each ``REPEATS`` times:
 
 - IR-SIM ``env.step`` with a fixed velocity command (a small circle that stays clear of the
   walls), the lidar scan read every step;
@@ -15,15 +15,22 @@ disc robot of radius 0.25 m with an 8-beam 180° lidar, no rendering) and a sona
 - the learning step (coarse coding, then ``step``, a failure every 211th step) in NumPy
   (``benches/numpy_agent.py``, checked against ``sonarq.Agent`` first), with ``sonarq.Agent``
   from Python, and natively in Rust (``examples/agent_throughput.rs``);
-- CartPole-v1 ``.unwrapped`` and ``sonarq.VecEnv`` at n = 1, 64, 1024 (issue 6's targets).
+- CartPole-v1 ``.unwrapped`` and ``sonarq.VecEnv`` at n = 1, 64, 1024 (issue 6's targets);
+- irsim-x's C++ batch (``irsim.make(yaml, batch_size=B)``, ``benches/irsimx_batch.py``, run in
+  its own venv ``.venv-compare-x`` in a subprocess) at B = 1, 64, 1024 on one OpenMP thread
+  (thread CPU time), and at B = 64 on two (wall clock): the fixed command for all B robots, the
+  8-beam scan read every step. The target row "``VecEnv`` n = 64 ≥ 2x irsim-x batch B = 64"
+  (issue 17) divides the ``VecEnv`` n = 64 rate (2 cores) by irsim-x's 1-thread B = 64 rate.
+  Without that venv irsim-x is not measured: its stored figure (637k env-steps/s, from issue 17,
+  on a machine not recorded) stands in, labelled as stored.
 
 Single-threaded rates are timed by the calling thread's CPU time (``time.thread_time``;
 ``sonarq.train`` runs on the calling thread with the GIL released), so that other load on a
 shared machine inflates them less; ``VecEnv`` runs on rayon's threads and is timed by the wall
 clock. The medians, the ratios and the machine go to ``benches/RESULTS.md``.
 
-Run: ``make bench-compare`` (creates ``.venv-compare`` with ir-sim, numpy and gymnasium, builds
-the release wheel and ``examples/agent_throughput``).
+Run: ``make bench-compare`` (creates ``.venv-compare`` with ir-sim, numpy and gymnasium and
+``.venv-compare-x`` with irsim-x, builds the release wheel and ``examples/agent_throughput``).
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ import numpy as np
 import sonarq
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from corridor20 import COMMAND, START, corridor_segments, irsim_yaml
 from numpy_agent import NumpyAgent, coarse_code
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,14 +63,10 @@ REAL_MAPS_MARKER = "\n## Real maps"
 REPEATS = 5
 CARGO_EXAMPLE = ["cargo", "run", "--release", "--quiet", "--example", "agent_throughput", "--"]
 FAIL_EVERY = 211
+# irsim-x (its own venv, `make bench-compare` creates it) and its stored figure, used without it.
+IRSIMX_PYTHON = Path(os.environ.get("IRSIMX_PYTHON", ROOT / ".venv-compare-x/bin/python"))
+IRSIMX_STORED_B64 = 637_000.0
 
-# The corridor: its centreline (metres, right-angle bends) and half-width.
-CENTRELINE = [(1, 1), (6, 1), (6, 5), (11, 5), (11, 9), (16, 9), (16, 13), (21, 13), (21, 17), (26, 17)]
-HALF_WIDTH_M = 0.75
-START = (3.0, 0.8, 0.0)  # x, y, theta (rad)
-WORLD_SIZE = (27.0, 18.0)  # width, height
-ROBOT_RADIUS_M = 0.25
-MAX_RANGE_M = 5.0
 LABELS = {
     "irsim": "IR-SIM `env.step` (diff drive, 8-beam lidar, no rendering)",
     "env": "`sonarq.Env.step` from Python (disc, 8 single-ray sonars)",
@@ -73,32 +77,20 @@ LABELS = {
     "agent_py": "`sonarq.Agent.step` from Python (+ `sonarq.coarse_code`)",
     "agent_rust": "`Agent::step` in Rust (+ coarse coding; `examples/agent_throughput`)",
     "cartpole": "CartPole-v1 `.unwrapped` `step`",
+    "irsimx1": "irsim-x C++ batch B = 1 (`batch_size`, 8-beam lidar; 1 OpenMP thread)",
+    "irsimx64": "irsim-x C++ batch B = 64 (env-steps/s; 1 OpenMP thread)",
+    "irsimx1024": "irsim-x C++ batch B = 1024 (env-steps/s; 1 OpenMP thread)",
+    "irsimx64_omp2": "irsim-x C++ batch B = 64 (env-steps/s; 2 OpenMP threads, wall clock)",
     "vec1": "`sonarq.VecEnv` n = 1 (`corridor.toml`, defaults; env-steps/s, wall clock)",
     "vec64": "`sonarq.VecEnv` n = 64 (env-steps/s, wall clock)",
     "vec1024": "`sonarq.VecEnv` n = 1024 (env-steps/s, wall clock)",
 }
-# IR-SIM's fixed command: v = 0.2 m/s, w = 1 rad/s, a circle of radius 0.2 m clear of the walls.
-IRSIM_COMMAND = [0.2, 1.0]
-
-
-def corridor_segments() -> list[tuple[tuple[float, float], tuple[float, float]]]:
-    """The corridor's outline as 20 wall segments: both sides' offset polylines and the end caps."""
-    c = np.array(CENTRELINE, dtype=float)
-    d = np.diff(c, axis=0)
-    d /= np.linalg.norm(d, axis=1, keepdims=True)
-    n = np.stack([-d[:, 1], d[:, 0]], axis=1)  # left normals of the legs
-    # At a right-angle bend the offset corner is the centre point plus the sum of both normals.
-    offsets = np.concatenate([n[:1], n[:-1] + n[1:], n[-1:]])
-    left = c + HALF_WIDTH_M * offsets
-    right = c - HALF_WIDTH_M * offsets
-    outline = [tuple(p) for p in np.concatenate([left, right[::-1]]).round(6).tolist()]
-    return [(outline[i], outline[(i + 1) % len(outline)]) for i in range(len(outline))]
+IRSIM_COMMAND = list(COMMAND)
 
 
 def write_worlds(folder: Path) -> tuple[Path, Path]:
     """The corridor as a sonarq TOML world and an IR-SIM YAML world; their paths."""
     segments = corridor_segments()
-    assert len(segments) == 20, len(segments)
     toml = [
         'name = "compare corridor (20 walls)"',
         "[start]",
@@ -110,34 +102,8 @@ def write_worlds(folder: Path) -> tuple[Path, Path]:
         toml += ["[[wall]]", f"points = [[{a[0]}, {a[1]}], [{b[0]}, {b[1]}]]", "closed = false"]
     toml_path = folder / "corridor20.toml"
     toml_path.write_text("\n".join(toml) + "\n")
-    yaml = f"""world:
-  width: {WORLD_SIZE[0]}
-  height: {WORLD_SIZE[1]}
-  step_time: 0.1
-  sample_time: 0.1
-  collision_mode: 'stop'
-  control_mode: 'auto'
-robot:
-  - kinematics: {{name: 'diff'}}
-    shape: {{name: 'circle', radius: {ROBOT_RADIUS_M}}}
-    state: [{START[0]}, {START[1]}, {START[2]}]
-    goal: [25, 17, 0]
-    vel_min: [-2, -2]
-    vel_max: [2, 2]
-    sensors:
-      - type: 'lidar2d'
-        range_min: 0
-        range_max: {MAX_RANGE_M}
-        angle_range: {np.pi}
-        number: 8
-        noise: False
-obstacle:
-"""
-    for a, b in segments:
-        yaml += f"  - shape: {{name: 'linestring', vertices: [[{a[0]}, {a[1]}], [{b[0]}, {b[1]}]]}}\n"
-        yaml += "    state: [0, 0, 0]\n"
     yaml_path = folder / "corridor20.yaml"
-    yaml_path.write_text(yaml)
+    yaml_path.write_text(irsim_yaml())
     return toml_path, yaml_path
 
 
@@ -287,6 +253,42 @@ def vec_step(envs: int, steps: int) -> Callable[[], int]:
     return run
 
 
+def irsimx(threads: int, batches: list[int]) -> dict | None:
+    """``benches/irsimx_batch.py`` in irsim-x's venv (None without it): its JSON."""
+    if not IRSIMX_PYTHON.exists():
+        return None
+    args = ["--threads", str(threads), "--repeats", str(REPEATS), "--batch", *map(str, batches)]
+    script = str(ROOT / "benches/irsimx_batch.py")
+    out = subprocess.run([str(IRSIMX_PYTHON), script, *args], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def irsimx_rows() -> tuple[dict[str, tuple[str, list[float]]], list[str], str]:
+    """irsim-x's rows (1 thread: thread CPU time; 2 threads: wall clock), notes, and its version.
+
+    Without its venv, one row: the stored B = 64 figure, labelled as such.
+    """
+    one = irsimx(1, [1, 64, 1024])
+    if one is None:
+        label = "irsim-x C++ batch B = 64: stored figure (issue 17; 1 thread, machine unknown), not measured"
+        note = f"irsim-x was not measured: no {IRSIMX_PYTHON} (`make bench-compare` creates it)."
+        return {"irsimx64": (label, [IRSIMX_STORED_B64])}, [note], "not installed"
+    two = irsimx(2, [64])
+    assert two is not None
+    rows = {f"irsimx{r['batch']}": (LABELS[f"irsimx{r['batch']}"], r["cpu_steps_per_s"]) for r in one["rows"]}
+    rows["irsimx64_omp2"] = (LABELS["irsimx64_omp2"], two["rows"][0]["wall_steps_per_s"])
+    walls = ", ".join(
+        f"B = {r['batch']}: {statistics.median(r['wall_steps_per_s']):,.0f}" for r in one["rows"]
+    )
+    hits = ", ".join(f"{r['beams_hitting_a_wall']:.0%}" for r in one["rows"])
+    notes = [
+        f"irsim-x at 1 thread by the wall clock (the CPU-time rows' check): {walls} env-steps/s. "
+        f"Its scans matched a NumPy ray cast on the 20 walls to {one['scan_error_m']:.1e} m; "
+        f"beams hitting a wall while timed (B = 1, 64, 1024): {hits}.",
+    ]
+    return rows, notes, one["irsim_x"]
+
+
 def machine() -> dict[str, str]:
     cpu = platform.processor() or platform.machine()
     try:
@@ -333,24 +335,35 @@ def main() -> None:
             ("agent_py", lambda: rate(agent_loop(sonarq.Agent(n_clusters=30), sonarq.coarse_code, 100_000))),
             ("agent_rust", rust_agent),
             ("cartpole", lambda: rate(cartpole())),
+        ]
+        batches: list[tuple[str, Callable[[], list[float]]]] = [
             ("vec1", lambda: rate(vec_step(1, 20_000), wall)),
             ("vec64", lambda: rate(vec_step(64, 1_000), wall)),
             ("vec1024", lambda: rate(vec_step(1024, 100), wall)),
         ]
         rows: dict[str, tuple[str, list[float]]] = {}
-        for key, measure in plan:
-            label = LABELS[key]
-            rates = measure()
+
+        def record(key: str, label: str, rates: list[float]) -> None:
             rows[key] = (label, rates)
             print(f"{label}: median {statistics.median(rates):,.0f} steps/s", flush=True)
+
+        for key, measure in plan:
+            record(key, LABELS[key], measure())
+        irsimx_measured, notes, info["irsim-x"] = irsimx_rows()
+        for key, (label, rates) in irsimx_measured.items():
+            record(key, label, rates)
+        for key, measure in batches:
+            record(key, LABELS[key], measure())
     info["load average at end (1, 5, 15 min)"] = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    write_results(info, rows, worst)
+    write_results(info, rows, worst, notes)
 
 
-def write_results(info: dict[str, str], rows: dict[str, tuple[str, list[float]]], worst: float) -> None:
+def write_results(
+    info: dict[str, str], rows: dict[str, tuple[str, list[float]]], worst: float, notes: list[str]
+) -> None:
     med = {k: statistics.median(r) for k, (_, r) in rows.items()}
     lines = [
-        "# sonarq against IR-SIM and NumPy",
+        "# sonarq against IR-SIM, irsim-x and NumPy",
         "",
         "Written by `make bench-compare` (`benches/compare.py`); one run, every figure the median of "
         f"{REPEATS} repetitions. Single-threaded rows are timed by the thread's CPU time, `VecEnv` by "
@@ -367,8 +380,10 @@ def write_results(info: dict[str, str], rows: dict[str, tuple[str, list[float]]]
     for key, (label, rates) in rows.items():
         vs_irsim = f"{med[key] / med['irsim']:,.0f}x" if key.startswith(("env", "train")) else ""
         vs_numpy = f"{med[key] / med['numpy']:,.0f}x" if key.startswith("agent") else ""
-        spread = f"{min(rates):,.0f} to {max(rates):,.0f}"
+        measured = info["irsim-x"] != "not installed" or not key.startswith("irsimx")
+        spread = f"{min(rates):,.0f} to {max(rates):,.0f}" if measured else "stored"
         lines.append(f"| {label} | {med[key]:,.0f} | {spread} | {vs_irsim} | {vs_numpy} |")
+    lines += ["", *notes]
     targets = [
         ("`Env.step` from Python ≥ 100x IR-SIM", med["env"] / med["irsim"], 100, "x"),
         ("`Env.step` from Python, defaults ≥ 1x CartPole-v1", med["env_default"] / med["cartpole"], 1, "x"),
@@ -376,6 +391,14 @@ def write_results(info: dict[str, str], rows: dict[str, tuple[str, list[float]]]
         ("agent update (Rust) ≥ 100x NumPy", med["agent_rust"] / med["numpy"], 100, "x"),
         ("train loop, default cones, one core ≥ 150k steps/s", med["train_default"], 150_000, " steps/s"),
         ("`VecEnv` n = 64 ≥ 640k env-steps/s on 2 cores", med["vec64"], 640_000, " steps/s"),
+        (
+            "`VecEnv` n = 64 ≥ 2x irsim-x batch B = 64 (1 thread"
+            + ("" if info["irsim-x"] != "not installed" else "; stored figure, machine unknown")
+            + ")",
+            med["vec64"] / med["irsimx64"],
+            2,
+            "x",
+        ),
     ]
     lines += ["", "| target | measured | met |", "|---|---:|---|"]
     for name, value, goal, unit in targets:
