@@ -238,7 +238,12 @@ def cartpole(n: int = 30_000) -> Callable[[], int]:
     return run
 
 
-def vec_step(envs: int, steps: int) -> Callable[[], int]:
+def vec_step(envs: int, steps: int, cores: list[float]) -> Callable[[], int]:
+    """``VecEnv.step`` at ``envs``; each run appends the cores it kept busy to ``cores``.
+
+    Cores busy = the process's CPU time over the wall clock: 2 on 2 idle cores, about 1 when
+    another process holds one of them (then the wall-clock rate says little about rayon's split).
+    """
     vec = sonarq.VecEnv(str(ROOT / "worlds/corridor.toml"), envs, seed=0)
     vec.reset()
     actions = np.random.default_rng(0).integers(0, 3, (steps, envs))
@@ -246,8 +251,10 @@ def vec_step(envs: int, steps: int) -> Callable[[], int]:
         vec.step(a)
 
     def run() -> int:
+        cpu, wall = time.process_time(), time.perf_counter()
         for a in actions:
             vec.step(a)
+        cores.append((time.process_time() - cpu) / (time.perf_counter() - wall))
         return envs * steps
 
     return run
@@ -336,10 +343,11 @@ def main() -> None:
             ("agent_rust", rust_agent),
             ("cartpole", lambda: rate(cartpole())),
         ]
+        cores: dict[int, list[float]] = {1: [], 64: [], 1024: []}
         batches: list[tuple[str, Callable[[], list[float]]]] = [
-            ("vec1", lambda: rate(vec_step(1, 20_000), wall)),
-            ("vec64", lambda: rate(vec_step(64, 1_000), wall)),
-            ("vec1024", lambda: rate(vec_step(1024, 100), wall)),
+            ("vec1", lambda: rate(vec_step(1, 20_000, cores[1]), wall)),
+            ("vec64", lambda: rate(vec_step(64, 1_000, cores[64]), wall)),
+            ("vec1024", lambda: rate(vec_step(1024, 100, cores[1024]), wall)),
         ]
         rows: dict[str, tuple[str, list[float]]] = {}
 
@@ -354,6 +362,10 @@ def main() -> None:
             record(key, label, rates)
         for key, measure in batches:
             record(key, LABELS[key], measure())
+        busy = ", ".join(f"n = {n}: {statistics.median(c):.2f}" for n, c in cores.items())
+        notes.append(
+            f"`VecEnv`'s process kept this many of the {os.cpu_count()} cores busy (median): {busy}."
+        )
     info["load average at end (1, 5, 15 min)"] = ", ".join(f"{v:.2f}" for v in os.getloadavg())
     write_results(info, rows, worst, notes)
 
