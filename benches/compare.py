@@ -24,10 +24,11 @@ a sonarq TOML world (20 walls, the `disc` robot with 8 single-ray sonars). Measu
   Without that venv irsim-x is not measured: its stored figure (637k env-steps/s, from issue 17,
   on a machine not recorded) stands in, labelled as stored.
 
-Single-threaded rates are timed by the calling thread's CPU time (``time.thread_time``;
-``sonarq.train`` runs on the calling thread with the GIL released), so that other load on a
-shared machine inflates them less; ``VecEnv`` runs on rayon's threads and is timed by the wall
-clock. The medians, the ratios and the machine go to ``benches/RESULTS.md``.
+Single-threaded rates are timed by the calling thread's CPU time (``time.thread_time``), so
+that other load on a shared machine inflates them less; ``sonarq.train`` runs its one loop on a
+worker thread while the caller polls for Ctrl-C every 50 ms, so it is timed by the process's CPU
+time (``time.process_time``: that thread plus the polls); ``VecEnv`` runs on rayon's threads and
+is timed by the wall clock. The medians, the ratios and the machine go to ``benches/RESULTS.md``.
 
 Run: ``make bench-compare`` (creates ``.venv-compare`` with ir-sim, numpy and gymnasium and
 ``.venv-compare-x`` with irsim-x, builds the release wheel and ``examples/agent_throughput``).
@@ -331,13 +332,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         toml_path, yaml_path = write_worlds(Path(tmp))
         disc = {"robot": "disc", "sonar_rays": 1}
-        wall = time.perf_counter
+        wall, process = time.perf_counter, time.process_time
         plan: list[tuple[str, Callable[[], list[float]]]] = [
             ("irsim", lambda: rate(irsim_step(yaml_path))),
             ("env", lambda: rate(sonarq_env_step(str(toml_path), **disc))),
             ("env_default", lambda: rate(sonarq_env_step(corridor))),
-            ("train_disc", lambda: rate(sonarq_train(str(toml_path), 300_000, **disc))),
-            ("train_default", lambda: rate(sonarq_train(corridor, 200_000))),
+            ("train_disc", lambda: rate(sonarq_train(str(toml_path), 300_000, **disc), process)),
+            ("train_default", lambda: rate(sonarq_train(corridor, 200_000), process)),
             ("numpy", lambda: rate(agent_loop(NumpyAgent.random(), coarse_code, 20_000))),
             ("agent_py", lambda: rate(agent_loop(sonarq.Agent(n_clusters=30), sonarq.coarse_code, 100_000))),
             ("agent_rust", rust_agent),
@@ -378,7 +379,8 @@ def write_results(
         "# sonarq against IR-SIM, irsim-x and NumPy",
         "",
         "Written by `make bench-compare` (`benches/compare.py`); one run, every figure the median of "
-        f"{REPEATS} repetitions. Single-threaded rows are timed by the thread's CPU time, `VecEnv` by "
+        f"{REPEATS} repetitions. Single-threaded rows are timed by the thread's CPU time (`sonarq.train`, "
+        "whose loop runs on a worker thread, by the process's), `VecEnv` and irsim-x on 2 threads by "
         "the wall clock. The corridor: 20 walls, 1.5 m wide, a 9-leg staircase (see the script). "
         f"The NumPy step was checked against `sonarq.Agent` first (max abs diff {worst:.1e}).",
         "",
