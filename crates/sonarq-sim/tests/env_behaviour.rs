@@ -147,6 +147,22 @@ fn custom_action_sets_are_executed_as_configured() {
 }
 
 #[test]
+fn a_zero_length_action_waits_in_place() {
+    let world = common::room(6.0, 6.0, Some(Pose::new(3.0, 3.0, 0.5)));
+    let config = EnvConfig { actions: vec![Action::new(0.0, 0.0), Action::new(0.0, 0.1)], ..disc_config() };
+    let mut env = Env::new(world, config, 0).expect("a wait action is a valid action");
+    let (start, readings) = (env.pose(), env.readings().to_vec());
+    for _ in 0..100 {
+        let o = env.step(0).expect("waiting in free space never fails");
+        assert_eq!((o.reward, o.distance_m, o.failure, o.bumped), (0.0, 0.0, false, false));
+    }
+    assert_eq!(env.pose(), start, "the robot has not moved");
+    assert_eq!(env.readings(), &readings[..], "nor have its readings");
+    let o = env.step(1).expect("and it can drive on");
+    assert!((o.distance_m - 0.1).abs() < 1e-12);
+}
+
+#[test]
 fn set_pose_rejects_overlaps_and_non_finite_poses() {
     let world = common::room(4.0, 3.0, Some(Pose::new(1.0, 1.5, 0.0)));
     let mut env = Env::new(world, EnvConfig::default(), 0).expect("env");
