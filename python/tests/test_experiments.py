@@ -68,12 +68,41 @@ def test_ray_without_ray_installed_is_a_clear_error(tmp_path: Path) -> None:
     assert 'pip install "sonarq[sweep]"' in done.stderr, done.stderr
 
 
-def test_dqn_baseline_without_sb3_says_so_and_succeeds(tmp_path: Path) -> None:
+def test_sb3_baselines_without_sb3_says_so_and_succeeds(tmp_path: Path) -> None:
     if importlib.util.find_spec("stable_baselines3") is not None:
-        pytest.skip("Stable-Baselines3 is installed; the DQN run is too slow for the suite")
-    done = run("dqn_baseline.py", "--out", str(tmp_path))
+        pytest.skip("Stable-Baselines3 is installed; the DQN and PPO runs are too slow for the suite")
+    done = run("sb3_baselines.py", "--out", str(tmp_path))
     assert done.returncode == 0, done.stderr
-    assert 'pip install "sonarq[dqn]"' in done.stderr, done.stderr
+    assert 'pip install "sonarq[sb3]"' in done.stderr, done.stderr
+    assert not list(tmp_path.iterdir()), "nothing is written when SB3 is missing"
+
+
+def test_results_page_keeps_the_sb3_table_only_when_its_outputs_exist(tmp_path: Path) -> None:
+    import sb3_baselines as sb3
+
+    assert sb3.results_section(tmp_path, "results") == ""
+    groups = []
+    for learner, fail, cpu in [("kohonen", 9.0, 0.1), ("dqn", 1.0, 30.0), ("ppo", 9.5, 40.0)]:
+        rows = [
+            {
+                "seed": s,
+                "train_steps": 100,
+                "train_cpu_s": cpu + s,
+                "eval": {"failures_per_100m": fail + 0.1 * s, "coverage": 0.5 - 0.1 * s},
+            }
+            for s in range(2)
+        ]
+        groups.append({"world": "corridor", "learner": learner, **sb3.aggregate(rows)})
+    assert groups[1]["failures_per_100m"][2] == 1.1 and groups[1]["coverage"][2] == 0.4
+    (tmp_path / "sb3_baselines.md").write_text(sb3.table(groups, 50))
+    common.write_json(
+        tmp_path / "sb3_baselines.json", {"eval_steps": 50, "coverage_cell_m": 0.5, "groups": groups}
+    )
+    text = sb3.results_section(tmp_path, "results")
+    assert "| corridor | DQN (SB3 defaults, MLP) | 100 |" in text
+    assert "DQN 1.05 ± " in text and "it fails **less** than the Kohonen agent" in text
+    assert "PPO 9.55 ± " in text and "the failure intervals overlap" in text
+    assert "(results/sb3_baselines.json)" in text and text.endswith("\n\n")
 
 
 def test_steps_to_criterion_needs_the_whole_span() -> None:
