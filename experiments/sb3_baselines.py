@@ -29,7 +29,18 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from common import Budget, RunSpec, fmt, markdown_table, mean_ci, parser, run_all, runs_dir, write_json
+from common import (
+    CIRCLING_COVERAGE,
+    Budget,
+    RunSpec,
+    fmt,
+    markdown_table,
+    mean_ci,
+    parser,
+    run_all,
+    runs_dir,
+    write_json,
+)
 
 WORLDS = ["corridor", "office", "pillar_hall"]
 LEARNERS = ["kohonen", "dqn", "ppo"]
@@ -151,6 +162,7 @@ def aggregate(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "train_steps": rows[0]["train_steps"],
         "failures_per_100m": [*mean_ci(fail), max(fail)],
         "coverage": [*mean_ci(cov), min(cov)],
+        "circling_seeds": sum(c < CIRCLING_COVERAGE for c in cov),
         "train_cpu_s": [*mean_ci(cpu), max(cpu)],
     }
 
@@ -169,6 +181,7 @@ def table(groups: list[dict[str, Any]], eval_steps: int) -> str:
             cell(g["train_cpu_s"], 2),
             cell(g["failures_per_100m"], 2),
             cell(g["coverage"], 2),
+            f"{g['circling_seeds']}/{len(g['seeds'])}",
         ]
         for g in groups
     ]
@@ -179,15 +192,17 @@ def table(groups: list[dict[str, Any]], eval_steps: int) -> str:
         "training CPU s (slowest)",
         f"failures/100 m, greedy {eval_steps:,} steps (worst)",
         "coverage (worst)",
+        f"circling seeds (coverage < {CIRCLING_COVERAGE})",
     ]
     return markdown_table(header, rows)
 
 
 def _compare(kohonen: dict[str, Any], other: dict[str, Any]) -> str:
     k, o = kohonen["failures_per_100m"], other["failures_per_100m"]
+    worst = f"worst seed {fmt(o[2])} vs {fmt(k[2])}"
     if abs(k[0] - o[0]) <= k[1] + o[1]:
-        return "the failure intervals overlap"
-    return "it fails **less** than the Kohonen agent" if o[0] < k[0] else "it fails more"
+        return f"the failure intervals overlap; {worst}"
+    return f"it fails **less** than the Kohonen agent; {worst}" if o[0] < k[0] else f"it fails more; {worst}"
 
 
 def results_section(out: Path, rel: str) -> str:
@@ -209,11 +224,13 @@ def results_section(out: Path, rel: str) -> str:
             parts.append(
                 f"{name.upper()} {fmt(g['failures_per_100m'][0])} ± {fmt(g['failures_per_100m'][1])} "
                 f"failures/100 m ({_compare(k, g)}), coverage {fmt(g['coverage'][0])}, "
-                f"{ratio:,.0f}× its training CPU"
+                f"{g['circling_seeds']}/{n} circling, {ratio:,.0f}× its training CPU"
             )
         lines.append(
             f"- `{w}`: Kohonen agent {fmt(k['failures_per_100m'][0])} ± {fmt(k['failures_per_100m'][1])} "
-            f"failures/100 m, coverage {fmt(k['coverage'][0])}; " + "; ".join(parts) + "."
+            f"failures/100 m, coverage {fmt(k['coverage'][0])}, {k['circling_seeds']}/{n} circling; "
+            + "; ".join(parts)
+            + "."
         )
     return (
         f"""## 5. Deep-RL baselines: Stable-Baselines3 DQN and PPO (optional, not in CI)
@@ -227,14 +244,31 @@ loop (the same loop for all three). Cells are the mean ± the 95 % half-width ov
 seed in brackets (highest failure rate, lowest coverage, slowest training). Coverage is the
 fraction of sonarq's free {data["coverage_cell_m"]} m cells that the robot's position entered
 during the evaluation; training CPU is the process CPU time of the training call (one PyTorch
-thread). The budget is a fifth of §2's and nothing was tuned. Outputs:
+thread). Nothing was tuned. Outputs:
 [sb3_baselines.json]({rel}/sb3_baselines.json).
 
 {(out / "sb3_baselines.md").read_text()}
 """
         + "\n".join(lines)
         + "\n\n"
+        + SB3_READING
+        + "\n"
     )
+
+
+SB3_READING = f"""How to read this (true whatever the numbers above):
+
+- Each evaluation is one greedy run per seed (0.10 m a step): one failure in 5 000 steps is about
+  0.2 per 100 m, and a mean over a few seeds with one bad seed has a wide interval, so read
+  the worst seed beside it.
+- The −1-only reward does not punish circling: a failure rate near 0 with a coverage under
+  {CIRCLING_COVERAGE} is circling on the spot or in a small loop, not wandering (the whole corridor
+  loop is about 0.9).
+- The CPU ratio is what the same number of steps costs: PyTorch gradient updates at Python speed
+  against the Rust loop. It says nothing about which learner needs fewer steps.
+- One small budget, SB3's defaults and sonarq's defaults, untuned; other budgets, worlds or
+  tunings may order the learners differently.
+"""
 
 
 def main() -> None:

@@ -94,12 +94,13 @@ def test_results_page_keeps_the_sb3_table_only_when_its_outputs_exist(tmp_path: 
         ]
         groups.append({"world": "corridor", "learner": learner, **sb3.aggregate(rows)})
     assert groups[1]["failures_per_100m"][2] == 1.1 and groups[1]["coverage"][2] == 0.4
+    assert groups[1]["circling_seeds"] == 0
     (tmp_path / "sb3_baselines.md").write_text(sb3.table(groups, 50))
     common.write_json(
         tmp_path / "sb3_baselines.json", {"eval_steps": 50, "coverage_cell_m": 0.5, "groups": groups}
     )
     text = sb3.results_section(tmp_path, "results")
-    assert "| corridor | DQN (SB3 defaults, MLP) | 100 |" in text
+    assert "| corridor | DQN (SB3 defaults, MLP) | 100 |" in text and "| 0/2 |" in text
     assert "DQN 1.05 ± " in text and "it fails **less** than the Kohonen agent" in text
     assert "PPO 9.55 ± " in text and "the failure intervals overlap" in text
     assert "(results/sb3_baselines.json)" in text and text.endswith("\n\n")
