@@ -1,6 +1,7 @@
 //! Map building in a run (`[map] enabled`, `train --map`): `sonarq-map`'s [`Mapper`] fed from
-//! the simulator after every policy step and recovery, and scored against the world's true
-//! geometry.
+//! the simulator after a policy step or recovery that moved the robot `map.linear_update_m` or
+//! turned it `map.angular_update_deg` since the last update, and after every placement; scored
+//! against the world's true geometry.
 //!
 //! The mapper sees what the agent sensed: [`Env::readings`] (noise and dropouts included; a
 //! reading at the sonar's maximum range is "no echo") from the sonar ring of [`sonar_beams`],
@@ -74,8 +75,8 @@ pub struct MapSummary {
     pub width_cells: usize,
     /// Cells along y.
     pub height_cells: usize,
-    /// Sets of readings added (one per policy step and recovery in the mapped world, and one
-    /// per placement there).
+    /// Sets of readings added (after each policy step or recovery in the mapped world that moved
+    /// the robot far enough since the last, and one per placement there).
     pub updates: u64,
     /// Whether the map was built at dead-reckoned poses (`map.odometry` not all zero) rather
     /// than the true ones.
@@ -134,10 +135,8 @@ struct Building {
     beams: Vec<SonarBeam>,
     /// Dead reckoning and its random stream, when the odometry noise is not zero.
     odometry: Option<(Odometry, ChaCha8Rng)>,
-    /// The pose of the last update (as mapped) and the motion that triggers the next:
-    /// `map.linear_update_m`, and `map.angular_update_deg` in radians.
+    /// The pose of the last update (as mapped).
     last_update: [f64; 3],
-    update_after: (f64, f64),
 }
 
 impl Building {
@@ -150,11 +149,16 @@ impl Building {
         }
     }
 
-    /// Whether the robot at `pose` has moved or turned enough since the last update.
+    /// Whether the robot at `pose` has moved `map.linear_update_m` or turned
+    /// `map.angular_update_deg` since the last update.
     fn due(&self, pose: [f64; 3]) -> bool {
         let [x, y, theta] = self.last_update;
+        let config = self.mapper.config();
+        // (atan2, not `sonarq_sim::wrap_angle`: two 30° turns land exactly on 60°, where the two
+        // differ by an ulp: the default corridor run would make 34,428 updates, not 35,571.)
         let turned = (pose[2] - theta).sin().atan2((pose[2] - theta).cos()).abs();
-        (pose[0] - x).hypot(pose[1] - y) >= self.update_after.0 || turned >= self.update_after.1
+        (pose[0] - x).hypot(pose[1] - y) >= config.linear_update_m
+            || turned >= config.angular_update_deg.to_radians()
     }
 
     /// Adds the readings `env` sensed at `pose` (as mapped).
@@ -184,7 +188,6 @@ impl RunMap {
             beams: sonar_beams(env),
             odometry,
             last_update: pose_array(env.pose()),
-            update_after: (config.map.linear_update_m, config.map.angular_update_deg.to_radians()),
         };
         let mut map = Self(Some(building));
         map.placed(0, env)?;
