@@ -215,6 +215,20 @@ pub enum SimError {
         /// The clearance that was required, in metres.
         clearance_m: f64,
     },
+
+    /// The goal task could not give a goal: none far enough is reachable, or a named point
+    /// cannot be reached from where the robot is.
+    #[error("world {world:?}: no goal can be given from ({x}, {y}): {reason}")]
+    NoGoal {
+        /// The world's name.
+        world: String,
+        /// Where the robot was, metres.
+        x: f64,
+        /// Where the robot was, metres.
+        y: f64,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// What leaks in a [`SimError::NotClosed`] world.

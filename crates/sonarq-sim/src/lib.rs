@@ -8,6 +8,7 @@ pub mod error;
 pub mod escape;
 pub mod formats;
 pub mod generate;
+pub mod goal;
 pub mod metrics;
 pub mod motion;
 pub mod pose;
