@@ -9,7 +9,8 @@
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
 //! - [`map`] (`sonarq-map`): the sonar occupancy-grid mapper, its files and metrics;
 //! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
-//!   stuck or unreliable), [`run`] (the training/evaluation
+//!   stuck or unreliable), [`goal`] (goal seeking in a run: `task`, `[goal]`, arbitration, the
+//!   loop's goal hook), [`run`] (the training/evaluation
 //!   loop) and [`outcome`] (what it produces), [`reward`] (reward terms beyond the paper's),
 //!   [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`] (one
 //!   whole run), [`worlds`] (shipped worlds and loading a world argument), [`mapping`] (map
@@ -22,6 +23,7 @@
 pub mod behaviour;
 pub mod config;
 pub mod error;
+pub mod goal;
 pub mod job;
 pub mod mapping;
 pub mod outcome;

@@ -6,6 +6,7 @@ use serde::Serialize;
 use sonarq_learn::Agent;
 use sonarq_record::RecordStats;
 use sonarq_sim::MetricsSummary;
+use sonarq_sim::goal::GoalSummary;
 
 use crate::mapping::{MapOutcome, MapWindow};
 
@@ -85,6 +86,8 @@ pub struct RunOutcome<L = Agent> {
     pub record_stats: Option<RecordStats>,
     /// The map of the first world and its figures, if `map.enabled`.
     pub map: Option<MapOutcome>,
+    /// The goal task's figures over every world, if `task = "goal"`.
+    pub goal: Option<GoalSummary>,
 }
 
 impl<L> RunOutcome<L> {
@@ -103,6 +106,7 @@ impl<L> RunOutcome<L> {
             interrupted: self.interrupted,
             record_stats: self.record_stats,
             map: self.map,
+            goal: self.goal,
         }
     }
 }

@@ -10,6 +10,7 @@ use sonarq_io::write_atomic;
 use sonarq_learn::{Learner, LearnerKind};
 use sonarq_record::{LearningPoint, RecordStats, TrajectoryPlot, plot_learning, plot_trajectory};
 use sonarq_sim::MetricsSummary;
+use sonarq_sim::goal::GoalSummary;
 
 use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
@@ -95,6 +96,11 @@ pub struct Summary {
     /// The map of the first world and its figures, if `map.enabled` (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub map: Option<MapSummary>,
+    /// The task: `wander` or `goal`.
+    pub task: &'static str,
+    /// The goal task's figures over every world, if `task = "goal"` (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal: Option<GoalSummary>,
 }
 
 /// One world's part of a run.
@@ -157,6 +163,8 @@ impl Summary {
                 })
                 .collect(),
             map: outcome.map.as_ref().map(|m| m.summary.clone()),
+            task: config.task.name(),
+            goal: outcome.goal,
         }
     }
 

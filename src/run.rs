@@ -7,11 +7,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
-use sonarq_learn::{CoarseCoder, Learner, RangeFilter};
+use sonarq_learn::{CoarseCoder, Decision, Learner, RangeFilter};
 use sonarq_sim::{ChaCha8Rng, Env, World, env_rng};
 
 use crate::config::ValidConfig;
 use crate::error::{Error, Result};
+use crate::goal::{GoalHook, GoalStep};
 use crate::mapping::RunMap;
 pub use crate::outcome::{Progress, RunOutcome, WindowRow};
 use crate::step_log::StepLog;
@@ -46,6 +47,10 @@ pub fn sim_rng(seed: u64, index: usize) -> ChaCha8Rng {
 /// topics live and paces its steps to `live.rate` ([`sonarq_record::live`]); `map.enabled` maps the
 /// first world ([`crate::mapping`]); `stop` is polled every step (Ctrl-C); `progress` is called
 /// after every window, and first with the live view's URL ([`Progress::live_url`]).
+#[expect(
+    clippy::too_many_lines,
+    reason = "DESIGN.md's update order (act, learn, fail, recover, move on) reads best in one loop"
+)]
 pub fn run<L: Learner>(
     worlds: &[Arc<World>],
     config: &ValidConfig,
@@ -75,7 +80,11 @@ pub fn run<L: Learner>(
     }
     let mut tally = Tally::new(worlds, config);
     let mut map = RunMap::open(config, &envs[0])?;
-    let mut x = coder.code(filter.apply(envs[0].readings())?)?;
+    let mut goal = GoalHook::open(config, &envs)?;
+    let mut x = vec![0.0; config.n_inputs()];
+    code_input(&coder, &mut filter, goal.as_mut(), (0, &envs[0]), &mut x)?;
+    // Whether the goal-seeking rule acted last (arbitrated goal seeking).
+    let mut ruled = false;
     // The reward of the previous action, which `step` learns from (0 after a failure's update).
     let mut reward = 0.0;
     let started = Instant::now();
@@ -88,10 +97,7 @@ pub fn run<L: Learner>(
         if decay {
             agent.set_epsilon(config.agent.epsilon_at(step));
         }
-        let d = match mode {
-            Mode::Train => agent.step(&x, reward)?,
-            Mode::Eval => agent.act(&x)?,
-        };
+        let d = decide(&mut agent, mode, goal.as_mut(), (current, &envs[current]), &x, reward, &mut ruled)?;
         let env = &mut envs[current];
         let logged = log.before_step(step, current, env, stop);
         let outcome = env.step(d.action)?;
@@ -100,14 +106,25 @@ pub fn run<L: Learner>(
         if logged {
             log.after_step(step, env, &d, agent.q_row(d.cluster), &outcome, &x)?;
         }
+        let sought = match goal.as_mut() {
+            Some(g) => g.after_step(current, env, &outcome)?,
+            None => GoalStep::default(),
+        };
         reward = if outcome.failure {
             outcome.reward
         } else {
-            config.reward.of_step(d.action, env.readings(), config.env.danger_zone_m)
+            config.reward.of_step(d.action, env.readings(), config.env.danger_zone_m) + sought.reward
         };
-        coder.code_into(filter.apply(env.readings())?, &mut x)?;
+        code_input(&coder, &mut filter, goal.as_mut(), (current, env), &mut x)?;
         let mut reset = false;
+        if sought.terminal && !outcome.failure {
+            if mode == Mode::Train {
+                agent.fail(&x, reward)?;
+            }
+            reward = 0.0;
+        }
         if outcome.failure {
+            let failed_at = env.pose();
             if mode == Mode::Train {
                 agent.fail(&x, outcome.reward)?;
             }
@@ -115,7 +132,11 @@ pub fn run<L: Learner>(
             let recovery = env.recover()?;
             tally.record_recovery(&recovery, env.pose());
             map.observe(current, env)?;
-            code_afresh(&coder, &mut filter, env.readings(), &mut x)?;
+            if let Some(g) = goal.as_mut() {
+                g.after_recovery(current, failed_at, env)?;
+            }
+            filter.clear();
+            code_input(&coder, &mut filter, goal.as_mut(), (current, env), &mut x)?;
             if logged {
                 log.after_recovery(step, env, &outcome, &recovery)?;
             }
@@ -136,7 +157,11 @@ pub fn run<L: Learner>(
             // A new trial elsewhere: no reward carries over, and the filter's readings are of
             // another place.
             reward = 0.0;
-            code_afresh(&coder, &mut filter, envs[current].readings(), &mut x)?;
+            if let Some(g) = goal.as_mut() {
+                g.placed(current, &envs[current])?;
+            }
+            filter.clear();
+            code_input(&coder, &mut filter, goal.as_mut(), (current, &envs[current]), &mut x)?;
             map.placed(current, &envs[current])?;
         }
         if let Some(row) = tally.end_of_step(step, &map)? {
@@ -157,14 +182,52 @@ pub fn run<L: Learner>(
     let record_stats = log.finish()?;
     let mut outcome = tally.finish(agent, started.elapsed().as_secs_f64(), interrupted, record_stats);
     outcome.map = map.finish()?;
+    outcome.goal = goal.map(|g| g.summary());
     Ok(outcome)
 }
 
-/// Codes `readings` into `x` as the first of a new place: the robot was moved (a recovery, a
-/// restart, another world), so the filter forgets the readings it kept.
-fn code_afresh(coder: &CoarseCoder, filter: &mut RangeFilter, readings: &[f64], x: &mut [f64]) -> Result<()> {
-    filter.clear();
-    coder.code_into(filter.apply(readings)?, x)?;
+/// The decision of a step: the goal-seeking rule's action when it acts (arbitrated goal seeking;
+/// the avoider's trial ends where the rule takes over), else the learner's (`step` with the
+/// previous action's `reward` when training, `act` when evaluating). `ruled` says whether the
+/// rule acted last, and is updated.
+fn decide<L: Learner>(
+    agent: &mut L,
+    mode: Mode,
+    goal: Option<&mut GoalHook>,
+    (current, env): (usize, &Env),
+    x: &[f64],
+    reward: f64,
+    ruled: &mut bool,
+) -> Result<Decision> {
+    let rule = goal.and_then(|g| g.rule_action(current, env));
+    let was_ruled = std::mem::replace(ruled, rule.is_some());
+    Ok(match (rule, mode) {
+        (Some(action), _) => {
+            if !was_ruled && mode == Mode::Train {
+                agent.reset_traces();
+            }
+            Decision { action, ..agent.act(x)? }
+        }
+        (None, Mode::Train) => agent.step(x, if was_ruled { 0.0 } else { reward })?,
+        (None, Mode::Eval) => agent.act(x)?,
+    })
+}
+
+/// Codes the learner's input `x` for the robot of `env` in world `current`: its filtered
+/// readings, then the goal's code when the task codes it (after a move of the robot — a
+/// recovery, a restart, another world — the caller clears the filter first).
+fn code_input(
+    coder: &CoarseCoder,
+    filter: &mut RangeFilter,
+    goal: Option<&mut GoalHook>,
+    (current, env): (usize, &Env),
+    x: &mut [f64],
+) -> Result<()> {
+    let (ranges, rest) = x.split_at_mut(env.num_sonars().min(x.len()));
+    coder.code_into(filter.apply(env.readings())?, ranges)?;
+    if let Some(g) = goal {
+        g.code_into(current, env, rest)?;
+    }
     Ok(())
 }
 

@@ -155,8 +155,9 @@ impl Tally {
             wall_time_s,
             interrupted,
             record_stats,
-            // The loop adds its map, which the tally does not keep.
+            // The loop adds its map and goal figures, which the tally does not keep.
             map: None,
+            goal: None,
         }
     }
 }

@@ -142,8 +142,18 @@ impl ConfigLayers {
         Value::Object(self.table.clone())
     }
 
-    /// Deserialises the merged layers into a [`RunConfig`] (the default for every key not set).
+    /// Deserialises the merged layers into a [`RunConfig`] (the default for every key not set;
+    /// `agent.n_inputs`, when no layer set it, is what the robot and the task need,
+    /// [`RunConfig::n_inputs`]).
     pub fn build(&self) -> Result<RunConfig> {
+        let mut config = self.deserialize()?;
+        if !self.is_set("agent.n_inputs") {
+            config.agent.n_inputs = config.n_inputs();
+        }
+        Ok(config)
+    }
+
+    fn deserialize(&self) -> Result<RunConfig> {
         serde_path_to_error::deserialize(Value::Object(self.table.clone())).map_err(|e| {
             let key = e.path().to_string();
             let message = e.into_inner().to_string();

@@ -63,6 +63,7 @@ use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
+use crate::goal::{GoalRunConfig, TaskKind};
 use crate::reward::RewardConfig;
 
 pub use crate::error::KeyProblem;
@@ -107,6 +108,11 @@ pub struct RunConfig {
     /// The live view over the Foxglove WebSocket protocol (`train --live`), independent of the
     /// log: the first world's topics, paced to `live.rate`.
     pub live: LiveConfig,
+    /// The task: `wander` (the paper's, default) or `goal` (goal seeking, `[goal]`).
+    pub task: TaskKind,
+    /// Goal seeking: the task, the goal's code, the coordination and the reward (used when
+    /// `task = "goal"`).
+    pub goal: GoalRunConfig,
 }
 
 /// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
@@ -154,6 +160,8 @@ impl Default for RunConfig {
             worlds: WorldsConfig::default(),
             map: MapConfig::default(),
             live: LiveConfig::default(),
+            task: TaskKind::Wander,
+            goal: GoalRunConfig::default(),
         }
     }
 }
@@ -194,12 +202,21 @@ impl RunConfig {
         self.record.validate().map_err(|e| record_field("record", e))?;
         self.map.validate().map_err(map_field)?;
         self.live.validate().map_err(|e| record_field("live", e))?;
+        self.goal.validate()?;
+        self.goal.task.validate().map_err(|e| sim_field("goal.task", e))?;
+        self.goal.coding.validate().map_err(|e| learn_field("goal.coding", e))?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
-        if self.agent.n_inputs != sonars {
+        let inputs = self.n_inputs();
+        if self.agent.n_inputs != inputs {
+            let goal = if inputs == sonars {
+                String::new()
+            } else {
+                format!(" plus the goal's {}", inputs - sonars)
+            };
             return Err(Error::invalid(
                 "agent.n_inputs",
                 self.agent.n_inputs,
-                format!("must equal the robot's {sonars} sonars"),
+                format!("must equal the robot's {sonars} sonars{goal} ({inputs})"),
             ));
         }
         if self.agent.n_actions != actions {
@@ -210,6 +227,15 @@ impl RunConfig {
             ));
         }
         Ok(ValidConfig(self))
+    }
+}
+
+impl RunConfig {
+    /// The learner's input length the task needs: the robot's sonars, plus the goal's code when
+    /// `task = "goal"` codes it.
+    pub fn n_inputs(&self) -> usize {
+        let extra = if self.task == TaskKind::Goal { self.goal.extra_inputs() } else { 0 };
+        self.env.robot.sonars.len() + extra
     }
 }
 

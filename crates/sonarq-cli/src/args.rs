@@ -15,7 +15,7 @@ use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 12] = [
+pub const FLAG_KEYS: [(&str, &str); 14] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -28,6 +28,8 @@ pub const FLAG_KEYS: [(&str, &str); 12] = [
     ("--map", "map.enabled"),
     ("--live", "live.enabled"),
     ("--live-rate", "live.rate"),
+    ("--task", "task"),
+    ("--coordination", "goal.coordination"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
@@ -85,6 +87,25 @@ pub struct RunArgs {
                 demand, [grow] max_clusters, threshold) [default: kohonen]"
     )]
     pub learner: Option<String>,
+    /// The task, `task`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = ["wander", "goal"],
+        help = "Task (task): wander (the paper's obstacle avoidance) or goal (reach goal after goal, \
+                [goal] table; summary.json gains `goal`) [default: wander]"
+    )]
+    pub task: Option<String>,
+    /// How goal seeking is coordinated with avoidance, `goal.coordination`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = ["coded", "arbitrated"],
+        help = "Goal coordination (goal.coordination): coded (one learner over sonars + the goal's \
+                coarse code) or arbitrated (learned avoider near obstacles, turn-to-goal rule \
+                elsewhere) [default: coded]"
+    )]
+    pub coordination: Option<String>,
     /// Robot preset, `env.robot.preset`.
     #[arg(
         long,
@@ -189,6 +210,8 @@ impl RunArgs {
         push("--clusters", self.clusters.map(|x| json!(x)));
         push("--policy", self.policy.clone().map(Value::String));
         push("--learner", self.learner.clone().map(Value::String));
+        push("--task", self.task.clone().map(Value::String));
+        push("--coordination", self.coordination.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
         push("--map", self.map.then_some(Value::Bool(true)));

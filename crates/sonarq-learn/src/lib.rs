@@ -20,7 +20,8 @@
 //! - [`learner`]: the [`Learner`] trait, [`Decision`], [`FailureUpdate`], [`LearnerKind`];
 //! - [`td`] (the Q(λ) update every tabular learner shares), [`policy`] (greedy, ε-greedy,
 //!   softmax), [`qtable`], [`kohonen`] (the layer) and [`screen`] (the f32 pre-filter of its
-//!   winner search), [`coding`], [`range_filter`] (the min-of-last-k input filter), [`input`]
+//!   winner search), [`coding`], [`polar`] (the coarse code of a target's bearing and distance),
+//!   [`range_filter`] (the min-of-last-k input filter), [`input`]
 //!   (the input and reward checks);
 //! - [`config`] (parameters and validation), [`limits`] (the bound on every size that
 //!   allocates), `matrix` (private: matrices as rows, checked, stored flat), [`error`].
@@ -35,6 +36,7 @@ pub mod learner;
 pub mod learners;
 pub mod limits;
 mod matrix;
+pub mod polar;
 pub mod policy;
 pub mod qtable;
 pub mod range_filter;
@@ -56,5 +58,6 @@ pub use limits::{
     MAX_ACTIONS, MAX_CLUSTERS, MAX_FEATURES, MAX_GRID_CELLS, MAX_INPUTS, MAX_TABLE_BYTES, MAX_TILES,
     MAX_TILINGS,
 };
+pub use polar::{MAX_BEARING_UNITS, PolarCoder};
 pub use qtable::{QTable, TRACE_FLOOR};
 pub use range_filter::RangeFilter;

@@ -155,16 +155,47 @@ impl PathGrid {
 
     /// A* from cell `s` to cell `g` with the octile heuristic; the cells of the path.
     fn astar(&self, s: usize, g: usize) -> Option<Vec<usize>> {
-        let n = self.clear.len();
-        let mut cost = vec![f64::INFINITY; n];
-        let mut came = vec![usize::MAX; n];
-        let mut done = vec![false; n];
         let (gx, gy) = self.center(g);
         let h = |i: usize| {
             let (x, y) = self.center(i);
             let (dx, dy) = ((x - gx).abs(), (y - gy).abs());
             dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
         };
+        let (_, came) = self.search(s, Some(g), h);
+        if s != g && came[g] == usize::MAX {
+            return None;
+        }
+        let mut path = vec![g];
+        let mut c = g;
+        while c != s {
+            c = came[c];
+            path.push(c);
+        }
+        path.reverse();
+        Some(path)
+    }
+
+    /// The grid path distance (metres, 8-connected over clear cells) from every cell to the
+    /// clear cell nearest `to` (Dijkstra); infinite where no path leads. `None` when `to` has no
+    /// clear cell near it.
+    pub fn distance_field(&self, to: [f64; 2]) -> Option<Vec<f64>> {
+        let g = self.nearest_clear(to[0], to[1])?;
+        let (gx, gy) = self.center(g);
+        let (mut cost, _) = self.search(g, None, |_| 0.0);
+        let offset = (gx - to[0]).hypot(gy - to[1]);
+        for c in &mut cost {
+            *c += offset;
+        }
+        Some(cost)
+    }
+
+    /// Best-first search from `s` with heuristic `h` (A*; Dijkstra with `h = 0`), stopping at
+    /// `goal` when given: the cost of every settled cell and the cell each was reached from.
+    fn search(&self, s: usize, goal: Option<usize>, h: impl Fn(usize) -> f64) -> (Vec<f64>, Vec<usize>) {
+        let n = self.clear.len();
+        let mut cost = vec![f64::INFINITY; n];
+        let mut came = vec![usize::MAX; n];
+        let mut done = vec![false; n];
         let key = |f: f64| (f * COST_SCALE) as u64;
         let mut open: BinaryHeap<Entry> = BinaryHeap::new();
         cost[s] = 0.0;
@@ -173,15 +204,8 @@ impl PathGrid {
             if done[i] {
                 continue;
             }
-            if i == g {
-                let mut path = vec![g];
-                let mut c = g;
-                while c != s {
-                    c = came[c];
-                    path.push(c);
-                }
-                path.reverse();
-                return Some(path);
+            if Some(i) == goal {
+                break;
             }
             done[i] = true;
             for (j, step_m) in self.moves(i) {
@@ -193,7 +217,7 @@ impl PathGrid {
                 }
             }
         }
-        None
+        (cost, came)
     }
 
     /// The 8 neighbours of cell `i` on the grid, with the step length in metres.

@@ -59,6 +59,8 @@ pub struct GoalTask {
     next_point: usize,
     rng: ChaCha8Rng,
     active: Active,
+    /// The path distance field of the active goal, computed on first use.
+    field: Option<Vec<f64>>,
     stats: GoalStats,
 }
 
@@ -125,6 +127,7 @@ impl GoalTask {
             next_point: 0,
             rng,
             active: placeholder,
+            field: None,
             stats: GoalStats::default(),
         };
         task.give(pose)?;
@@ -157,6 +160,7 @@ impl GoalTask {
             reason: format!("goal ({}, {}) cannot be reached from there", position[0], position[1]),
         })?;
         self.active = Active { position, shortest_m, steps: 0, driven_m: 0.0, failures: 0 };
+        self.field = None;
         Ok(())
     }
 
@@ -208,9 +212,14 @@ impl GoalTask {
     }
 
     /// The robot was put at `pose` (not driven there): the goal is abandoned and the next one
-    /// given from `pose`.
-    pub fn placed(&mut self, pose: Pose) -> Result<FinishedGoal> {
-        self.finish(GoalEnd::Abandoned, pose)
+    /// given from `pose`. A goal no policy step was spent on is not counted (`None`): it is
+    /// given anew.
+    pub fn placed(&mut self, pose: Pose) -> Result<Option<FinishedGoal>> {
+        if self.active.steps == 0 {
+            self.give(pose)?;
+            return Ok(None);
+        }
+        self.finish(GoalEnd::Abandoned, pose).map(Some)
     }
 
     /// The goal as the robot at `pose` senses it (with the configured noise, drawn from the
@@ -218,6 +227,20 @@ impl GoalTask {
     pub fn sense(&mut self, pose: Pose) -> GoalReading {
         let sd = (self.config.distance_noise_m, self.config.bearing_noise_deg.to_radians());
         GoalReading::noisy(pose, self.active.position, sd, &mut self.rng)
+    }
+
+    /// The path distance (metres) from `pose` to the current goal over the clearance grid: the
+    /// grid distance of the clear cell nearest `pose` plus the straight piece to its centre (the
+    /// potential of progress shaping). `None` where no clear cell near `pose` leads to the goal.
+    pub fn path_distance_m(&mut self, pose: Pose) -> Option<f64> {
+        if self.field.is_none() {
+            self.field = self.grid.distance_field(self.active.position);
+        }
+        let field = self.field.as_ref()?;
+        let c = self.grid.nearest_clear(pose.x, pose.y)?;
+        let (cx, cy) = self.grid.center(c);
+        let d = field.get(c).copied()? + (cx - pose.x).hypot(cy - pose.y);
+        d.is_finite().then_some(d)
     }
 
     /// The current goal's position, metres.

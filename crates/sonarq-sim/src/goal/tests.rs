@@ -114,7 +114,12 @@ fn spl_on_a_hand_made_detour_is_shortest_over_driven() {
     let from = Pose::new(goal[0], goal[1] - 1.0, 0.0);
     let done = task.after_recovery(from, Pose::new(goal[0], goal[1] - 0.2, 0.0)).unwrap().expect("reached");
     assert!((done.driven_m - 0.8).abs() < 1e-9, "{done:?}");
-    let abandoned = task.placed(Pose::new(4.0, 2.0, 0.0)).unwrap();
+    assert!(
+        task.placed(Pose::new(4.0, 2.0, 0.0)).unwrap().is_none(),
+        "no step spent: given anew, not counted"
+    );
+    assert!(task.after_step(Pose::new(4.0, 2.0, 0.0), 0.1, false).unwrap().is_none());
+    let abandoned = task.placed(Pose::new(4.0, 2.0, 0.0)).unwrap().expect("a step was spent on it");
     assert_eq!(abandoned.end, GoalEnd::Abandoned);
     assert_eq!(task.stats().summary().goals_attempted, 3);
 }
@@ -137,7 +142,7 @@ fn drawn_goals_are_seeded_far_enough_and_reachable() {
             );
             assert!(w.point_clearance(g[0], g[1]) >= 0.25, "{g:?} keeps the clearance");
             assert!(task.goal_shortest_m() >= 3.0, "a path at least as long as the straight line");
-            task.placed(from).unwrap();
+            assert!(task.placed(from).unwrap().is_none(), "no step spent: a fresh draw");
         }
         goals
     };
