@@ -166,6 +166,78 @@ def table(summary: dict[str, Any]) -> str:
     return markdown_table(header, rows)
 
 
+def per_world_table(data: dict[str, Any]) -> str:
+    """Per unseen world: the mean over seeds of success rate / failures per goal / SPL."""
+    rows = []
+    for w in data["eval_worlds"]:
+        cells = [w]
+        for c in COORDINATIONS:
+            rs = [r for r in data["runs"] if r["coordination"] == c]
+            means = [sum(r["eval"][w][k] for r in rs) / len(rs) for k in GOAL_KEYS]
+            cells.append(" / ".join(fmt(m, 2) for m in means))
+        rows.append(cells)
+    return markdown_table(["world", *COORDINATIONS], rows)
+
+
+def results_section(out: Path, rel: str) -> str:
+    """RESULTS.md's section from OUT's ``goal_seeking.json`` (written by a run of this script), or
+    "" when there is none; never runs a learner. Every number is read from the file."""
+    del rel
+    path = out / "goal_seeking.json"
+    if not path.exists():
+        return ""
+    data = json.loads(path.read_text())
+    summ = data["summary"]
+    b = data["budget"]
+    seeds = b["seeds"]
+    better, worse = sorted(summ, key=lambda c: -summ[c]["success_rate"]["mean"])
+    sb, sw = summ[better], summ[worse]
+    on_target = ", ".join(f"{c} {summ[c]['on_target']}/{summ[c]['seeds']}" for c in summ)
+    met = any(summ[c]["on_target"] >= 9 for c in summ)
+    return f"""## 6. Goal seeking: coded goal inputs against an arbitrated avoider (issue 18)
+
+The paper closes with goal seeking "coordinated with the local obstacle avoidance task".
+`experiments/goal_seeking.py --budget full` (about a minute on 2 cores; `--budget tiny` is a
+smoke run; run by hand, `make_results.py` only copies its last table here) trains each
+coordination for {b["train_steps"]:,} steps with `train --task goal` over
+{", ".join(f"`{w}`" for w in data["train_worlds"])} in turn (drawn goals at least 2 m away,
+0.3 m radius, 600 steps a goal), seeds 0–{seeds - 1}, then evaluates the trained agent greedily
+(`eval --agent`, {b["eval_steps"]:,} steps each) on worlds it never saw:
+{", ".join(f"`{w}`" for w in data["eval_worlds"])}. Figures pool every goal of a seed's evals;
+cells are the mean over seeds ± the 95 % t half-width, with the worst seed. SPL is success
+weighted by shortest (A*, 0.25 m clearance) over driven path. Training CPU is the user + system
+seconds of the `train` process.
+
+- **coded**: one Kohonen + Q(λ) agent over 8 coded sonars plus a 5-unit coarse code of the goal
+  (4 triangular bearing units, 1 distance), N = 100, ε-greedy (in a pilot the paper's N = 30
+  greedy agent reached 3 % of the goals in pillar_hall: it settles into circling); reward −1 on a
+  failure, +1 on a reach, plus potential-based progress shaping γΦ(s′) − Φ(s), Φ = −path distance
+  to the goal, which leaves the optimal policy unchanged (Ng, Harada & Russell 1999, *Policy
+  invariance under reward transformations: theory and application to reward shaping*).
+- **arbitrated**: the paper's avoider (N = 30, greedy, −1 on a failure, sonars only) acts while
+  any reading within ±90° is under 0.6 m; otherwise the action whose turn is nearest the goal's
+  bearing is taken.
+
+{table(summ)}
+Per unseen world (mean over seeds of success rate / failures per goal / SPL):
+
+{per_world_table(data)}
+**Which coordination works better here: {better}.** It reaches
+{fmt(sb["success_rate"]["mean"], 2)} of the goals against {fmt(sw["success_rate"]["mean"], 2)}, with
+SPL {fmt(sb["spl"]["mean"], 2)} against {fmt(sw["spl"]["mean"], 2)} and
+{fmt(sb["failures_per_goal"]["mean"], 2)} failures per goal against
+{fmt(sw["failures_per_goal"]["mean"], 2)}, for the same training steps.
+
+**The issue's target (≥ 90 % of goals, ≤ 0.1 failures per goal on unseen worlds, 9/10 seeds) is
+{"met" if met else "not met"}**: seeds on target {on_target}. A bearing-only rule has no plan: where
+a wall stands between robot and goal (rooms, round the ring's island) it drives at the wall, and
+the avoider's failure loops there dominate the failures. Next steps this suggests: sensing a
+waypoint of the A* path (which the task computes) instead of the goal itself, and the
+failure-loop escape (`env.escape`) under the avoider.
+
+"""
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--budget", choices=sorted(BUDGETS), default="tiny")

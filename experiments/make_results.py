@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from common import REPO, fmt, parser, runner_args
+from goal_seeking import results_section as goal_section
 from sb3_baselines import results_section
 
 HERE = Path(__file__).resolve().parent
@@ -191,7 +192,7 @@ and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
 
 {(out / "wander_suite.md").read_text().replace("](suite_", "](" + rel + "/suite_")}
 {SUITE_READING}
-{results_section(out, rel)}## How to reproduce
+{results_section(out, rel)}{goal_section(out, rel)}## How to reproduce
 
 ```sh
 make wheel WHEEL_PROFILE=release             # or: pip install ".[experiments]"

@@ -163,3 +163,23 @@ def test_an_unreachable_ray_address_fails_fast() -> None:
     assert time.monotonic() - started < 10
     with pytest.raises(SystemExit, match="HOST:PORT"):
         common.check_reachable("nowhere")
+
+
+def test_goal_seeking_runs_tiny_and_its_section_reads_the_numbers(tmp_path: Path) -> None:
+    bin_dir = EXPERIMENTS.parent / "target" / "release"
+    if not (bin_dir / "train").exists() or not (bin_dir / "eval").exists():
+        pytest.skip("needs the release train and eval binaries (cargo build --release)")
+    cmd = [sys.executable, str(EXPERIMENTS / "goal_seeking.py"), "--budget", "tiny", "--out", str(tmp_path)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900, check=False)
+    assert done.returncode == 0, done.stderr
+    import goal_seeking
+
+    data = json.loads((tmp_path / "goal_seeking.json").read_text())
+    assert {r["coordination"] for r in data["runs"]} == set(goal_seeking.COORDINATIONS)
+    for r in data["runs"]:
+        assert set(r["eval"]) == set(goal_seeking.EVAL_WORLDS)
+        assert 0.0 <= r["spl"] <= r["success_rate"] + 1e-12 <= 1.0 + 1e-12, r
+    text = goal_seeking.results_section(tmp_path, "results")
+    assert text.startswith("## 6. Goal seeking") and text.endswith("\n\n")
+    assert "seeds on target coded" in text and "| pillar_hall |" in text
+    assert goal_seeking.results_section(tmp_path / "none", "results") == ""
