@@ -5,8 +5,10 @@
 //! is compiled on its own; [`AnyJob`] picks the learner at run time (from the config, or from a
 //! loaded checkpoint) and dispatches to the right [`Job`].
 
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use serde_json::Value;
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
 use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
@@ -246,4 +248,42 @@ fn check_agent_fits(agent: &impl Learner, config: &RunConfig) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// The task an agent was trained on, found beside its checkpoint (`eval --agent RUN/agent.json`
+/// reads `task` and `[goal]` from `RUN/config.toml`, the training run's effective configuration):
+/// adds to `layers` the `task` and `goal.*` keys of the training run whose checkpoint is
+/// `agent_path` (its folder's `config.toml`), each only where no layer set it; nothing when the
+/// folder has no `config.toml`. Whether it found one.
+pub fn adopt_trained_task(layers: &mut ConfigLayers, agent_path: &Path) -> Result<bool> {
+    let Some(config_path) = agent_path.parent().map(|d| d.join(files::CONFIG)) else {
+        return Ok(false);
+    };
+    if !config_path.is_file() {
+        return Ok(false);
+    }
+    let trained = RunConfig::from_file(&config_path)?;
+    let origin = format!("{} (the agent's training run)", config_path.display());
+    let bad = |e: serde_json::Error| Error::invalid("config", "", e.to_string());
+    let mut leaves = Vec::new();
+    flatten("task", serde_json::to_value(trained.task).map_err(bad)?, &mut leaves);
+    flatten("goal", serde_json::to_value(trained.goal).map_err(bad)?, &mut leaves);
+    for (key, value) in leaves {
+        if !layers.is_set(&key) {
+            layers.set(&key, value, &origin)?;
+        }
+    }
+    Ok(true)
+}
+
+/// The leaves of `value` under the dotted `prefix`.
+fn flatten(prefix: &str, value: Value, out: &mut Vec<(String, Value)>) {
+    match value {
+        Value::Object(map) => {
+            for (k, v) in map {
+                flatten(&format!("{prefix}.{k}"), v, out);
+            }
+        }
+        leaf => out.push((prefix.to_owned(), leaf)),
+    }
 }

@@ -9,7 +9,7 @@
 //! - [`record`] (`sonarq-record`): MCAP logs and the PNG figures;
 //! - [`map`] (`sonarq-map`): the sonar occupancy-grid mapper, its files and metrics;
 //! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
-//!   stuck or unreliable), [`goal`] (goal seeking in a run: `task`, `[goal]`, arbitration, the
+//!   stuck or unreliable), [`goal`] (goal seeking in a run: the arbitration and the
 //!   loop's goal hook), [`run`] (the training/evaluation
 //!   loop) and [`outcome`] (what it produces), [`reward`] (reward terms beyond the paper's),
 //!   [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`] (one

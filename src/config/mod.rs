@@ -49,6 +49,7 @@
 //!
 //! A preset ([`presets`], `--preset wander`) is a layer under the file and the flags.
 
+pub mod goal;
 mod layers;
 pub mod presets;
 
@@ -63,10 +64,10 @@ use sonarq_record::{RecordConfig, RecordError};
 use sonarq_sim::{EnvConfig, SimError};
 
 use crate::error::{Error, Result};
-use crate::goal::{GoalRunConfig, TaskKind};
 use crate::reward::RewardConfig;
 
 pub use crate::error::KeyProblem;
+pub use goal::{Coordination, GoalRunConfig, TaskKind};
 pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
 
 /// Everything a training or evaluation run needs besides the world.

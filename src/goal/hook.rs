@@ -6,8 +6,7 @@ use sonarq_sim::goal::{FinishedGoal, GoalEnd, GoalStats, GoalSummary, GoalTask};
 use sonarq_sim::{ChaCha8Rng, Env, Pose, StepOutcome, env_rng};
 
 use super::arbiter::{front_sonars, must_avoid, toward};
-use super::config::{Coordination, GoalRunConfig, TaskKind};
-use crate::config::RunConfig;
+use crate::config::{Coordination, GoalRunConfig, RunConfig, TaskKind};
 use crate::error::Result;
 
 /// First RNG stream of the goal tasks: far above the simulator's `1 + world index` streams, so

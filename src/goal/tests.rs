@@ -1,13 +1,8 @@
-//! Goal seeking through the whole loop: both coordinations run, report `goal`, and repeat bit
-//! for bit; the wander task reports none.
+//! The `task` key and `[goal]` table as the goal hook needs them: the learner's inputs follow
+//! the task, and bad keys are named.
 
-use std::sync::atomic::AtomicBool;
-
-use super::{Coordination, TaskKind};
+use super::Coordination;
 use crate::config::{ConfigLayers, RunConfig};
-use crate::job::Job;
-use crate::run::Mode;
-use crate::worlds::LoadedWorld;
 
 fn goal_config(coordination: Coordination, steps: u64) -> RunConfig {
     let mut layers = ConfigLayers::new();
@@ -15,13 +10,6 @@ fn goal_config(coordination: Coordination, steps: u64) -> RunConfig {
         .to_lowercase();
     layers.add_toml(&text, "goal.toml").expect("valid TOML");
     layers.build().expect("a goal config")
-}
-
-fn run(config: RunConfig, mode: Mode) -> crate::JobResult {
-    let world = LoadedWorld::resolve("pillar_hall").expect("the shipped hall");
-    let job =
-        Job { worlds: vec![world], config: config.validate().expect("valid"), mode, agent: None, out: None };
-    job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
 }
 
 #[test]
@@ -46,32 +34,4 @@ fn the_goal_task_sets_the_learners_inputs_and_validates_its_keys() {
     assert!(msg.contains("agent.n_inputs") && msg.contains("goal"), "{msg}");
     let err = RunConfig::from_toml_str("task = \"fetch\"\n", "c.toml").unwrap_err().to_string();
     assert!(err.contains("fetch"), "{err}");
-}
-
-#[test]
-fn both_coordinations_reach_goals_report_them_and_repeat_bit_for_bit() {
-    for coordination in [Coordination::Coded, Coordination::Arbitrated] {
-        let a = run(goal_config(coordination, 3000), Mode::Train);
-        let g = a.summary.goal.expect("a goal run reports `goal`");
-        assert_eq!(a.summary.task, "goal");
-        assert!(g.goals_attempted > 0, "{coordination:?}: 3000 steps finish some goal: {g:?}");
-        assert_eq!(g.goals_attempted, g.goals_reached + g.timeouts + g.abandoned, "{g:?}");
-        assert!((0.0..=1.0).contains(&g.spl) && g.spl <= g.success_rate + 1e-12, "{g:?}");
-        let b = run(goal_config(coordination, 3000), Mode::Train);
-        assert_eq!(
-            serde_json::to_string(&g).ok(),
-            serde_json::to_string(&b.summary.goal).ok(),
-            "one seed, one run"
-        );
-        assert_eq!(a.outcome.trajectory, b.outcome.trajectory);
-    }
-    let rule = run(goal_config(Coordination::Arbitrated, 3000), Mode::Train).summary.goal.expect("goal");
-    assert!(rule.goals_reached > 0, "turning toward the goal in an open hall reaches some: {rule:?}");
-}
-
-#[test]
-fn the_wander_task_reports_no_goal() {
-    let r = run(RunConfig { steps: 50, ..RunConfig::default() }, Mode::Train);
-    assert_eq!((r.summary.task, r.summary.goal), ("wander", None));
-    assert_eq!(RunConfig::default().task, TaskKind::Wander);
 }

@@ -62,10 +62,11 @@ fn run_train(cli: &TrainCli) -> anyhow::Result<()> {
 }
 
 fn run_eval(cli: &EvalCli) -> anyhow::Result<()> {
-    let layers = cli.run.layers()?;
+    let mut layers = cli.run.layers()?;
     let (config, agent) = match (&cli.agent, cli.untrained) {
         (Some(path), _) => {
             let agent = AnyLearner::load(path)?;
+            sonarq::job::adopt_trained_task(&mut layers, path)?;
             (config_for_learner(&layers, &agent)?, Some(agent))
         }
         (None, true) => (layers.build()?, None),

@@ -69,15 +69,16 @@ pub fn evaluate(
     let keywords = with_live(py, keywords, live)?;
     let keywords = keywords.as_ref();
     let worlds = worlds_arg(world)?;
+    let mut layers = layers(py, config, keywords, Keywords::Run)?;
     let learner = if let Ok(a) = agent.cast::<PyAgent>() {
         a.borrow().inner.clone()
     } else {
         let path: PathBuf = agent
             .extract()
             .map_err(|_| BindError::Type("`agent` must be an Agent or a checkpoint's path".into()))?;
+        sonarq::job::adopt_trained_task(&mut layers, &path).map_err(from_facade)?;
         AnyLearner::load(&path)?
     };
-    let layers = layers(py, config, keywords, Keywords::Run)?;
     let config =
         config_for_learner(&layers, &learner).map_err(from_facade)?.validate().map_err(from_facade)?;
     run_job(py, worlds, config, Mode::Eval, Some(learner), out, overwrite)

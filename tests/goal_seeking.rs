@@ -1,0 +1,70 @@
+//! Goal seeking (issue 18) through the whole loop: both coordinations run, report `goal` and
+//! repeat bit for bit; the wander task reports none; `eval --agent` takes the task from the
+//! agent's training run.
+
+use std::sync::atomic::AtomicBool;
+
+use sonarq::config::{ConfigLayers, Coordination, RunConfig, TaskKind};
+use sonarq::{Job, LoadedWorld, Mode};
+
+fn goal_config(coordination: Coordination, steps: u64) -> RunConfig {
+    let mut layers = ConfigLayers::new();
+    let text = format!("steps = {steps}\ntask = \"goal\"\n[goal]\ncoordination = \"{coordination:?}\"\n")
+        .to_lowercase();
+    layers.add_toml(&text, "goal.toml").expect("valid TOML");
+    layers.build().expect("a goal config")
+}
+
+fn run(config: RunConfig, mode: Mode) -> sonarq::JobResult {
+    let world = LoadedWorld::resolve("pillar_hall").expect("the shipped hall");
+    let job =
+        Job { worlds: vec![world], config: config.validate().expect("valid"), mode, agent: None, out: None };
+    job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds")
+}
+
+#[test]
+fn both_coordinations_reach_goals_report_them_and_repeat_bit_for_bit() {
+    for coordination in [Coordination::Coded, Coordination::Arbitrated] {
+        let a = run(goal_config(coordination, 3000), Mode::Train);
+        let g = a.summary.goal.expect("a goal run reports `goal`");
+        assert_eq!(a.summary.task, "goal");
+        assert!(g.goals_attempted > 0, "{coordination:?}: 3000 steps finish some goal: {g:?}");
+        assert_eq!(g.goals_attempted, g.goals_reached + g.timeouts + g.abandoned, "{g:?}");
+        assert!((0.0..=1.0).contains(&g.spl) && g.spl <= g.success_rate + 1e-12, "{g:?}");
+        let b = run(goal_config(coordination, 3000), Mode::Train);
+        assert_eq!(
+            serde_json::to_string(&g).ok(),
+            serde_json::to_string(&b.summary.goal).ok(),
+            "one seed, one run"
+        );
+        assert_eq!(a.outcome.trajectory, b.outcome.trajectory);
+    }
+    let rule = run(goal_config(Coordination::Arbitrated, 3000), Mode::Train).summary.goal.expect("goal");
+    assert!(rule.goals_reached > 0, "turning toward the goal in an open hall reaches some: {rule:?}");
+}
+
+#[test]
+fn the_wander_task_reports_no_goal() {
+    let r = run(RunConfig { steps: 50, ..RunConfig::default() }, Mode::Train);
+    assert_eq!((r.summary.task, r.summary.goal), ("wander", None));
+    assert_eq!(RunConfig::default().task, TaskKind::Wander);
+}
+
+#[test]
+fn eval_takes_the_task_from_the_training_runs_config_where_no_layer_set_it() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let trained = goal_config(Coordination::Arbitrated, 10);
+    std::fs::write(dir.path().join("config.toml"), trained.to_toml_string().expect("TOML")).expect("written");
+    let mut layers = ConfigLayers::new();
+    layers.set("goal.task.steps_per_goal", serde_json::json!(77), "--set").expect("a key");
+    assert!(sonarq::job::adopt_trained_task(&mut layers, &dir.path().join("agent.json")).expect("read"));
+    let c = layers.build().expect("a config");
+    assert_eq!((c.task, c.goal.coordination), (TaskKind::Goal, Coordination::Arbitrated));
+    assert_eq!(c.goal.task.steps_per_goal, 77, "a key a layer set wins over the training run's");
+    let mut none = ConfigLayers::new();
+    assert!(
+        !sonarq::job::adopt_trained_task(&mut none, &dir.path().join("elsewhere").join("agent.json"))
+            .expect("ok")
+    );
+    assert_eq!(none.build().expect("a config").task, TaskKind::Wander);
+}
