@@ -37,6 +37,9 @@ fn other(key: &str, value: &Value) -> Value {
         ("coding.scale", "log"),
         ("live.address", "localhost"),
         ("live.rate", "max"),
+        ("task", "goal"),
+        ("goal.coordination", "arbitrated"),
+        ("goal.task.source", "drawn"),
     ];
     match value {
         Value::Bool(b) => Value::Bool(!b),
@@ -122,6 +125,8 @@ fn every_parameter_flag_is_its_key() {
         ("--map", ""),
         ("--live", ""),
         ("--live-rate", "max"),
+        ("--task", "goal"),
+        ("--coordination", "arbitrated"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
