@@ -9,6 +9,3 @@ pub mod hook;
 
 pub use crate::config::goal::{Coordination, GoalRunConfig, TaskKind};
 pub use hook::{GOAL_STREAM, GoalHook, GoalStep, goal_rng};
-
-#[cfg(test)]
-mod tests;

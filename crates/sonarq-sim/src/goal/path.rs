@@ -8,7 +8,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use crate::world::World;
+use crate::world::{World, grid_dims};
 
 /// Most cells a path grid may have; coarser cells are used beyond it (huge maps stay cheap).
 pub const MAX_PATH_CELLS: usize = 4_000_000;
@@ -36,18 +36,8 @@ impl PathGrid {
     /// being clear when its centre is at least `clearance_m` from every obstacle.
     pub fn new(world: &World, cell_m: f64, clearance_m: f64) -> Self {
         let b = world.bounds();
-        let mut cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { 0.1 };
-        let dims = |c: f64| {
-            (
-                ((b.width() / c).ceil().max(1.0) as usize).saturating_add(1),
-                ((b.height() / c).ceil().max(1.0) as usize).saturating_add(1),
-            )
-        };
-        let (mut nx, mut ny) = dims(cell_m);
-        while nx.saturating_mul(ny) > MAX_PATH_CELLS {
-            cell_m *= 2.0;
-            (nx, ny) = dims(cell_m);
-        }
+        let cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { 0.1 };
+        let (cell_m, nx, ny) = grid_dims(b, cell_m, 1, MAX_PATH_CELLS);
         let reach_cells = (clearance_m / cell_m).ceil() as i64 + 1;
         let mut grid = Self { origin: [b.min_x, b.min_y], reach_cells, cell_m, nx, ny, clear: Vec::new() };
         let free_region = world.free_grid();

@@ -41,23 +41,30 @@ pub struct FreeGrid {
     start_leaks: Option<bool>,
 }
 
+/// The cell side and cell counts of a grid over `b` with `cell_m`-metre cells plus `margin`
+/// cells in each direction, the side doubled until at most `max_cells` cells remain.
+pub(crate) fn grid_dims(b: Bounds, mut cell_m: f64, margin: usize, max_cells: usize) -> (f64, usize, usize) {
+    let dims = |c: f64| {
+        (
+            ((b.width() / c).ceil().max(1.0) as usize).saturating_add(margin),
+            ((b.height() / c).ceil().max(1.0) as usize).saturating_add(margin),
+        )
+    };
+    let (mut nx, mut ny) = dims(cell_m);
+    while nx.saturating_mul(ny) > max_cells {
+        cell_m *= 2.0;
+        (nx, ny) = dims(cell_m);
+    }
+    (cell_m, nx, ny)
+}
+
 impl FreeGrid {
     /// The grid over `bounds` of the geometry `space` with square cells of `cell_m` metres
     /// (coarser if it would have more than [`MAX_GRID_CELLS`] cells), the region being the
     /// cells reachable from `start` when there is one.
     pub(crate) fn over(space: &impl FreeSpace, b: Bounds, start: Option<P2>, cell_m: f64) -> Self {
-        let mut cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { COVERAGE_CELL_M };
-        let dims = |c: f64| {
-            (
-                ((b.width() / c).ceil().max(1.0) as usize).saturating_add(2),
-                ((b.height() / c).ceil().max(1.0) as usize).saturating_add(2),
-            )
-        };
-        let (mut nx, mut ny) = dims(cell_m);
-        while nx.saturating_mul(ny) > MAX_GRID_CELLS {
-            cell_m *= 2.0;
-            (nx, ny) = dims(cell_m);
-        }
+        let cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { COVERAGE_CELL_M };
+        let (cell_m, nx, ny) = grid_dims(b, cell_m, 2, MAX_GRID_CELLS);
         let mut grid = Self {
             origin: [b.min_x - cell_m, b.min_y - cell_m],
             cell_m,

@@ -32,6 +32,7 @@ use rand::Rng;
 
 pub use build::{CIRCLE_OUTLINE_SEGMENTS, MAX_COORD_M, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_SEGMENTS};
 pub use definition::WorldDef;
+pub(crate) use grid::grid_dims;
 pub use grid::{COVERAGE_CELL_M, FreeGrid, MAX_GRID_CELLS};
 pub(crate) use query::Scene;
 pub use spec::{Bounds, NamedPoint, Obstacle};
