@@ -7,6 +7,7 @@ Q-table with replacing eligibility traces learns which move to make (Macek, Petr
 from sonarq._sonarq import (
     Agent,
     Env,
+    GoalTask,
     Mapper,
     VecEnv,
     World,
@@ -21,6 +22,7 @@ from sonarq.render import render_gif
 __all__ = [
     "Agent",
     "Env",
+    "GoalTask",
     "Mapper",
     "VecEnv",
     "World",

@@ -12,6 +12,7 @@ from typing_extensions import Self
 __all__ = [
     "Agent",
     "Env",
+    "GoalTask",
     "Mapper",
     "VecEnv",
     "World",
@@ -226,6 +227,37 @@ class Env:
     @property
     def world(self) -> World:
         """The world."""
+
+@final
+class GoalTask:
+    """The goal task of one robot (``train --task goal``'s rules): one goal at a time, given from
+    the world's points or drawn, reached within the radius or timed out."""
+
+    def __new__(cls, env: Env, *, seed: int | None = None, **keywords: Any) -> Self: ...
+    def after_step(self, env: Env, distance: float, failure: bool) -> dict[str, Any] | None:
+        """After one ``env.step`` that drove ``distance`` metres: the goal that ended, if one did."""
+    def after_recovery(self, start: tuple[float, float, float], env: Env) -> dict[str, Any] | None:
+        """After ``env.recover()`` from pose ``start``: the goal if the recovery reached it."""
+    def placed(self, env: Env) -> dict[str, Any] | None:
+        """The robot was put elsewhere: the goal is abandoned and the next one given."""
+    def sense(self, env: Env) -> tuple[float, float]:
+        """``(distance_m, bearing_rad)`` of the goal in the robot's frame, with the task's noise."""
+    def path_distance(self, env: Env) -> float | None:
+        """The A* path distance (metres) from the robot to the goal, or None."""
+    @property
+    def goal(self) -> tuple[float, float]:
+        """The current goal's position, metres."""
+    @property
+    def goal_radius(self) -> float:
+        """The reach radius, metres."""
+    @property
+    def steps_per_goal(self) -> int:
+        """The step budget of one goal."""
+    @property
+    def goal_steps(self) -> int:
+        """Policy steps spent on the current goal."""
+    def summary(self) -> dict[str, Any]:
+        """The totals over finished goals, as ``summary.json``'s ``goal`` block."""
 
 @final
 class Mapper:

@@ -1,8 +1,9 @@
 """Gymnasium environments backed by ``sonarq.Env`` and ``sonarq.VecEnv``.
 
-Importing this module registers ``sonarq/World-v0`` (pass ``world=``) and one id per shipped
-world (``sonarq/Corridor-v0``, ``sonarq/LCorridor-v0``, ...). The task is the paper's continuing
-one: ``terminated`` is true on a failure, and the next ``reset()`` runs the recovery rules and
+Importing this module registers ``sonarq/World-v0`` (pass ``world=``), ``sonarq/Goal-v0``
+(goal seeking: ``sonarq.gym_goal``) and one id per shipped world (``sonarq/Corridor-v0``,
+``sonarq/LCorridor-v0``, ...). The task of the World ids is the paper's continuing one:
+``terminated`` is true on a failure, and the next ``reset()`` runs the recovery rules and
 continues from where the robot is (its info's ``"recovery"`` is ``Env.last_recovery``, the
 failure-loop escape included); ``reset(seed=s)`` restarts from scratch: the RNG reseeded
 with ``s`` and, with ``start="random"`` (the default), the robot at a free pose drawn from
@@ -400,6 +401,7 @@ def _register() -> None:
         max_episode_steps=DEFAULT_MAX_EPISODE_STEPS,
         vector_entry_point="sonarq.gym:SonarqVectorEnv",
     )
+    gymnasium.register(id="sonarq/Goal-v0", entry_point="sonarq.gym_goal:SonarqGoalEnv")
     for name in World.shipped():
         gymnasium.register(
             id=env_id(name),

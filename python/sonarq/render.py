@@ -30,6 +30,7 @@ ROBOT = (40, 90, 220)
 HEADING = (255, 210, 0)
 TAIL = (120, 170, 120)
 FAILURE = (220, 0, 0)
+GOAL = (0, 160, 60)
 CONE_ALPHA = 0.3
 
 Colour = tuple[int, int, int]
@@ -92,9 +93,14 @@ class TopView:
         rows = self.height / 2.0 - (np.asarray(y, dtype=np.float64) - self._centre[1]) * self.scale
         return cols, rows
 
-    def frame(self, env: Env, trail: Trail | None = None) -> np.ndarray:
-        """A fresh ``(height, width, 3)`` ``uint8`` frame of ``env`` (and ``trail``, if given)."""
+    def frame(
+        self, env: Env, trail: Trail | None = None, goal: tuple[float, float, float] | None = None
+    ) -> np.ndarray:
+        """A fresh ``(height, width, 3)`` ``uint8`` frame of ``env`` (and ``trail``, if given;
+        ``goal = (x, y, radius)`` draws a goal as a green ring of that radius, metres)."""
         image = self._background.copy()
+        if goal is not None:
+            self._ring(image, *goal, GOAL)
         if trail is not None and len(trail.path) > 1:
             path = np.asarray(trail.path)
             self._lines(image, np.hstack([path[:-1], path[1:]]), TAIL, thick=False)
@@ -180,6 +186,13 @@ class TopView:
             crosses = ((ay > py) != (by > py)) & (px < (bx - ax) * (py - ay) / (by - ay) + ax)
             inside ^= crosses
         image[box][inside] = colour
+
+    def _ring(self, image: np.ndarray, x: float, y: float, radius: float, colour: Colour) -> None:
+        """A circle of ``radius`` metres (at least 4 pixels) about ``(x, y)``, two pixels wide."""
+        r = max(radius, 4.0 / self.scale)
+        a = np.linspace(0.0, 2.0 * np.pi, 49)
+        px, py = x + r * np.cos(a), y + r * np.sin(a)
+        self._lines(image, np.column_stack([px[:-1], py[:-1], px[1:], py[1:]]), colour, thick=True)
 
     def _cross(self, image: np.ndarray, x: float, y: float, colour: Colour) -> None:
         pc, pr = self.to_pixels(x, y)

@@ -1,7 +1,7 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
 //! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`](mod@env)
-//! (`Env`), [`vec_env`] (`VecEnv`), [`snapshot`] (what `pickle` carries), [`mapper`] (`Mapper`),
+//! (`Env`), [`vec_env`] (`VecEnv`), [`snapshot`] (what `pickle` carries), [`mapper`] (`Mapper`), [`goal`] (`GoalTask`),
 //! [`train`] (`train`, `config`), [`config`] (keywords → the one config schema), [`arrays`]
 //! (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 
@@ -13,6 +13,7 @@ pub mod coding;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod goal;
 pub mod mapper;
 pub mod snapshot;
 pub mod train;
@@ -28,6 +29,7 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyEnv>()?;
     m.add_class::<vec_env::PyVecEnv>()?;
     m.add_class::<mapper::PyMapper>()?;
+    m.add_class::<goal::PyGoalTask>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::evaluate, m)?)?;
