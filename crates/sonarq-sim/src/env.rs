@@ -9,7 +9,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Lower, Result, SimError, check_clearance, check_count, check_within};
 use crate::escape::{self, Escape, EscapeConfig, EscapeMemory};
-use crate::motion::{self, Action, AfterStoppedTurn, TurnThenDrive};
+use crate::motion::{self, Action, AfterStoppedTurn, Around, MIN_CLEARANCE_M, TurnThenDrive};
+use crate::movers::{Movers, MoversState};
 use crate::pose::Pose;
 use crate::recovery::{Bump, RecoveryMove, RecoveryOutcome, RecoveryRules, RecoveryState};
 use crate::robot::{Robot, RobotConfig};
@@ -33,6 +34,9 @@ pub const MAX_RECOVERY_TURN_DEG: f64 = 180.0;
 /// Most rule moves one recovery may take (`max_recovery_moves`).
 pub const MAX_RECOVERY_MOVES: usize = 100_000;
 
+/// Longest accepted `step_s` (the simulated duration of one policy step), in seconds.
+pub const MAX_STEP_S: f64 = 3600.0;
+
 /// Everything configurable about an [`Env`]; `Default` gives the DESIGN.md defaults.
 ///
 /// In TOML (every key optional):
@@ -41,6 +45,7 @@ pub const MAX_RECOVERY_MOVES: usize = 100_000;
 /// safe_margin_m = 0.10
 /// front_clearance_m = 0.5
 /// max_recovery_moves = 200
+/// step_s = 0.1
 /// actions = [{ turn_deg = 0, forward_m = 0.1 }, { turn_deg = 30, forward_m = 0.1 }, { turn_deg = -30, forward_m = 0.1 }]
 /// [robot]
 /// preset = "p2dx"
@@ -78,6 +83,9 @@ pub struct EnvConfig {
     pub recovery_turn_deg: f64,
     /// The failure-loop escape ([`crate::escape`]; default off).
     pub escape: EscapeConfig,
+    /// Simulated seconds one policy step lasts: how far movers get per step
+    /// (`speed_mps · step_s`, [`crate::movers`]). Default 0.1 (the log's clock).
+    pub step_s: f64,
 }
 
 impl Default for EnvConfig {
@@ -93,6 +101,7 @@ impl Default for EnvConfig {
             recovery_back_off_m: 0.10,
             recovery_turn_deg: 30.0,
             escape: EscapeConfig::default(),
+            step_s: 0.1,
         }
     }
 }
@@ -130,6 +139,7 @@ impl EnvConfig {
             MAX_RECOVERY_BACK_OFF_M,
         )?;
         check_within("recovery_turn_deg", self.recovery_turn_deg, (0.0, Lower::Open), MAX_RECOVERY_TURN_DEG)?;
+        check_within("step_s", self.step_s, (0.0, Lower::Open), MAX_STEP_S)?;
         self.escape.validate(max)
     }
 }
@@ -141,12 +151,14 @@ pub struct StepOutcome {
     pub reward: f64,
     /// Bumper or danger zone: the robot must [`Env::recover`] before the next step.
     pub failure: bool,
-    /// The motion was stopped by a contact.
+    /// The motion was stopped by a contact, or a mover ran into the robot (the bumper fired).
     pub bumped: bool,
     /// Some reading is under the danger zone.
     pub danger: bool,
     /// Path length driven by this action, metres.
     pub distance_m: f64,
+    /// A mover ran into the robot this step ([`crate::movers`]): a failure, with `bumped` set.
+    pub mover_collision: bool,
 }
 
 /// Everything about an [`Env`] that changes as it runs — the pose, the RNG (its position in
@@ -166,6 +178,9 @@ pub struct EnvState {
     bump: Option<Bump>,
     driven_m: f64,
     escape: EscapeMemory,
+    /// The movers' places and random stream (empty for a world without movers).
+    #[serde(default)]
+    movers: MoversState,
 }
 
 /// One robot in one world.
@@ -212,6 +227,8 @@ pub struct Env {
     /// Path length driven by policy actions since the start, metres (the escape's odometer).
     driven_m: f64,
     escape: EscapeMemory,
+    /// The world's movers where they are now.
+    movers: Movers,
 }
 
 impl Env {
@@ -234,6 +251,8 @@ impl Env {
             config.danger_zone_m + config.recovery_back_off_m / 2.0,
         );
         let n = robot.num_sonars();
+        let movers = Movers::new(world.movers(), &rng);
+        check_start_among_movers(&world, &robot, &movers)?;
         let mut env = Self {
             pose: world.start().unwrap_or_default(),
             world,
@@ -249,6 +268,7 @@ impl Env {
             bump: None,
             driven_m: 0.0,
             escape: EscapeMemory::default(),
+            movers,
         };
         env.reset()?;
         Ok(env)
@@ -271,6 +291,7 @@ impl Env {
             bump: self.bump,
             driven_m: self.driven_m,
             escape: self.escape.clone(),
+            movers: self.movers.state().clone(),
         }
     }
 
@@ -296,6 +317,9 @@ impl Env {
                 reason: "non-finite value in a restored state".into(),
             });
         }
+        if let Err(got) = self.movers.set_state(self.world.movers(), state.movers) {
+            return mismatch("movers", self.world.movers().len(), got);
+        }
         self.sonar.set_sensed_rays(&state.sensed_rays);
         self.rng = state.rng;
         self.pose = state.pose;
@@ -311,6 +335,7 @@ impl Env {
     /// Puts the robot at the world's start pose (or a seeded random free pose when the world
     /// has none), clears the failure state and returns the new readings.
     pub fn reset(&mut self) -> Result<&[f64]> {
+        self.movers.reset(self.world.movers());
         match self.world.start() {
             Some(start) => {
                 self.place(start);
@@ -330,10 +355,16 @@ impl Env {
 
     /// A random pose of the world's free region whose noiseless readings are in the safe zone.
     fn random_safe_pose(&mut self) -> Result<Pose> {
-        let Self { world, robot, sonar, rules, rng, scratch, .. } = self;
+        let Self { world, robot, sonar, rules, rng, scratch, movers, .. } = self;
+        let layer = movers.layer();
         world.random_free_pose_where(rng, robot, RANDOM_POSE_CLEARANCE_M, |p| {
-            sonar.sense_exact(world, p, scratch);
-            rules.is_safe(scratch)
+            let clear = layer.is_none_or(|d| {
+                d.footprint_clearance_within(robot, p, RANDOM_POSE_CLEARANCE_M) >= RANDOM_POSE_CLEARANCE_M
+            });
+            clear && {
+                sonar.sense_exact_among((world, layer), p, scratch);
+                rules.is_safe(scratch)
+            }
         })
     }
 
@@ -347,7 +378,8 @@ impl Env {
     }
 
     fn sense(&mut self) {
-        self.sonar.sense(&self.world, self.pose, &mut self.rng, &mut self.readings);
+        let around = (&*self.world, self.movers.layer());
+        self.sonar.sense_among(around, self.pose, &mut self.rng, &mut self.readings);
     }
 
     /// Executes action `action`: turn, then drive, both collision-checked; then senses.
@@ -360,9 +392,23 @@ impl Env {
         let Some(a) = self.config.actions.get(action).copied() else {
             return Err(SimError::InvalidAction { action, count: self.config.actions.len() });
         };
-        let outcome = self.act((a.turn_deg.to_radians(), a.forward_m));
+        let hit = !self.movers.is_empty() && self.advance_movers() > 0;
+        let mut outcome = self.act((a.turn_deg.to_radians(), a.forward_m));
+        if hit {
+            outcome = StepOutcome { reward: -1.0, failure: true, bumped: true, mover_collision: true, ..outcome };
+            self.failed = true;
+        }
         self.driven_m += outcome.distance_m;
         Ok(outcome)
+    }
+
+    /// Moves every mover one `step_s` along its path, stopping short of the robot; how many
+    /// the robot stopped. The clearance known at the pose no longer holds.
+    fn advance_movers(&mut self) -> usize {
+        let scene = self.world.scene();
+        let walls = |core: &[[f64; 2]], r: f64| scene.clearance_within(core, r, 2.0 * MIN_CLEARANCE_M);
+        self.clearance = None;
+        self.movers.advance(self.world.movers(), (&self.robot, self.pose), self.config.step_s, walls)
     }
 
     /// Turns then drives (`turn_rad`, `forward_m`; a stopped turn ends the move), senses, and
@@ -386,6 +432,7 @@ impl Env {
             bumped: m.bumped,
             danger,
             distance_m: m.distance_m,
+            mover_collision: false,
         }
     }
 
@@ -498,8 +545,8 @@ impl Env {
     /// Turns then drives (`turn_rad`, `forward_m`) from the current pose ([`motion::turn_then_drive`]),
     /// moves the robot there and senses.
     fn execute(&mut self, turn_forward: (f64, f64), after: AfterStoppedTurn) -> TurnThenDrive {
-        let moved =
-            motion::turn_then_drive(&self.world, &self.robot, self.pose, turn_forward, self.clearance, after);
+        let around = Around { world: &self.world, dynamic: self.movers.layer() };
+        let moved = motion::turn_then_drive_among(around, &self.robot, self.pose, turn_forward, self.clearance, after);
         self.pose = moved.motion.pose;
         self.clearance = moved.motion.clearance_m;
         self.sense();
@@ -535,7 +582,10 @@ impl Env {
         if !pose.is_finite() {
             return Err(blocked("non-finite value".into()));
         }
-        let clearance = self.world.footprint_clearance(&self.robot, pose);
+        let mut clearance = self.world.footprint_clearance(&self.robot, pose);
+        if let Some(d) = self.movers.layer() {
+            clearance = clearance.min(d.footprint_clearance_within(&self.robot, pose, clearance));
+        }
         if clearance < motion::MIN_CLEARANCE_M {
             return Err(blocked(format!(
                 "the footprint is {clearance:.4} m from an obstacle (at least {} m needed)",
@@ -586,4 +636,30 @@ impl Env {
     pub fn is_safe(&self, readings: &[f64]) -> bool {
         self.rules.is_safe(readings)
     }
+
+    /// Every mover's centre `[x, y]` in metres, in the order of [`World::movers`].
+    pub fn mover_positions(&self) -> Vec<[f64; 2]> {
+        self.movers.positions().collect()
+    }
+}
+
+/// Checks that the world's start pose (if any) leaves `robot` clear of the movers at their
+/// starts, as [`World::check_start`] does for the static obstacles.
+fn check_start_among_movers(world: &World, robot: &Robot, movers: &Movers) -> Result<()> {
+    let (Some(start), Some(layer)) = (world.start(), movers.layer()) else {
+        return Ok(());
+    };
+    let clearance = layer.footprint_clearance_within(robot, start, 1.0);
+    if clearance > MIN_CLEARANCE_M {
+        return Ok(());
+    }
+    Err(SimError::PoseBlocked {
+        x: start.x,
+        y: start.y,
+        theta: start.theta,
+        reason: format!(
+            "{}: the start pose leaves the robot {clearance:.4} m from a mover at its start (more than {MIN_CLEARANCE_M} m needed)",
+            world.source()
+        ),
+    })
 }

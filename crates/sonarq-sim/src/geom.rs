@@ -3,6 +3,10 @@
 /// A point in metres.
 pub(crate) type P2 = [f64; 2];
 
+/// Largest accepted coordinate or size magnitude, metres (rapier works in f32: beyond this its
+/// resolution would be coarser than a millimetre).
+pub const MAX_COORD_M: f64 = 1.0e5;
+
 /// The bounding box `[lo, hi]` of `points` (empty: `lo` +∞, `hi` −∞).
 pub(crate) fn points_box<'a>(points: impl IntoIterator<Item = &'a P2>) -> [P2; 2] {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);

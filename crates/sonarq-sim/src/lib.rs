@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod dynamic;
 mod geom;
 mod narrow;
 
@@ -10,6 +11,7 @@ pub mod formats;
 pub mod generate;
 pub mod metrics;
 pub mod motion;
+pub mod movers;
 pub mod pose;
 pub mod recovery;
 pub mod robot;
@@ -24,6 +26,7 @@ pub use formats::{ImportOptions, supported_extensions};
 pub use generate::{GenKind, GenParams, GenSpec};
 pub use metrics::{Coverage, MetricsSummary, RunMetrics};
 pub use motion::{Action, Motion, default_actions};
+pub use movers::{Mover, MoverMode, MoverShape, MoversState};
 pub use pose::{Pose, wrap_angle};
 pub use recovery::RecoveryOutcome;
 pub use robot::{Footprint, ROBOT_PRESETS, Robot, RobotConfig, SonarMount};

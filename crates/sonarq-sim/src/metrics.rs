@@ -82,6 +82,9 @@ pub struct MetricsSummary {
     pub collisions: u64,
     /// Failures from the danger zone alone (no bumper): `failures = collisions + danger_zone`.
     pub danger_zone: u64,
+    /// Collisions in which a mover ran into the robot ([`crate::movers`]; part of `collisions`).
+    #[serde(default)]
+    pub mover_collisions: u64,
     /// Recoveries that gave up and placed the robot at a random free pose.
     pub external_resets: u64,
     /// Recovery moves executed.
@@ -122,6 +125,7 @@ pub struct RunMetrics {
     failures: u64,
     collisions: u64,
     danger_zone: u64,
+    mover_collisions: u64,
     external_resets: u64,
     recovery_moves: u64,
     escapes: u64,
@@ -146,6 +150,7 @@ impl RunMetrics {
             failures: 0,
             collisions: 0,
             danger_zone: 0,
+            mover_collisions: 0,
             external_resets: 0,
             recovery_moves: 0,
             escapes: 0,
@@ -177,6 +182,7 @@ impl RunMetrics {
         self.distance_m += outcome.distance_m;
         if outcome.failure {
             self.failures += 1;
+            self.mover_collisions += u64::from(outcome.mover_collision);
             if outcome.bumped {
                 self.collisions += 1;
             } else {
@@ -223,6 +229,7 @@ impl RunMetrics {
             failures: self.failures,
             collisions: self.collisions,
             danger_zone: self.danger_zone,
+            mover_collisions: self.mover_collisions,
             external_resets: self.external_resets,
             recovery_moves: self.recovery_moves,
             escapes: self.escapes,
@@ -245,6 +252,7 @@ impl RunMetrics {
         self.failures = 0;
         self.collisions = 0;
         self.danger_zone = 0;
+        self.mover_collisions = 0;
         self.external_resets = 0;
         self.recovery_moves = 0;
         self.escapes = 0;
@@ -323,9 +331,9 @@ mod tests {
     fn summary_follows_the_design_definitions() {
         let mut m = RunMetrics::new(world());
         let ok = StepOutcome { distance_m: 0.1, ..StepOutcome::default() };
-        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.05 };
+        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.05, ..StepOutcome::default() };
         let danger =
-            StepOutcome { reward: -1.0, failure: true, bumped: false, danger: true, distance_m: 0.1 };
+            StepOutcome { reward: -1.0, failure: true, bumped: false, danger: true, distance_m: 0.1, ..StepOutcome::default() };
         for o in [ok, ok, bump, danger] {
             m.record_step(&o, Pose::new(0.5, 0.5, 0.0));
         }
@@ -356,7 +364,7 @@ mod tests {
     #[test]
     fn escape_failures_count_as_failures_and_on_their_own() {
         let mut m = RunMetrics::new(world());
-        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.0 };
+        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.0, ..StepOutcome::default() };
         m.record_step(&bump, Pose::new(0.5, 0.5, 0.0));
         let escape = RecoveryOutcome {
             moves: 4,

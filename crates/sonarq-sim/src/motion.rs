@@ -6,16 +6,15 @@ use parry2d::query::ShapeCastOptions;
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
+use crate::dynamic::Dynamic;
 use crate::error::{Result, SimError};
 use crate::geom::points_box;
-pub use crate::narrow::MIN_CLEARANCE_M;
+pub use crate::narrow::{CONTACT_SKIN_M, MIN_CLEARANCE_M};
 use crate::narrow::{self, MAX_CORE_POINTS};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 use crate::world::World;
 
-/// A translation that hits something stops this far (metres) from the contact.
-pub const CONTACT_SKIN_M: f64 = 1e-3;
 
 /// A rotation stops before the footprint comes closer than this (metres) to an obstacle.
 const ROTATION_CLEARANCE_M: f64 = 5e-4;
@@ -123,6 +122,46 @@ pub fn turn_in_place(
     turn_rad: f64,
     clearance_hint: Option<f64>,
 ) -> Motion {
+    turn_among(Around::world(world), robot, pose, turn_rad, clearance_hint)
+}
+
+/// What a motion is checked against: a world's static obstacles and, when there are any, the
+/// dynamic-obstacle layer's parts where they are now.
+#[derive(Clone, Copy)]
+pub(crate) struct Around<'a> {
+    /// The static world.
+    pub(crate) world: &'a World,
+    /// The moving parts (`None`: none, the static fast path).
+    pub(crate) dynamic: Option<&'a Dynamic>,
+}
+
+impl<'a> Around<'a> {
+    /// The static world alone.
+    pub(crate) fn world(world: &'a World) -> Self {
+        Self { world, dynamic: None }
+    }
+
+    /// The footprint's clearance at `pose` from everything, capped at `max_m`.
+    fn footprint_clearance_within(&self, robot: &Robot, pose: Pose, max_m: f64) -> f64 {
+        let c = self.world.scene().footprint_clearance_within(robot, pose, max_m);
+        self.dynamic.map_or(c, |d| c.min(d.footprint_clearance_within(robot, pose, max_m)))
+    }
+
+    /// [`swept_clearance`] from everything.
+    fn swept_clearance(&self, robot: &Robot, (a, b): (Pose, Pose), heading: (f64, f64)) -> f64 {
+        let c = swept_clearance(self.world, robot, (a, b), heading);
+        self.dynamic.map_or(c, |d| c.min(d.swept_clearance(robot, (a, b), heading, SWEEP_CLEARANCE_CAP_M)))
+    }
+}
+
+/// [`turn_in_place`] among static and moving obstacles.
+pub(crate) fn turn_among(
+    around: Around<'_>,
+    robot: &Robot,
+    pose: Pose,
+    turn_rad: f64,
+    clearance_hint: Option<f64>,
+) -> Motion {
     let at = |phi: f64| Pose::new(pose.x, pose.y, pose.theta + phi).wrapped();
     let total = turn_rad.abs();
     if total == 0.0 || !total.is_finite() {
@@ -147,8 +186,7 @@ pub fn turn_in_place(
     let r = robot.swept_radius_m();
     // Clearances beyond what the whole turn can use are capped (a lower bound suffices).
     let cap = r * total + 0.01;
-    let scene = world.scene();
-    let f0 = clearance_hint.unwrap_or_else(|| scene.footprint_clearance_within(robot, pose, cap));
+    let f0 = clearance_hint.unwrap_or_else(|| around.footprint_clearance_within(robot, pose, cap));
     let lower_bound = f0 - r * total;
     if lower_bound >= ROTATION_CLEARANCE_M {
         return Motion {
@@ -162,7 +200,7 @@ pub fn turn_in_place(
     let (mut phi, mut f_phi, mut step) = (0.0_f64, f0, total);
     for _ in 0..MAX_ROTATION_QUERIES {
         let b = (phi + step).min(total);
-        let fb = scene.footprint_clearance_within(robot, at(sign * b), cap);
+        let fb = around.footprint_clearance_within(robot, at(sign * b), cap);
         if fb >= ROTATION_CLEARANCE_M && f_phi + fb > r * (b - phi) + 2.0 * MIN_CLEARANCE_M {
             phi = b;
             f_phi = fb;
@@ -208,6 +246,20 @@ pub fn drive(
     distance_m: f64,
     clearance_hint: Option<f64>,
 ) -> Motion {
+    drive_among(Around::world(world), robot, pose, distance_m, clearance_hint)
+}
+
+/// [`drive`] among static and moving obstacles: a drive the moving parts would stop ends where
+/// their sweep first comes within [`CONTACT_SKIN_M`] of them (or nearer than it starts), found
+/// by bisection, and the contact's side is the nearest part's centre's.
+pub(crate) fn drive_among(
+    around: Around<'_>,
+    robot: &Robot,
+    pose: Pose,
+    distance_m: f64,
+    clearance_hint: Option<f64>,
+) -> Motion {
+    let world = around.world;
     let len = distance_m.abs();
     if len == 0.0 || !len.is_finite() {
         return Motion { pose, bumped: false, distance_m: 0.0, clearance_m: None, contact_y_m: None };
@@ -218,7 +270,7 @@ pub fn drive(
     let at = |t: f64| Pose::new(pose.x + t * dir[0], pose.y + t * dir[1], pose.theta);
     // Free motion: when the exact sweep of the whole move keeps more than the skin from every
     // obstacle, no contact is possible and the shape cast is not needed.
-    let full = swept_clearance(world, robot, (pose, at(len)), (s, c));
+    let full = around.swept_clearance(robot, (pose, at(len)), (s, c));
     if full > CONTACT_SKIN_M {
         return Motion {
             pose: at(len),
@@ -245,19 +297,59 @@ pub fn drive(
         options,
     );
     let mut bumped = hit.is_some();
-    let contact_y_m = hit.map(|(_, h)| f64::from(h.witness2.y) + robot.shape_offset_y());
+    let mut contact_y_m = hit.map(|(_, h)| f64::from(h.witness2.y) + robot.shape_offset_y());
     let mut t = hit.map_or(len, |(_, h)| f64::from(h.time_of_impact).clamp(0.0, len));
+    if let Some(d) = around.dynamic
+        && let Some((t_dyn, side)) = dynamic_stop(d, robot, pose, (len, (s, c)))
+        && t_dyn < t
+    {
+        (t, bumped, contact_y_m) = (t_dyn, true, Some(side));
+    }
     let mut end = at(t);
     // Verify the swept region exactly (f64): a shape cast that reported too late an impact, or
     // missed one, is caught here; back off along the path until the sweep is clear.
-    let mut clearance = swept_clearance(world, robot, (pose, end), (s, c));
+    let mut clearance = around.swept_clearance(robot, (pose, end), (s, c));
     while clearance < MIN_CLEARANCE_M && t > 0.0 {
         bumped = true;
         t = if t > 1e-6 { t * 0.5 } else { 0.0 };
         end = at(t);
-        clearance = swept_clearance(world, robot, (pose, end), (s, c));
+        clearance = around.swept_clearance(robot, (pose, end), (s, c));
     }
     Motion { pose: end, bumped, distance_m: t, clearance_m: Some(clearance), contact_y_m }
+}
+
+/// Bisection steps of [`dynamic_stop`] (2⁻⁴⁰ of the drive).
+const DYNAMIC_BISECTIONS: usize = 40;
+
+/// How far (metres) a drive of `len` along the heading of `(sin, cos)` `heading` from `pose`
+/// may go before the footprint's sweep comes within [`CONTACT_SKIN_M`] of the moving parts
+/// `d` (or nearer than it starts), with the robot-frame lateral coordinate of the nearest part's
+/// centre (the contact's side); `None` when the whole drive is clear of them.
+fn dynamic_stop(d: &Dynamic, robot: &Robot, pose: Pose, (len, heading): (f64, (f64, f64))) -> Option<(f64, f64)> {
+    let (s, c) = heading;
+    let sign = if len < 0.0 { -1.0 } else { 1.0 };
+    let at = |t: f64| Pose::new(pose.x + sign * t * c, pose.y + sign * t * s, pose.theta);
+    let len = len.abs();
+    let cap = SWEEP_CLEARANCE_CAP_M;
+    let bound = CONTACT_SKIN_M.min(d.footprint_clearance_within(robot, pose, cap));
+    let swept = |t: f64| d.swept_clearance(robot, (pose, at(t)), heading, cap);
+    if swept(len) >= bound {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, len);
+    for _ in 0..DYNAMIC_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if swept(mid) >= bound {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let end = at(lo);
+    let side = d
+        .nearest_centre(robot, end)
+        .map_or(0.0, |p| -s * (p[0] - end.x) + c * (p[1] - end.y));
+    Some((lo, side))
 }
 
 /// Clearance cap of a drive's sweep check: enough for the next turn's fast path after a drive
@@ -317,15 +409,27 @@ pub fn turn_then_drive(
     world: &World,
     robot: &Robot,
     pose: Pose,
+    turn_forward: (f64, f64),
+    clearance_hint: Option<f64>,
+    after: AfterStoppedTurn,
+) -> TurnThenDrive {
+    turn_then_drive_among(Around::world(world), robot, pose, turn_forward, clearance_hint, after)
+}
+
+/// [`turn_then_drive`] among static and moving obstacles.
+pub(crate) fn turn_then_drive_among(
+    around: Around<'_>,
+    robot: &Robot,
+    pose: Pose,
     (turn_rad, forward_m): (f64, f64),
     clearance_hint: Option<f64>,
     after: AfterStoppedTurn,
 ) -> TurnThenDrive {
-    let turned = turn_in_place(world, robot, pose, turn_rad, clearance_hint);
+    let turned = turn_among(around, robot, pose, turn_rad, clearance_hint);
     if forward_m == 0.0 || (turned.bumped && after == AfterStoppedTurn::Stop) {
         return TurnThenDrive { motion: turned, turn_bumped: turned.bumped, drive_bumped: false };
     }
-    let driven = drive(world, robot, turned.pose, forward_m, turned.clearance_m);
+    let driven = drive_among(around, robot, turned.pose, forward_m, turned.clearance_m);
     TurnThenDrive {
         motion: Motion { bumped: turned.bumped || driven.bumped, ..driven },
         turn_bumped: turned.bumped,

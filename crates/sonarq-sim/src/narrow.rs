@@ -13,6 +13,9 @@ pub(crate) use crate::geom::P2;
 /// random pose keeps at least as much.
 pub const MIN_CLEARANCE_M: f64 = 2.5e-4;
 
+/// A translation that hits something stops this far (metres) from the contact.
+pub const CONTACT_SKIN_M: f64 = 1e-3;
+
 /// The most vertices a convex core may have here (polygon footprints are validated to fit,
 /// a translation's swept hull has at most twice as many).
 pub(crate) const MAX_CORE_POINTS: usize = 64;

@@ -5,6 +5,7 @@ use rand::{Rng, RngExt};
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
+use crate::dynamic::Dynamic;
 use crate::error::{Lower, Result, SimError, check_within};
 use crate::narrow::{self, RaySet};
 use crate::pose::Pose;
@@ -255,21 +256,39 @@ impl SonarArray {
     /// Senses from `pose`, with the configured noise drawn from `rng`, into `out` (one reading
     /// per sonar, in metres; `out` shorter than the ring gets only its first readings).
     pub fn sense<R: Rng + ?Sized>(&mut self, world: &World, pose: Pose, rng: &mut R, out: &mut [f64]) {
+        self.sense_among((world, None), pose, rng, out);
+    }
+
+    /// [`Self::sense`] among the static world and, when there are any, the moving parts of
+    /// `dynamic` (each ray stops at the nearer of the two; a transducer inside a moving part
+    /// reads 0).
+    pub(crate) fn sense_among<R: Rng + ?Sized>(
+        &mut self,
+        around: (&World, Option<&Dynamic>),
+        pose: Pose,
+        rng: &mut R,
+        out: &mut [f64],
+    ) {
         if self.noisy {
-            self.sense_inner(world, pose, Some(rng), out);
+            self.sense_inner(around, pose, Some(rng), out);
         } else {
-            self.sense_inner::<R>(world, pose, None, out);
+            self.sense_inner::<R>(around, pose, None, out);
         }
     }
 
     /// Senses from `pose` with no noise and no dropouts.
     pub fn sense_exact(&mut self, world: &World, pose: Pose, out: &mut [f64]) {
-        self.sense_inner::<rand_chacha::ChaCha8Rng>(world, pose, None, out);
+        self.sense_exact_among((world, None), pose, out);
+    }
+
+    /// [`Self::sense_exact`] among static and moving obstacles (as [`Self::sense_among`]).
+    pub(crate) fn sense_exact_among(&mut self, around: (&World, Option<&Dynamic>), pose: Pose, out: &mut [f64]) {
+        self.sense_inner::<rand_chacha::ChaCha8Rng>(around, pose, None, out);
     }
 
     fn sense_inner<R: Rng + ?Sized>(
         &mut self,
-        world: &World,
+        (world, dynamic): (&World, Option<&Dynamic>),
         pose: Pose,
         mut rng: Option<&mut R>,
         out: &mut [f64],
@@ -298,7 +317,8 @@ impl SonarArray {
         {
             let o = [pose.x + c * origin[0] - s * origin[1], pose.y + s * origin[0] + c * origin[1]];
             // A transducer mounted outside the footprint may sit inside an obstacle: echo at 0.
-            let buried = exposed && set.is_some() && scene.point_in_solid(o);
+            let buried = (exposed && set.is_some() && scene.point_in_solid(o))
+                || dynamic.is_some_and(|d| d.contains(o));
             if let Some(rng) = rng.as_deref_mut()
                 && self.angle_noise_rad > 0.0
             {
@@ -318,6 +338,11 @@ impl SonarArray {
                         *slot = scene.cast_unit_ray(o, *d, max).unwrap_or(max);
                     }
                 }
+            }
+            if let Some(d) = dynamic
+                && !buried
+            {
+                d.lower_fan(o, fan, max, rays);
             }
             if let Some(rng) = rng.as_deref_mut() {
                 narrow::no_echo_to_infinity(self.arch, rays, max);

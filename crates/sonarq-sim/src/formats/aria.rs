@@ -275,6 +275,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         obstacles,
         points,
         outlines,
+        movers: Vec::new(),
     })
 }
 

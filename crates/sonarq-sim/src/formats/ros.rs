@@ -474,6 +474,7 @@ pub(crate) fn import(path: &Path, label: &str, options: ImportOptions) -> Result
         obstacles,
         points: Vec::new(),
         outlines,
+        movers: Vec::new(),
     })
 }
 

@@ -22,6 +22,11 @@
 //! name = "Goal 1"
 //! x = 3.0
 //! y = 1.5
+//! [[mover]]              # a moving obstacle (crate::movers): circle or box, waypoints, speed
+//! circle = { radius = 0.3 }
+//! waypoints = [[2.0, 1.0], [6.0, 1.0]]
+//! speed_mps = 0.3
+//! mode = "bounce"        # "loop" (default) | "bounce" | "wander"
 //! ```
 //!
 //! Unknown keys are errors; every error names the file, the line and the problem. Files are
@@ -38,6 +43,7 @@ use super::options::ImportOptions;
 use super::text::{LineIndex, MAX_TEXT_BYTES, name_from_label};
 use crate::error::{Result, SimError};
 use crate::pose::Pose;
+use crate::movers::{Mover, MoverMode, MoverShape};
 use crate::world::{NamedPoint, Obstacle, World, WorldSpec};
 
 #[derive(Deserialize)]
@@ -55,6 +61,46 @@ struct TomlWorld {
     polygon: Vec<Spanned<TomlPolygon>>,
     #[serde(default)]
     point: Vec<Spanned<TomlPoint>>,
+    #[serde(default)]
+    mover: Vec<Spanned<TomlMover>>,
+}
+
+/// A `[[mover]]` table: exactly one of `circle` and `box`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlMover {
+    circle: Option<TomlMoverCircle>,
+    #[serde(rename = "box")]
+    boxed: Option<TomlMoverBox>,
+    waypoints: Vec<[f64; 2]>,
+    speed_mps: f64,
+    #[serde(default)]
+    mode: MoverMode,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlMoverCircle {
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TomlMoverBox {
+    size: [f64; 2],
+}
+
+impl TomlMover {
+    /// The mover, or what is wrong with its shape keys.
+    fn into_mover(self) -> std::result::Result<Mover, &'static str> {
+        let shape = match (self.circle, self.boxed) {
+            (Some(c), None) => MoverShape::Circle { radius: c.radius },
+            (None, Some(b)) => MoverShape::Box { size: b.size },
+            (None, None) => return Err("a mover needs a shape: circle = { radius = .. } or box = { size = [.., ..] }"),
+            (Some(_), Some(_)) => return Err("a mover has one shape: circle or box, not both"),
+        };
+        Ok(Mover { shape, waypoints: self.waypoints, speed_mps: self.speed_mps, mode: self.mode })
+    }
 }
 
 #[derive(Deserialize)]
@@ -159,6 +205,16 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
             (NamedPoint { name: p.name, pose: Pose::from_degrees(p.x, p.y, p.theta_deg) }, line)
         })
         .collect();
+    let mut movers = Vec::with_capacity(doc.mover.len());
+    for m in doc.mover {
+        let line = line_of(m.span().start);
+        let mover = m.into_inner().into_mover().map_err(|message| SimError::Geometry {
+            file: label.to_owned(),
+            line,
+            message: format!("mover {}: {message}", movers.len() + 1),
+        })?;
+        movers.push((mover, line));
+    }
     Ok(WorldSpec {
         name,
         source: label.to_owned(),
@@ -166,6 +222,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         obstacles: obstacles.into_iter().map(|(at, o)| (o, line_of(at))).collect(),
         points,
         outlines: Vec::new(),
+        movers,
     })
 }
 
@@ -184,8 +241,8 @@ fn pairs(points: &[[f64; 2]]) -> String {
     format!("[{}]", items.join(", "))
 }
 
-/// Writes `world` in the native TOML format: name, start pose, every obstacle in order, and
-/// the named points. Loading the text back gives the same obstacles (bit for bit), start and
+/// Writes `world` in the native TOML format: name, start pose, every obstacle in order, the
+/// named points and the movers. Loading the text back gives the same obstacles (bit for bit), start and
 /// points.
 ///
 /// # Example
@@ -238,6 +295,23 @@ pub fn write(world: &World) -> String {
             num(p.pose.x),
             num(p.pose.y),
             num(p.pose.theta.to_degrees())
+        );
+    }
+    for m in world.movers() {
+        let shape = match m.shape {
+            MoverShape::Circle { radius } => format!("circle = {{ radius = {} }}", num(radius)),
+            MoverShape::Box { size } => format!("box = {{ size = {} }}", pair(size)),
+        };
+        let mode = match m.mode {
+            MoverMode::Loop => "loop",
+            MoverMode::Bounce => "bounce",
+            MoverMode::Wander => "wander",
+        };
+        let _ = writeln!(
+            out,
+            "\n[[mover]]\n{shape}\nwaypoints = {}\nspeed_mps = {}\nmode = \"{mode}\"",
+            pairs(&m.waypoints),
+            num(m.speed_mps)
         );
     }
     out

@@ -152,6 +152,7 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         obstacles,
         points: Vec::new(),
         outlines: Vec::new(),
+        movers: Vec::new(),
     })
 }
 

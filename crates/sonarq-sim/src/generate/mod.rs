@@ -234,6 +234,7 @@ impl World {
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
             points: Vec::new(),
             outlines: Vec::new(),
+            movers: Vec::new(),
         })
     }
 }

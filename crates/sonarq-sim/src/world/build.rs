@@ -25,9 +25,7 @@ pub const MAX_POLYGON_POINTS: usize = 1_000;
 /// Segments a circle's outline is drawn with in `World::segments`.
 pub const CIRCLE_OUTLINE_SEGMENTS: usize = 32;
 
-/// Largest accepted coordinate or size magnitude, metres (rapier works in f32: beyond this its
-/// resolution would be coarser than a millimetre).
-pub const MAX_COORD_M: f64 = 1.0e5;
+pub use crate::geom::MAX_COORD_M;
 
 /// Shortest accepted wall segment or polygon edge, in metres.
 pub(crate) const MIN_SEGMENT_M: f64 = 1e-6;

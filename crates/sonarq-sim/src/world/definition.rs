@@ -5,10 +5,11 @@ use serde::{Deserialize, Serialize};
 
 use super::{NamedPoint, Obstacle, RayOutline, World, WorldSpec};
 use crate::error::Result;
+use crate::movers::Mover;
 use crate::pose::Pose;
 
 /// Everything a [`World`] is built from: name, source label, start pose (with the line it was
-/// read from), obstacles, named points and a grid map's merged-box outlines. Serde makes it
+/// read from), obstacles, named points, a grid map's merged-box outlines and the movers. Serde makes it
 /// travel; [`World::from_definition`] rebuilds the same world (the same colliders, ray sets and
 /// free grid, so every query answers bit for bit as the original's). The lines of the obstacles
 /// are not kept: a world that was built once has no geometry errors left to report.
@@ -20,6 +21,9 @@ pub struct WorldDef {
     obstacles: Vec<Obstacle>,
     points: Vec<NamedPoint>,
     outlines: Vec<RayOutline>,
+    /// Moving obstacles with their lines (absent in definitions from before movers).
+    #[serde(default)]
+    movers: Vec<(Mover, usize)>,
 }
 
 impl World {
@@ -32,13 +36,14 @@ impl World {
             obstacles: self.obstacles.clone(),
             points: self.points.clone(),
             outlines: self.outlines.clone(),
+            movers: self.movers.iter().cloned().zip(self.mover_lines.iter().copied()).collect(),
         }
     }
 
     /// Rebuilds a world from its definition, validating it as a file loader would (a
     /// definition that did not come from [`World::definition`] may be refused).
     pub fn from_definition(def: WorldDef) -> Result<Self> {
-        let WorldDef { name, source, start, obstacles, points, outlines } = def;
+        let WorldDef { name, source, start, obstacles, points, outlines, movers } = def;
         Self::from_spec(WorldSpec {
             name,
             source,
@@ -46,6 +51,7 @@ impl World {
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
             points: points.into_iter().map(|p| (p, 0)).collect(),
             outlines,
+            movers,
         })
     }
 }

@@ -38,6 +38,7 @@ pub use spec::{Bounds, NamedPoint, Obstacle};
 pub(crate) use spec::{RayOutline, WorldSpec};
 
 use crate::error::{Result, SimError};
+use crate::movers::Mover;
 use crate::narrow::MIN_CLEARANCE_M;
 use crate::pose::Pose;
 use crate::robot::Robot;
@@ -74,6 +75,10 @@ pub struct World {
     bounds: Bounds,
     scene: Scene,
     grid: FreeGrid,
+    /// Moving obstacles (validated).
+    movers: Vec<Mover>,
+    /// The line each mover was read from (0 when built in memory).
+    mover_lines: Vec<usize>,
 }
 
 impl fmt::Debug for World {
@@ -85,6 +90,7 @@ impl fmt::Debug for World {
             .field("obstacles", &self.obstacles.len())
             .field("colliders", &self.scene.collider_count())
             .field("bounds", &self.bounds)
+            .field("movers", &self.movers.len())
             .finish_non_exhaustive()
     }
 }
@@ -100,13 +106,24 @@ impl World {
             obstacles: obstacles.into_iter().map(|o| (o, 0)).collect(),
             points: Vec::new(),
             outlines: Vec::new(),
+            movers: Vec::new(),
         })
+    }
+
+    /// The same world with `movers` in place of its moving obstacles, validated as a file's
+    /// `[[mover]]` tables are (limits, and every path clear of the static obstacles; see
+    /// [`crate::movers`]).
+    pub fn with_movers(mut self, movers: Vec<Mover>) -> Result<Self> {
+        let movers: Vec<(Mover, usize)> = movers.into_iter().map(|m| (m, 0)).collect();
+        crate::movers::validate(&movers, &self.source, |core, r| self.scene.clearance_within(core, r, 1.0))?;
+        (self.movers, self.mover_lines) = movers.into_iter().unzip();
+        Ok(self)
     }
 
     /// Validates a spec and builds the colliders, the query structure and the free-cell grid,
     /// then checks that the world is closed around its free space (see the module docs).
     pub(crate) fn from_spec(spec: WorldSpec) -> Result<Self> {
-        let WorldSpec { name, source, start, obstacles, points, outlines } = spec;
+        let WorldSpec { name, source, start, obstacles, points, outlines, movers } = spec;
         let geometry_error =
             |line: usize, message: String| SimError::Geometry { file: source.clone(), line, message };
         let built = build::build(&obstacles, &source)?;
@@ -134,6 +151,7 @@ impl World {
         };
         let grid = FreeGrid::over(&scene, bounds, start.map(|(p, _)| [p.x, p.y]), COVERAGE_CELL_M);
         check_closed(&grid, start, &source)?;
+        crate::movers::validate(&movers, &source, |core, r| scene.clearance_within(core, r, 1.0))?;
         Ok(Self {
             name,
             source,
@@ -146,6 +164,8 @@ impl World {
             bounds,
             scene,
             grid,
+            movers: movers.iter().map(|(m, _)| m.clone()).collect(),
+            mover_lines: movers.iter().map(|(_, line)| *line).collect(),
         })
     }
 
@@ -172,6 +192,11 @@ impl World {
     /// Named points of interest (ARIA Goal cairns, TOML `[[point]]`s), in file order.
     pub fn points(&self) -> &[NamedPoint] {
         &self.points
+    }
+
+    /// The moving obstacles, in file order (see [`crate::movers`]).
+    pub fn movers(&self) -> &[Mover] {
+        &self.movers
     }
 
     /// The bounding box of all obstacles.

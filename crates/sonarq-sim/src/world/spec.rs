@@ -3,6 +3,7 @@
 
 use std::ops::Range;
 
+use crate::movers::Mover;
 use crate::pose::Pose;
 
 /// One static obstacle, in metres and degrees (the native world format's vocabulary).
@@ -132,6 +133,8 @@ pub(crate) struct WorldSpec {
     pub points: Vec<(NamedPoint, usize)>,
     /// The outlines of a grid map's merged boxes (empty for other worlds).
     pub outlines: Vec<RayOutline>,
+    /// Moving obstacles with the line each was read from (only the TOML format has them).
+    pub movers: Vec<(Mover, usize)>,
 }
 
 /// The outline of the union of some of a world's boxes (the cells of a grid map, merged): the

@@ -1,0 +1,159 @@
+//! [`Movers`]: the running state of a world's movers inside one env — where each one is, the
+//! wanderers' random stream, and the dynamic-obstacle layer the robot's motion and sonars query.
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use super::Mover;
+use super::path::{self, Cursor};
+use super::validate::leg_clearance;
+use crate::dynamic::{Dynamic, sweep_clearance};
+use crate::geom::P2;
+use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M};
+use crate::pose::Pose;
+use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
+
+/// Bisection steps that find how far a mover may go before it would touch the robot (2⁻⁴⁰ of
+/// the move).
+const CONTACT_BISECTIONS: usize = 40;
+
+/// The movers' part of an `EnvState`: every mover's place on its path and the wanderers' random
+/// stream. Serde makes it travel; only an env makes one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MoversState {
+    rng: ChaCha8Rng,
+    cursors: Vec<Cursor>,
+}
+
+impl Default for MoversState {
+    fn default() -> Self {
+        Self { rng: rand::SeedableRng::seed_from_u64(0), cursors: Vec::new() }
+    }
+}
+
+/// A world's movers running in one env.
+#[derive(Debug, Clone)]
+pub(crate) struct Movers {
+    state: MoversState,
+    layer: Dynamic,
+}
+
+/// The wanderers' stream of an env whose own stream is `env_rng`: the same seed, the stream
+/// with its top bit flipped, from its beginning — so that drawing from it never moves the env's.
+fn wander_rng(env_rng: &ChaCha8Rng) -> ChaCha8Rng {
+    let mut rng: ChaCha8Rng = rand::SeedableRng::from_seed(env_rng.get_seed());
+    rng.set_stream(env_rng.get_stream() ^ (1 << 63));
+    rng
+}
+
+impl Movers {
+    /// `movers` at their starts, wanderers drawing from a stream derived from `env_rng`.
+    pub(crate) fn new(movers: &[Mover], env_rng: &ChaCha8Rng) -> Self {
+        let state = MoversState { rng: wander_rng(env_rng), cursors: Vec::new() };
+        let mut m = Self { state, layer: Dynamic::default() };
+        m.reset(movers);
+        m
+    }
+
+    /// Every mover back at its start (the random stream goes on, as the env's does).
+    pub(crate) fn reset(&mut self, movers: &[Mover]) {
+        self.state.cursors = movers.iter().map(Cursor::start).collect();
+        self.refresh(movers);
+    }
+
+    /// The dynamic-obstacle layer of the movers where they are, `None` when there are none
+    /// (the static fast path).
+    pub(crate) fn layer(&self) -> Option<&Dynamic> {
+        (!self.layer.is_empty()).then_some(&self.layer)
+    }
+
+    /// Whether the world has no mover.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.state.cursors.is_empty()
+    }
+
+    /// Every mover's centre, metres, in the world's order.
+    pub(crate) fn positions(&self) -> impl ExactSizeIterator<Item = P2> + '_ {
+        self.state.cursors.iter().map(|c| c.pos)
+    }
+
+    /// The running state (see [`MoversState`]).
+    pub(crate) fn state(&self) -> &MoversState {
+        &self.state
+    }
+
+    /// Puts back a state taken from an env on the same world; `Err(got)` (and nothing changes)
+    /// when it holds a different number of movers.
+    pub(crate) fn set_state(&mut self, movers: &[Mover], state: MoversState) -> Result<(), usize> {
+        if state.cursors.len() != movers.len() {
+            return Err(state.cursors.len());
+        }
+        self.state = state;
+        self.refresh(movers);
+        Ok(())
+    }
+
+    fn refresh(&mut self, movers: &[Mover]) {
+        self.layer.set(movers.iter().zip(&self.state.cursors).map(|(m, c)| m.part_at(c.pos)));
+    }
+
+    /// Moves every mover `dt_s` seconds along its path, stopping short of `robot`'s footprint at
+    /// `pose` (see the module docs); `walls(core, radius)` is a rounded core's clearance from
+    /// the static obstacles (a wanderer's check). Returns how many movers the robot stopped.
+    pub(crate) fn advance(
+        &mut self,
+        movers: &[Mover],
+        (robot, pose): (&Robot, Pose),
+        dt_s: f64,
+        walls: impl Fn(&[P2], f64) -> f64,
+    ) -> usize {
+        let mut core = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
+        let (n, robot_radius) = robot.core_at(pose, &mut core);
+        let robot_core = &core[..n];
+        let gap = |core: &[P2], radius: f64| (narrow::core_distance(core, robot_core) - radius - robot_radius).max(0.0);
+        let MoversState { rng, cursors } = &mut self.state;
+        let mut stopped = 0;
+        for (m, c) in movers.iter().zip(cursors.iter_mut()) {
+            let allow = |from: P2, to: P2| allowed_fraction(m, (from, to), &gap);
+            let distance = m.speed_mps * dt_s;
+            let cut = match m.mode {
+                super::MoverMode::Wander => {
+                    let walls_clear = |from: P2, to: P2| leg_clearance(m, (from, to), &walls) > MIN_CLEARANCE_M;
+                    path::wander(c, distance, rng, walls_clear, allow)
+                }
+                _ => path::follow(m, c, distance, allow),
+            };
+            stopped += usize::from(cut);
+        }
+        self.refresh(movers);
+        stopped
+    }
+}
+
+/// The fraction of the straight move `from → to` mover `m` may make before it comes within
+/// [`CONTACT_SKIN_M`] of the robot (or nearer than it already is), as `gap(core, radius)`
+/// measures a rounded core's distance to the robot; 1 when the whole move is clear.
+fn allowed_fraction(m: &Mover, (from, to): (P2, P2), gap: &impl Fn(&[P2], f64) -> f64) -> f64 {
+    let mut cf = [[0.0; 2]; 4];
+    let (nf, radius) = m.core_at(from, &mut cf);
+    let bound = CONTACT_SKIN_M.min(gap(&cf[..nf], radius));
+    let swept = |f: f64| {
+        let at = [from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])];
+        let mut ct = [[0.0; 2]; 4];
+        let (nt, _) = m.core_at(if f >= 1.0 { to } else { at }, &mut ct);
+        sweep_clearance(&cf[..nf], &ct[..nt], radius, gap)
+    };
+    if swept(1.0) >= bound {
+        return 1.0;
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..CONTACT_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if swept(mid) >= bound {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
