@@ -170,7 +170,7 @@ impl Summary {
 }
 
 /// The columns of `metrics.csv`, in order.
-pub const METRICS_COLUMNS: [&str; 20] = [
+pub const METRICS_COLUMNS: [&str; 21] = [
     "window",
     "end_step",
     "steps",
@@ -178,6 +178,7 @@ pub const METRICS_COLUMNS: [&str; 20] = [
     "failures",
     "collisions",
     "danger_zone",
+    "mover_collisions",
     "external_resets",
     "recovery_moves",
     "escapes",
@@ -211,7 +212,7 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
         let f = &w.figures;
         let _ = writeln!(
             text,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}{}",
             w.window,
             w.end_step,
             f.steps,
@@ -219,6 +220,7 @@ pub fn metrics_csv(windows: &[WindowRow]) -> String {
             f.failures,
             f.collisions,
             f.danger_zone,
+            f.mover_collisions,
             f.external_resets,
             f.recovery_moves,
             f.escapes,
@@ -276,7 +278,10 @@ pub fn write_outputs<L: Learner>(
     };
     let title =
         format!("{}: last {shown} steps, {} failures, {size}", world.name(), outcome.failure_points.len());
-    let plot = TrajectoryPlot::new(world.segments(), &outcome.trajectory, &outcome.failure_points, &title);
+    let mover_paths: Vec<[f64; 4]> =
+        world.movers().iter().flat_map(|m| m.legs().map(|(a, b)| [a[0], a[1], b[0], b[1]])).collect();
+    let plot = TrajectoryPlot::new(world.segments(), &outcome.trajectory, &outcome.failure_points, &title)
+        .with_mover_paths(&mover_paths);
     plot_trajectory(&dir.join(files::TRAJECTORY), &plot)?;
     let points: Vec<LearningPoint> = outcome
         .windows

@@ -1,9 +1,9 @@
 //! Plain-data views of the simulator for the recorder and the plots.
 
-use sonarq_record::{SceneInfo, SonarInfo};
-use sonarq_sim::Env;
+use sonarq_record::{MoverOutline, SceneInfo, SonarInfo};
+use sonarq_sim::{Env, MoverShape};
 
-/// The world, footprint and sonar ring of `env` as the recorder's `SceneInfo`.
+/// The world, footprint, sonar ring and movers of `env` as the recorder's `SceneInfo`.
 pub fn scene_info(env: &Env) -> SceneInfo {
     let sonar = env.sonar().config();
     let rays = env.sonar().rays_per_sonar();
@@ -22,6 +22,15 @@ pub fn scene_info(env: &Env) -> SceneInfo {
                 beam_width_rad: if rays > 1 { sonar.beam_width_deg.to_radians() } else { 0.0 },
                 rays,
                 max_range_m: sonar.max_range_m,
+            })
+            .collect(),
+        movers: env
+            .world()
+            .movers()
+            .iter()
+            .map(|m| match m.shape {
+                MoverShape::Circle { radius } => MoverOutline::Circle { radius_m: radius },
+                MoverShape::Box { size } => MoverOutline::Box { size_m: size },
             })
             .collect(),
     }

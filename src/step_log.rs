@@ -90,6 +90,7 @@ impl StepLog {
         // Each of the two reads the rays only of the steps it takes.
         let captured = self.recorded || self.shown;
         let pose = env.pose();
+        let movers = if captured { env.mover_positions() } else { Vec::new() };
         let rec = StepRecord {
             step,
             pose: [pose.x, pose.y, pose.theta],
@@ -101,6 +102,7 @@ impl StepLog {
             td_error: d.td_error,
             q_row,
             reward: outcome.reward,
+            movers: &movers,
         };
         if let Some(file) = self.recorder.as_mut() {
             file.record_step(&rec)?;

@@ -135,6 +135,12 @@ class World:
     @property
     def start(self) -> tuple[float, float, float] | None:
         """The start pose ``(x, y, theta)`` in metres and radians, or None."""
+    @property
+    def movers(self) -> list[dict[str, Any]]:
+        """The moving obstacles (``[[mover]]`` tables), one dict each: ``shape`` (``"circle"``
+        with ``radius``, or ``"box"`` with ``size`` ``(width, height)``, metres), ``waypoints``
+        (a list of ``(x, y)``), ``speed_mps`` and ``mode`` (``"loop"``, ``"bounce"``,
+        ``"wander"``)."""
     def __reduce__(self) -> tuple[Any, tuple[bytes]]:
         """``pickle`` support: the world by value (its definition), never re-read from its source."""
 
@@ -170,7 +176,7 @@ class Env:
     def reset_random(self) -> npt.NDArray[np.float64]:
         """To a seeded random free pose in the safe zone."""
     def step(self, action: int) -> tuple[npt.NDArray[np.float64], float, bool, dict[str, Any]]:
-        """Execute an action: ``(ranges, reward, failure, {"bumped", "danger", "distance"})``."""
+        """Execute an action: ``(ranges, reward, failure, {"bumped", "danger", "distance", "mover_collision"})``."""
     def recover(self) -> npt.NDArray[np.float64]:
         """Run the recovery rules (and the failure-loop escape, when enabled) after a failure;
         the new ranges. ``last_recovery`` tells what it did."""
@@ -186,6 +192,9 @@ class Env:
     @property
     def ranges(self) -> npt.NDArray[np.float64]:
         """The latest ranges, metres."""
+    @property
+    def mover_positions(self) -> npt.NDArray[np.float64]:
+        """Every mover's centre ``(x, y)``, metres, shape (M, 2), in the order of ``World.movers``."""
     @property
     def clearance(self) -> float:
         """Distance from the footprint to the nearest obstacle, metres."""

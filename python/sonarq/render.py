@@ -2,8 +2,8 @@
 
 ``TopView(world)`` draws frames of one world, fitted to the world's bounds with a small margin
 and centred: the walls (dark), each sonar's cone as a translucent wedge out to its reading with
-the echo arc solid, the robot's footprint (blue) with its heading, the tail of its path and the
-places it failed (red crosses). Drawing is vectorised NumPy over small bounding boxes; the walls
+the echo arc solid, the movers (violet), the robot's footprint (blue) with its heading, the tail
+of its path and the places it failed (red crosses). Drawing is vectorised NumPy over small bounding boxes; the walls
 are drawn once per ``TopView``. ``render_gif`` rolls an ``Env`` with an ``Agent`` or a policy and
 writes an animated GIF (needs Pillow: ``pip install 'sonarq[gif]'``); ``Window`` shows frames in
 a pygame window (``pip install 'sonarq[human]'``).
@@ -30,6 +30,7 @@ ROBOT = (40, 90, 220)
 HEADING = (255, 210, 0)
 TAIL = (120, 170, 120)
 FAILURE = (220, 0, 0)
+MOVER = (150, 75, 215)
 CONE_ALPHA = 0.3
 
 Colour = tuple[int, int, int]
@@ -60,6 +61,15 @@ class Trail:
         self.failures.clear()
 
 
+def _mover_outline(mover: dict[str, Any]) -> np.ndarray:
+    """A mover's outline about its centre (P, 2), metres: a 24-gon for a circle, the box's corners."""
+    if mover["shape"] == "circle":
+        a = np.linspace(0.0, 2.0 * np.pi, 24, endpoint=False)
+        return float(mover["radius"]) * np.column_stack([np.cos(a), np.sin(a)])
+    w, h = (float(v) / 2.0 for v in mover["size"])
+    return np.array([[-w, -h], [w, -h], [w, h], [-w, h]])
+
+
 class TopView:
     """Frames of ``world``: ``width`` x ``height`` pixels, the longer side ``size``.
 
@@ -85,6 +95,7 @@ class TopView:
         self._background[:] = BACKGROUND
         segments = np.asarray(world.segments, dtype=np.float64).reshape(-1, 4)
         self._lines(self._background, segments, WALL, thick=True)
+        self._mover_outlines = [_mover_outline(m) for m in world.movers]
 
     def to_pixels(self, x: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
         """World metres to (column, row) pixel coordinates, as floats (row 0 at the top)."""
@@ -99,6 +110,8 @@ class TopView:
             path = np.asarray(trail.path)
             self._lines(image, np.hstack([path[:-1], path[1:]]), TAIL, thick=False)
         self._cones(image, env)
+        for local, (mx, my) in zip(self._mover_outlines, env.mover_positions):
+            self._polygon(image, local + np.array([mx, my]), MOVER)
         outline = env.outline()
         self._polygon(image, outline, ROBOT)
         x, y, theta = env.pose

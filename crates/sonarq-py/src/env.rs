@@ -8,12 +8,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sonarq::sim::{Env, Pose, RecoveryOutcome, SimError};
 
+use crate::arrays::rows_to_array;
 use crate::config::{Keywords, valid_config};
 use crate::error::{BindError, BindResult};
 use crate::snapshot::{Counters, EnvSlot, Reduced, SNAPSHOT_VERSION, Snapshot, reduce};
 use crate::world::{PyWorld, world_arg};
 
-/// A step's info dict: `bumped`, `danger`, `distance` (metres).
+/// A step's info dict: `bumped`, `danger`, `distance` (metres), `mover_collision`.
 ///
 /// The keys are interned once (`intern!`) rather than built as three new strings per step.
 fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bound<'py, PyDict>> {
@@ -21,6 +22,7 @@ fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bo
     d.set_item(intern!(py, "bumped"), outcome.bumped)?;
     d.set_item(intern!(py, "danger"), outcome.danger)?;
     d.set_item(intern!(py, "distance"), outcome.distance_m)?;
+    d.set_item(intern!(py, "mover_collision"), outcome.mover_collision)?;
     Ok(d)
 }
 
@@ -242,6 +244,16 @@ impl PyEnv {
     fn pose(&self) -> (f64, f64, f64) {
         let p = self.inner.pose();
         (p.x, p.y, p.theta)
+    }
+
+    /// Every mover's centre `(x, y)`, metres, shape (M, 2), in the order of `World.movers`.
+    #[getter]
+    fn mover_positions<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
+        let rows: Vec<Vec<f64>> = self.inner.mover_positions().iter().map(|p| p.to_vec()).collect();
+        if rows.is_empty() {
+            return Ok(PyArray2::zeros(py, [0, 2], false));
+        }
+        rows_to_array(py, &rows)
     }
 
     /// The latest ranges, metres (a copy).

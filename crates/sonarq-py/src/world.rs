@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use sonarq::LoadedWorld;
-use sonarq::sim::{GenKind, GenParams, GenSpec, World};
+use sonarq::sim::{GenKind, GenParams, GenSpec, MoverMode, MoverShape, World};
 use sonarq::worlds::shipped_names;
 
 use crate::arrays::rows_to_array;
@@ -157,6 +157,41 @@ impl PyWorld {
     #[getter]
     fn start(&self) -> Option<(f64, f64, f64)> {
         self.inner.world.start().map(|p| (p.x, p.y, p.theta))
+    }
+
+    /// The moving obstacles, one dict each: `shape` (`"circle"` with `radius`, or `"box"` with
+    /// `size` `(width, height)`, metres), `waypoints` (a list of `(x, y)`), `speed_mps` and
+    /// `mode` (`"loop"`, `"bounce"` or `"wander"`).
+    #[getter]
+    fn movers<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .world
+            .movers()
+            .iter()
+            .map(|m| {
+                let d = PyDict::new(py);
+                match m.shape {
+                    MoverShape::Circle { radius } => {
+                        d.set_item("shape", "circle")?;
+                        d.set_item("radius", radius)?;
+                    }
+                    MoverShape::Box { size } => {
+                        d.set_item("shape", "box")?;
+                        d.set_item("size", (size[0], size[1]))?;
+                    }
+                }
+                let waypoints: Vec<(f64, f64)> = m.waypoints.iter().map(|p| (p[0], p[1])).collect();
+                d.set_item("waypoints", waypoints)?;
+                d.set_item("speed_mps", m.speed_mps)?;
+                let mode = match m.mode {
+                    MoverMode::Loop => "loop",
+                    MoverMode::Bounce => "bounce",
+                    MoverMode::Wander => "wander",
+                };
+                d.set_item("mode", mode)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// Rebuilds a pickled `World` from its bytes (what `__reduce__` gives `pickle`).

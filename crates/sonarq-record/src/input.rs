@@ -35,6 +35,25 @@ pub struct SceneInfo {
     pub footprint: Vec<[f64; 2]>,
     /// The sonars, index 0 first (`sonar_0`, `/sonar/0`).
     pub sonars: Vec<SonarInfo>,
+    /// The moving obstacles' shapes, in the order [`StepRecord::movers`] gives their centres
+    /// (none: no `/movers` topic).
+    #[serde(default)]
+    pub movers: Vec<MoverOutline>,
+}
+
+/// A moving obstacle's shape (it keeps its orientation as it moves).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum MoverOutline {
+    /// A disc.
+    Circle {
+        /// Radius, metres.
+        radius_m: f64,
+    },
+    /// An axis-aligned rectangle.
+    Box {
+        /// Full size `[width, height]`, metres.
+        size_m: [f64; 2],
+    },
 }
 
 /// One policy step as the recorder sees it. Borrowed slices: building one costs nothing.
@@ -66,6 +85,9 @@ pub struct StepRecord<'a> {
     pub q_row: &'a [f64],
     /// Reward of the step.
     pub reward: f64,
+    /// Every mover's centre `[x, y]` after the step, metres, in [`SceneInfo::movers`]' order
+    /// (empty in a world without movers). Logged on `/movers`.
+    pub movers: &'a [[f64; 2]],
 }
 
 /// What happened, for `/events`.

@@ -32,6 +32,8 @@ fn ensure_font() -> Result<()> {
 pub const WALL_RGB: [u8; 3] = [0, 0, 0];
 /// Colour of the failure crosses.
 pub const FAILURE_RGB: [u8; 3] = [220, 20, 20];
+/// Colour of the movers' paths: a faint violet.
+pub const MOVER_PATH_RGB: [u8; 3] = [225, 205, 245];
 
 /// Default trajectory figure size, pixels.
 pub const TRAJECTORY_SIZE_PX: (u32, u32) = (1000, 800);
@@ -73,6 +75,9 @@ pub struct TrajectoryPlot<'a> {
     pub width_px: u32,
     /// Image height, pixels (200 ..= 4096).
     pub height_px: u32,
+    /// Moving obstacles' paths `[x1, y1, x2, y2]`, drawn faintly under everything else
+    /// (default none; [`TrajectoryPlot::with_mover_paths`]).
+    pub mover_paths: &'a [[f64; 4]],
 }
 
 impl<'a> TrajectoryPlot<'a> {
@@ -84,7 +89,13 @@ impl<'a> TrajectoryPlot<'a> {
         title: &'a str,
     ) -> Self {
         let (width_px, height_px) = TRAJECTORY_SIZE_PX;
-        Self { segments, points, failures, title, width_px, height_px }
+        Self { segments, points, failures, title, width_px, height_px, mover_paths: &[] }
+    }
+
+    /// The same figure with the movers' paths `mover_paths` drawn faintly.
+    #[must_use]
+    pub fn with_mover_paths(self, mover_paths: &'a [[f64; 4]]) -> Self {
+        Self { mover_paths, ..self }
     }
 
     /// Where things land in the picture: the same mapping `plot_trajectory` uses.
@@ -235,6 +246,13 @@ pub fn plot_trajectory(path: &Path, plot: &TrajectoryPlot<'_>) -> Result<()> {
         root.fill(&WHITE).map_err(&err)?;
         root.draw_text(plot.title, &(FONT, 22).into_font().color(&BLACK), (SIDE_MARGIN_PX, 12))
             .map_err(&err)?;
+
+        for &[x1, y1, x2, y2] in plot.mover_paths {
+            if [x1, y1, x2, y2].iter().all(|v| v.is_finite()) {
+                let line = vec![layout.to_pixel([x1, y1]), layout.to_pixel([x2, y2])];
+                root.draw(&PathElement::new(line, rgb(MOVER_PATH_RGB).stroke_width(3))).map_err(&err)?;
+            }
+        }
 
         // The path: one short line per step, coloured by time; a non-finite point breaks it.
         let n = plot.points.len();

@@ -25,13 +25,14 @@ use crate::topics::Topics;
 ///     segments: vec![[0.0, 0.0, 4.0, 0.0], [4.0, 0.0, 4.0, 4.0]],
 ///     footprint: vec![[0.2, 0.2], [-0.2, 0.2], [-0.2, -0.2], [0.2, -0.2]],
 ///     sonars: vec![SonarInfo { x: 0.2, y: 0.0, heading_rad: 0.0, beam_width_rad: 0.26, rays: 3, max_range_m: 5.0 }],
+///     movers: Vec::new(),
 /// };
 /// let path = dir.path().join("run.mcap");
 /// let mut rec = Recorder::create_if_enabled(&path, &RecordConfig::default(), &scene)?.expect("every = 1");
 /// rec.record_step(&StepRecord {
 ///     step: 0, pose: [1.0, 1.0, 0.0], ray_ranges: &[2.9, f64::INFINITY, 3.1],
 ///     readings_m: &[2.9], x: &[0.42], cluster: 4, action: 0, td_error: None,
-///     q_row: &[0.1, -0.05, 0.0], reward: 0.0,
+///     q_row: &[0.1, -0.05, 0.0], reward: 0.0, movers: &[],
 /// })?;
 /// let stats = rec.finish()?;
 /// assert_eq!(stats.messages_per_topic["/sonar/0"], 1);

@@ -44,6 +44,7 @@ const LINGER: Duration = Duration::from_millis(200);
 ///     segments: vec![[0.0, 0.0, 4.0, 0.0], [4.0, 0.0, 4.0, 4.0]],
 ///     footprint: vec![[0.2, 0.2], [-0.2, 0.2], [-0.2, -0.2], [0.2, -0.2]],
 ///     sonars: vec![SonarInfo { x: 0.2, y: 0.0, heading_rad: 0.0, beam_width_rad: 0.26, rays: 1, max_range_m: 5.0 }],
+///     movers: Vec::new(),
 /// };
 /// let config = LiveConfig { enabled: true, port: 0, rate: LiveRate::Max, ..LiveConfig::default() };
 /// let mut live = LiveView::start(&config, &RecordConfig::default(), &scene)?;
@@ -54,7 +55,7 @@ const LINGER: Duration = Duration::from_millis(200);
 ///     let publish = live.wants(step); // false: nobody is watching
 ///     live.step(&StepRecord {
 ///         step, pose: [1.0, 1.0, 0.0], ray_ranges: &[2.0], readings_m: &[2.0], x: &[0.5],
-///         cluster: 0, action: 0, td_error: None, q_row: &[0.0], reward: 0.0,
+///         cluster: 0, action: 0, td_error: None, q_row: &[0.0], reward: 0.0, movers: &[],
 ///     }, publish)?;
 /// }
 /// let stats = live.finish()?;

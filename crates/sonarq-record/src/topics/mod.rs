@@ -14,6 +14,7 @@
 //! | `/agent` | `sonarq.AgentStep` (JSON) | every recorded step: step, cluster, action, TD error, Q row, reward, readings, coded input |
 //! | `/metrics` | `sonarq.WindowMetrics` (JSON) | every window: the caller's row, schema derived from the first row |
 //! | `/map` | `foxglove.Grid` (protobuf) | every window of a run that maps: the occupancy map (frame `world`, field `occupancy`, ROS values); declared with the first |
+//! | `/movers` | `foxglove.SceneUpdate` (protobuf) | every recorded step of a scene with movers: entity `movers` in frame `world`, a cylinder per circle and a cube per box at its centre |
 //!
 //! The Foxglove messages are the SDK's own types (`foxglove::messages`), with the schemas
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
@@ -29,6 +30,7 @@ mod geometry;
 mod grid;
 mod json;
 mod metrics;
+mod movers;
 mod sonars;
 mod world;
 
@@ -46,7 +48,7 @@ pub use world::{FRAME_ROBOT, FRAME_WORLD};
 
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
+use crate::input::{Event, MapGrid, MoverOutline, SceneInfo, StepRecord};
 use crate::sink::{ChannelId, Sink};
 use crate::stats::RecordStats;
 use crate::time::SimClock;
@@ -71,6 +73,8 @@ pub const TOPIC_METRICS: &str = "/metrics";
 pub const TOPIC_CONES: &str = "/sonar/cones";
 /// Topic of the occupancy map a run builds.
 pub const TOPIC_MAP: &str = "/map";
+/// Topic of the moving obstacles (declared only when the scene has some).
+pub const TOPIC_MOVERS: &str = "/movers";
 
 /// Topic of sonar `i`'s scans: `/sonar/<i>`.
 pub fn sonar_topic(i: usize) -> String {
@@ -90,6 +94,8 @@ struct Ids {
     metrics: ChannelId,
     /// Declared with the first map (a run that does not map has no `/map`).
     map: ChannelId,
+    /// `/movers`, when the scene has movers.
+    movers: Option<ChannelId>,
 }
 
 /// Builds every message of the log and hands it to a [`Sink`]. See the [module docs](self).
@@ -108,6 +114,7 @@ pub struct Topics {
     metrics_fields: Option<Vec<String>>,
     buf: Vec<u8>,
     readings: Vec<f64>,
+    mover_outlines: Vec<MoverOutline>,
 }
 
 impl Topics {
@@ -138,9 +145,11 @@ impl Topics {
         // Described properly once the first row shows its fields.
         let metrics = channels.push(json_spec(TOPIC_METRICS, WINDOW_METRICS, &serde_json::Value::Null));
         let map = channels.push(protobuf_spec::<Grid>(TOPIC_MAP.into(), none()));
-        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map };
-        for id in 0..metrics.0 {
-            channels.declare(ChannelId(id), sink)?;
+        let movers = (!scene.movers.is_empty())
+            .then(|| channels.push(protobuf_spec::<SceneUpdate>(TOPIC_MOVERS.into(), none())));
+        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map, movers };
+        for id in (0..metrics.0).map(ChannelId).chain(movers) {
+            channels.declare(id, sink)?;
         }
 
         let mut topics = Self {
@@ -157,6 +166,7 @@ impl Topics {
             metrics_fields: None,
             buf: Vec::with_capacity(4096),
             readings: Vec::new(),
+            mover_outlines: scene.movers.clone(),
         };
         let t = topics.channels.stamp(world, 0);
         topics.publish_latched(sink, world, t, 0, &world::world_update(scene, t))?;
@@ -201,6 +211,7 @@ impl Topics {
             return Ok(false);
         }
         self.check_rays(rec.ray_ranges)?;
+        self.check_movers(rec.movers)?;
 
         let desired = self.clock.step_time_ns(rec.step);
         self.publish_robot(sink, desired, rec.pose)?;
@@ -215,6 +226,10 @@ impl Topics {
             entities.push(s.cone(rays, t_cones));
         }
         self.publish(sink, cones, t_cones, &SceneUpdate { deletions: Vec::new(), entities })?;
+        if let Some(id) = self.ids.movers {
+            let t = self.channels.stamp(id, desired);
+            self.publish(sink, id, t, &movers::movers_update(&self.mover_outlines, rec.movers, t))?;
+        }
 
         let agent = self.ids.agent;
         let t = self.channels.stamp(agent, desired);
@@ -382,6 +397,19 @@ impl Topics {
         self.path_dirty = false;
         // Re-send the sensor mounts: a viewer that starts mid-file then still has them.
         self.publish_mounts(sink, desired)
+    }
+
+    fn check_movers(&self, centres: &[[f64; 2]]) -> Result<()> {
+        if centres.len() != self.mover_outlines.len() {
+            return Err(RecordError::input(
+                "StepRecord::movers",
+                format!("has {} centres, the scene has {} movers", centres.len(), self.mover_outlines.len()),
+            ));
+        }
+        match centres.iter().flatten().find(|v| !v.is_finite()) {
+            Some(v) => Err(RecordError::input("StepRecord::movers", format!("{v} is not finite"))),
+            None => Ok(()),
+        }
     }
 
     fn check_rays(&self, rays: &[f64]) -> Result<()> {

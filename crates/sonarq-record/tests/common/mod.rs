@@ -52,6 +52,7 @@ pub fn scene() -> SceneInfo {
                 max_range_m: 5.0,
             })
             .collect(),
+        movers: Vec::new(),
     }
 }
 
@@ -94,6 +95,7 @@ impl OwnedStep {
             td_error: self.td_error,
             q_row: &self.q_row,
             reward: self.reward,
+            movers: &[],
         }
     }
 }

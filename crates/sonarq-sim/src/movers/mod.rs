@@ -146,6 +146,16 @@ impl Mover {
         }
     }
 
+    /// The legs of the waypoint path, `(from, to)`: consecutive waypoints, and the last back to
+    /// the first for a loop of three or more; a lone waypoint (a standing mover, a wanderer's
+    /// start) is one leg that goes nowhere.
+    pub fn legs(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+        let w = &self.waypoints;
+        let closing = (self.mode == MoverMode::Loop && w.len() > 2).then(|| (w[w.len() - 1], w[0]));
+        let single = (w.len() == 1).then(|| (w[0], w[0]));
+        w.windows(2).map(|p| (p[0], p[1])).chain(closing).chain(single)
+    }
+
     /// Radius of the smallest disc around the centre that holds the shape, metres.
     pub fn reach_m(&self) -> f64 {
         match self.shape {

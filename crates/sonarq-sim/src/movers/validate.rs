@@ -93,15 +93,6 @@ fn check_mover(m: &Mover) -> std::result::Result<(), String> {
     Ok(())
 }
 
-/// The legs of a mover's path: consecutive waypoints, and the last back to the first for a
-/// loop; a lone waypoint is one leg that goes nowhere.
-fn legs(m: &Mover) -> impl Iterator<Item = (P2, P2)> + '_ {
-    let w = &m.waypoints;
-    let closing = (m.mode == MoverMode::Loop && w.len() > 2).then(|| (w[w.len() - 1], w[0]));
-    let single = (w.len() == 1).then(|| (w[0], w[0]));
-    w.windows(2).map(|p| (p[0], p[1])).chain(closing).chain(single)
-}
-
 /// The clearance of the region `m`'s shape sweeps moving from `a` to `b`, as `clearance`
 /// measures it.
 pub(crate) fn leg_clearance(m: &Mover, (a, b): (P2, P2), clearance: impl Fn(&[P2], f64) -> f64) -> f64 {
@@ -113,7 +104,7 @@ pub(crate) fn leg_clearance(m: &Mover, (a, b): (P2, P2), clearance: impl Fn(&[P2
 
 /// Every leg of the path clear of the static obstacles.
 fn check_path(m: &Mover, clearance: &impl Fn(&[P2], f64) -> f64) -> std::result::Result<(), String> {
-    for (a, b) in legs(m) {
+    for (a, b) in m.legs() {
         let c = leg_clearance(m, (a, b), clearance);
         if c <= MIN_CLEARANCE_M {
             let leg = if a == b { format!("at {a:?}") } else { format!("from {a:?} to {b:?}") };
