@@ -228,8 +228,7 @@ mod tests {
 
     #[test]
     fn the_recovery_event_tells_what_the_escape_did() {
-        let failed =
-            StepOutcome { reward: -1.0, failure: true, bumped: true, ..StepOutcome::default() };
+        let failed = StepOutcome { reward: -1.0, failure: true, bumped: true, ..StepOutcome::default() };
         let plain = RecoveryOutcome { moves: 2, ..RecoveryOutcome::default() };
         assert_eq!(failure_events(5, &failed, &plain)[1].detail, "", "no escape, no detail");
         let escaped = RecoveryOutcome {

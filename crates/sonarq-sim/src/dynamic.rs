@@ -7,8 +7,8 @@
 //! static world pays nothing for it, and its numbers stay bit for bit those of a world without
 //! the layer.
 
-use crate::geom::P2;
-use crate::narrow::{self, MAX_CORE_POINTS, MAX_FAN, Part, RaySet};
+use crate::geom::{P2, points_box};
+use crate::narrow::{self, MAX_CORE_POINTS, MAX_FAN, Part, RaySet, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 
@@ -17,6 +17,8 @@ use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Dynamic {
     parts: Vec<Part>,
+    /// Every part's bounding box `[min_x, min_y, max_x, max_y]`.
+    boxes: Vec<[f64; 4]>,
     rays: RaySet,
 }
 
@@ -25,6 +27,8 @@ impl Dynamic {
     pub(crate) fn set(&mut self, parts: impl IntoIterator<Item = Part>) {
         self.parts.clear();
         self.parts.extend(parts);
+        self.boxes.clear();
+        self.boxes.extend(self.parts.iter().map(Part::bounding_box));
         self.rays.rebuild([0.0, 0.0], &self.parts);
     }
 
@@ -36,7 +40,14 @@ impl Dynamic {
     /// Distance between the rounded convex core `(core, radius)` and the nearest part, capped
     /// at `max_m` (0 when touching or overlapping; `max_m` for an empty layer).
     pub(crate) fn clearance_within(&self, core: &[P2], radius: f64, max_m: f64) -> f64 {
-        self.parts.iter().fold(max_m, |best, part| best.min(narrow::distance_to_part(core, radius, part)))
+        let core_box = points_box(core);
+        let mut best = max_m;
+        for (part, part_box) in self.parts.iter().zip(&self.boxes) {
+            if !cannot_be_nearer(part_box, core_box, radius, best) {
+                best = best.min(narrow::distance_to_part(core, radius, part));
+            }
+        }
+        best
     }
 
     /// Distance between `robot`'s footprint at `pose` and the nearest part, capped at `max_m`.
@@ -114,12 +125,7 @@ impl Dynamic {
 /// The clearance of the region a rounded convex core of `radius` sweeps translating from the
 /// copy `a` to the copy `b` (the same vertices moved), as `clearance(core, radius)` measures it
 /// for the sweep's hull: a point core sweeps a capsule (the segment between its copies).
-pub(crate) fn sweep_clearance(
-    a: &[P2],
-    b: &[P2],
-    radius: f64,
-    clearance: impl Fn(&[P2], f64) -> f64,
-) -> f64 {
+pub(crate) fn sweep_clearance(a: &[P2], b: &[P2], radius: f64, clearance: impl Fn(&[P2], f64) -> f64) -> f64 {
     if a.len() == 1 && b.len() == 1 {
         return clearance(&[a[0], b[0]], radius);
     }
@@ -169,9 +175,11 @@ mod tests {
     #[test]
     fn a_capsule_sweep_measures_the_nearest_approach_on_the_way() {
         let d = layer();
-        let c = sweep_clearance(&[[0.0, 0.0]], &[[6.0, 0.0]], 0.1, |core, r| d.clearance_within(core, r, 9.0));
+        let c =
+            sweep_clearance(&[[0.0, 0.0]], &[[6.0, 0.0]], 0.1, |core, r| d.clearance_within(core, r, 9.0));
         assert_eq!(c, 0.0, "the sweep passes through the disc");
-        let c = sweep_clearance(&[[0.0, -1.0]], &[[6.0, -1.0]], 0.1, |core, r| d.clearance_within(core, r, 9.0));
+        let c =
+            sweep_clearance(&[[0.0, -1.0]], &[[6.0, -1.0]], 0.1, |core, r| d.clearance_within(core, r, 9.0));
         assert!((c - 0.4).abs() < 1e-12, "passes 0.4 m below the disc, got {c}");
     }
 }

@@ -146,6 +146,10 @@ impl EnvConfig {
 
 /// What one policy step produced.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "independent flags of one step, read one by one by metrics and Python"
+)]
 pub struct StepOutcome {
     /// −1 on failure, 0 otherwise.
     pub reward: f64,
@@ -395,7 +399,8 @@ impl Env {
         let hit = !self.movers.is_empty() && self.advance_movers() > 0;
         let mut outcome = self.act((a.turn_deg.to_radians(), a.forward_m));
         if hit {
-            outcome = StepOutcome { reward: -1.0, failure: true, bumped: true, mover_collision: true, ..outcome };
+            outcome =
+                StepOutcome { reward: -1.0, failure: true, bumped: true, mover_collision: true, ..outcome };
             self.failed = true;
         }
         self.driven_m += outcome.distance_m;
@@ -546,7 +551,14 @@ impl Env {
     /// moves the robot there and senses.
     fn execute(&mut self, turn_forward: (f64, f64), after: AfterStoppedTurn) -> TurnThenDrive {
         let around = Around { world: &self.world, dynamic: self.movers.layer() };
-        let moved = motion::turn_then_drive_among(around, &self.robot, self.pose, turn_forward, self.clearance, after);
+        let moved = motion::turn_then_drive_among(
+            around,
+            &self.robot,
+            self.pose,
+            turn_forward,
+            self.clearance,
+            after,
+        );
         self.pose = moved.motion.pose;
         self.clearance = moved.motion.clearance_m;
         self.sense();

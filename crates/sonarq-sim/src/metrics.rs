@@ -331,9 +331,22 @@ mod tests {
     fn summary_follows_the_design_definitions() {
         let mut m = RunMetrics::new(world());
         let ok = StepOutcome { distance_m: 0.1, ..StepOutcome::default() };
-        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.05, ..StepOutcome::default() };
-        let danger =
-            StepOutcome { reward: -1.0, failure: true, bumped: false, danger: true, distance_m: 0.1, ..StepOutcome::default() };
+        let bump = StepOutcome {
+            reward: -1.0,
+            failure: true,
+            bumped: true,
+            danger: true,
+            distance_m: 0.05,
+            ..StepOutcome::default()
+        };
+        let danger = StepOutcome {
+            reward: -1.0,
+            failure: true,
+            bumped: false,
+            danger: true,
+            distance_m: 0.1,
+            ..StepOutcome::default()
+        };
         for o in [ok, ok, bump, danger] {
             m.record_step(&o, Pose::new(0.5, 0.5, 0.0));
         }
@@ -364,7 +377,14 @@ mod tests {
     #[test]
     fn escape_failures_count_as_failures_and_on_their_own() {
         let mut m = RunMetrics::new(world());
-        let bump = StepOutcome { reward: -1.0, failure: true, bumped: true, danger: true, distance_m: 0.0, ..StepOutcome::default() };
+        let bump = StepOutcome {
+            reward: -1.0,
+            failure: true,
+            bumped: true,
+            danger: true,
+            distance_m: 0.0,
+            ..StepOutcome::default()
+        };
         m.record_step(&bump, Pose::new(0.5, 0.5, 0.0));
         let escape = RecoveryOutcome {
             moves: 4,

@@ -9,12 +9,11 @@ use serde::{Deserialize, Serialize};
 use crate::dynamic::Dynamic;
 use crate::error::{Result, SimError};
 use crate::geom::points_box;
-pub use crate::narrow::{CONTACT_SKIN_M, MIN_CLEARANCE_M};
 use crate::narrow::{self, MAX_CORE_POINTS};
+pub use crate::narrow::{CONTACT_SKIN_M, MIN_CLEARANCE_M};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 use crate::world::World;
-
 
 /// A rotation stops before the footprint comes closer than this (metres) to an obstacle.
 const ROTATION_CLEARANCE_M: f64 = 5e-4;
@@ -325,7 +324,12 @@ const DYNAMIC_BISECTIONS: usize = 40;
 /// may go before the footprint's sweep comes within [`CONTACT_SKIN_M`] of the moving parts
 /// `d` (or nearer than it starts), with the robot-frame lateral coordinate of the nearest part's
 /// centre (the contact's side); `None` when the whole drive is clear of them.
-fn dynamic_stop(d: &Dynamic, robot: &Robot, pose: Pose, (len, heading): (f64, (f64, f64))) -> Option<(f64, f64)> {
+fn dynamic_stop(
+    d: &Dynamic,
+    robot: &Robot,
+    pose: Pose,
+    (len, heading): (f64, (f64, f64)),
+) -> Option<(f64, f64)> {
     let (s, c) = heading;
     let sign = if len < 0.0 { -1.0 } else { 1.0 };
     let at = |t: f64| Pose::new(pose.x + sign * t * c, pose.y + sign * t * s, pose.theta);
@@ -346,9 +350,7 @@ fn dynamic_stop(d: &Dynamic, robot: &Robot, pose: Pose, (len, heading): (f64, (f
         }
     }
     let end = at(lo);
-    let side = d
-        .nearest_centre(robot, end)
-        .map_or(0.0, |p| -s * (p[0] - end.x) + c * (p[1] - end.y));
+    let side = d.nearest_centre(robot, end).map_or(0.0, |p| -s * (p[0] - end.x) + c * (p[1] - end.y));
     Some((lo, side))
 }
 

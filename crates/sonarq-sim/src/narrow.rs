@@ -169,6 +169,17 @@ pub(crate) fn distance_to_part(a: &[P2], ra: f64, part: &Part) -> f64 {
     d.max(0.0)
 }
 
+/// Whether a part with bounding box `[min_x, min_y, max_x, max_y]` is surely no nearer than
+/// `best` to a core of `radius` whose points lie in `core_box`: the gap between the boxes
+/// bounds their distance from below.
+pub(crate) fn cannot_be_nearer(part_box: &[f64; 4], core_box: [P2; 2], radius: f64, best: f64) -> bool {
+    let [lo, hi] = core_box;
+    let gx = (part_box[0] - hi[0]).max(lo[0] - part_box[2]).max(0.0);
+    let gy = (part_box[1] - hi[1]).max(lo[1] - part_box[3]).max(0.0);
+    // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
+    (gx * gx + gy * gy).sqrt() - radius >= best
+}
+
 /// Whether `a` comes before `b` in (x, y) order, each coordinate by `f64::total_cmp` (a total
 /// order: points that tie are bit-identical, so every sort of a point list agrees).
 fn lex_less(a: P2, b: P2) -> bool {

@@ -282,7 +282,12 @@ impl SonarArray {
     }
 
     /// [`Self::sense_exact`] among static and moving obstacles (as [`Self::sense_among`]).
-    pub(crate) fn sense_exact_among(&mut self, around: (&World, Option<&Dynamic>), pose: Pose, out: &mut [f64]) {
+    pub(crate) fn sense_exact_among(
+        &mut self,
+        around: (&World, Option<&Dynamic>),
+        pose: Pose,
+        out: &mut [f64],
+    ) {
         self.sense_inner::<rand_chacha::ChaCha8Rng>(around, pose, None, out);
     }
 

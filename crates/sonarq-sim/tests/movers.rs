@@ -46,7 +46,8 @@ fn movers_load_from_toml_with_their_shapes_modes_and_defaults_and_write_back() {
     assert_eq!(m[1].shape, MoverShape::Box { size: [0.6, 0.4] });
     assert_eq!(m[1].mode, MoverMode::Loop, "loop is the default mode");
     assert_eq!(m[2].mode, MoverMode::Wander);
-    let again = World::from_toml_str(&sonarq_sim::formats::toml::write(&world), "again.toml").expect("reloads");
+    let again =
+        World::from_toml_str(&sonarq_sim::formats::toml::write(&world), "again.toml").expect("reloads");
     assert_eq!(again.movers(), world.movers(), "the TOML writer keeps every mover bit for bit");
     let rebuilt = World::from_definition(world.definition()).expect("rebuilds");
     assert_eq!(rebuilt.movers(), world.movers(), "a WorldDef carries the movers");
@@ -64,8 +65,14 @@ fn bad_movers_are_refused_naming_line_field_value_and_limit() {
             "[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1]]\nspeed_mps = 11\n",
             "room.toml:9: mover 1: speed_mps = 11 is outside [0, 10]",
         ),
-        ("[[mover]]\ncircle = { radius = -1 }\nwaypoints = [[3, 1]]\nspeed_mps = 1\n", "circle.radius = -1 is outside (0, 10]"),
-        ("[[mover]]\nbox = { size = [1, 0] }\nwaypoints = [[3, 1]]\nspeed_mps = 1\n", "box.size[1] = 0 is outside (0, 10]"),
+        (
+            "[[mover]]\ncircle = { radius = -1 }\nwaypoints = [[3, 1]]\nspeed_mps = 1\n",
+            "circle.radius = -1 is outside (0, 10]",
+        ),
+        (
+            "[[mover]]\nbox = { size = [1, 0] }\nwaypoints = [[3, 1]]\nspeed_mps = 1\n",
+            "box.size[1] = 0 is outside (0, 10]",
+        ),
         ("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = []\nspeed_mps = 1\n", "waypoints has 0 points"),
         (
             "[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1], [4, 1]]\nspeed_mps = 1\nmode = \"wander\"\n",
@@ -75,8 +82,14 @@ fn bad_movers_are_refused_naming_line_field_value_and_limit() {
             "[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1], [3, 5]]\nspeed_mps = 1\n",
             "the mover from [3.0, 1.0] to [3.0, 5.0] comes 0.0000 m from a static obstacle",
         ),
-        ("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 0.2]]\nspeed_mps = 1\n", "the mover at [3.0, 0.2]"),
-        ("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1]]\nspeed_mps = 1\nmode = \"zigzag\"\n", "zigzag"),
+        (
+            "[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 0.2]]\nspeed_mps = 1\n",
+            "the mover at [3.0, 0.2]",
+        ),
+        (
+            "[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1]]\nspeed_mps = 1\nmode = \"zigzag\"\n",
+            "zigzag",
+        ),
         ("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[3, 1]]\nspeed_mps = 1\nspin = 2\n", "spin"),
     ];
     for (movers, want) in cases {
@@ -121,7 +134,10 @@ fn the_sonars_see_a_mover_as_they_see_the_same_static_disc() {
         // The ±10° sonars sit on the disc's edge near x = 1.25; the mover's near side is at 3.5.
         let front = with.readings()[3].min(with.readings()[4]);
         assert!(front > 2.2 && front < 2.3, "{caster:?}: front reading {front}");
-        assert!(bare.readings()[3] > 8.0 - 1e-9 || bare.readings()[3] >= 5.0 - 1e-9, "no echo ahead without it");
+        assert!(
+            bare.readings()[3] > 8.0 - 1e-9 || bare.readings()[3] >= 5.0 - 1e-9,
+            "no echo ahead without it"
+        );
     }
 }
 
@@ -143,7 +159,8 @@ fn the_robot_cannot_drive_through_a_mover_however_long_the_step() {
 #[test]
 fn a_mover_running_into_a_waiting_robot_is_one_mover_collision() {
     // 1 m a step: clear of the danger zone two steps in, touching the robot on the third.
-    let world = room("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[4, 2], [1, 2.5]]\nspeed_mps = 10\n");
+    let world =
+        room("[[mover]]\ncircle = { radius = 0.3 }\nwaypoints = [[4, 2], [1, 2.5]]\nspeed_mps = 10\n");
     let mut env = Env::new(Arc::clone(&world), disc(vec![WAIT]), 0).expect("env");
     let mut metrics = RunMetrics::new(world);
     let mut steps = 0;
@@ -249,7 +266,10 @@ fn wanderers_are_exact_per_seed_and_keep_the_robots_stream() {
     };
     assert_eq!(run(3), run(3), "the same seed, bit for bit");
     assert_ne!(run(3), run(4), "another seed, another walk");
-    let noisy = EnvConfig { sonar: sonarq_sim::SonarConfig { range_noise_const_m: 0.01, ..Default::default() }, ..disc(vec![WAIT]) };
+    let noisy = EnvConfig {
+        sonar: sonarq_sim::SonarConfig { range_noise_const_m: 0.01, ..Default::default() },
+        ..disc(vec![WAIT])
+    };
     let mut with = Env::new(wander_world(), noisy.clone(), 9).expect("env");
     let mut without = Env::new(room(""), noisy, 9).expect("env");
     with.step(0).expect("step");

@@ -42,8 +42,8 @@ use serde::Deserialize;
 use super::options::ImportOptions;
 use super::text::{LineIndex, MAX_TEXT_BYTES, name_from_label};
 use crate::error::{Result, SimError};
-use crate::pose::Pose;
 use crate::movers::{Mover, MoverMode, MoverShape};
+use crate::pose::Pose;
 use crate::world::{NamedPoint, Obstacle, World, WorldSpec};
 
 #[derive(Deserialize)]
@@ -96,7 +96,9 @@ impl TomlMover {
         let shape = match (self.circle, self.boxed) {
             (Some(c), None) => MoverShape::Circle { radius: c.radius },
             (None, Some(b)) => MoverShape::Box { size: b.size },
-            (None, None) => return Err("a mover needs a shape: circle = { radius = .. } or box = { size = [.., ..] }"),
+            (None, None) => {
+                return Err("a mover needs a shape: circle = { radius = .. } or box = { size = [.., ..] }");
+            }
             (Some(_), Some(_)) => return Err("a mover has one shape: circle or box, not both"),
         };
         Ok(Mover { shape, waypoints: self.waypoints, speed_mps: self.speed_mps, mode: self.mode })

@@ -61,7 +61,12 @@ fn lerp(a: P2, b: P2, f: f64) -> P2 {
 /// Moves `c` `distance_m` metres along `m`'s waypoint path (at most [`MAX_LEGS_PER_STEP`]
 /// legs). `allow(from, to)` is the fraction of the straight move the mover may make (1: all of
 /// it); a move cut short ends the step there. Whether one was.
-pub(crate) fn follow(m: &Mover, c: &mut Cursor, distance_m: f64, mut allow: impl FnMut(P2, P2) -> f64) -> bool {
+pub(crate) fn follow(
+    m: &Mover,
+    c: &mut Cursor,
+    distance_m: f64,
+    mut allow: impl FnMut(P2, P2) -> f64,
+) -> bool {
     let mut left = distance_m;
     for _ in 0..MAX_LEGS_PER_STEP {
         let Some(&target) = m.waypoints.get(c.next) else {
@@ -144,10 +149,16 @@ mod tests {
         let xs = run(&m, 6, 0.5);
         let want = [[0.5, 0.0], [1.0, 0.0], [1.0, 0.5], [1.0, 1.0], [1.0, 0.5], [1.0, 0.0]];
         for (got, want) in xs.iter().zip(want) {
-            assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12, "{got:?} vs {want:?}");
+            assert!(
+                (got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12,
+                "{got:?} vs {want:?}"
+            );
         }
         let back = run(&m, 9, 0.5);
-        assert!((back[8][0] - 0.5).abs() < 1e-12 && back[8][1].abs() < 1e-12, "back towards the first: {back:?}");
+        assert!(
+            (back[8][0] - 0.5).abs() < 1e-12 && back[8][1].abs() < 1e-12,
+            "back towards the first: {back:?}"
+        );
     }
 
     #[test]

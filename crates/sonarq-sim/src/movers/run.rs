@@ -8,8 +8,8 @@ use super::Mover;
 use super::path::{self, Cursor};
 use super::validate::leg_clearance;
 use crate::dynamic::{Dynamic, sweep_clearance};
-use crate::geom::P2;
-use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M};
+use crate::geom::{P2, points_box};
+use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 
@@ -110,7 +110,17 @@ impl Movers {
         let mut core = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
         let (n, robot_radius) = robot.core_at(pose, &mut core);
         let robot_core = &core[..n];
-        let gap = |core: &[P2], radius: f64| (narrow::core_distance(core, robot_core) - radius - robot_radius).max(0.0);
+        let robot_box = points_box(robot_core);
+        let robot_part = [robot_box[0][0], robot_box[0][1], robot_box[1][0], robot_box[1][1]];
+        // Beyond twice the skin a lower bound decides as well as the distance (see
+        // `allowed_fraction`): the boxes' gap, when it is that large, spares the exact test.
+        let gap = |core: &[P2], radius: f64| {
+            let far = 2.0 * CONTACT_SKIN_M;
+            if cannot_be_nearer(&robot_part, points_box(core), radius + robot_radius, far) {
+                return far;
+            }
+            (narrow::core_distance(core, robot_core) - radius - robot_radius).max(0.0)
+        };
         let MoversState { rng, cursors } = &mut self.state;
         let mut stopped = 0;
         for (m, c) in movers.iter().zip(cursors.iter_mut()) {
@@ -118,7 +128,8 @@ impl Movers {
             let distance = m.speed_mps * dt_s;
             let cut = match m.mode {
                 super::MoverMode::Wander => {
-                    let walls_clear = |from: P2, to: P2| leg_clearance(m, (from, to), &walls) > MIN_CLEARANCE_M;
+                    let walls_clear =
+                        |from: P2, to: P2| leg_clearance(m, (from, to), &walls) > MIN_CLEARANCE_M;
                     path::wander(c, distance, rng, walls_clear, allow)
                 }
                 _ => path::follow(m, c, distance, allow),

@@ -20,7 +20,6 @@ pub const MAX_MOVER_SPEED_MPS: f64 = 10.0;
 /// Largest accepted circle radius and box side, metres.
 pub const MAX_MOVER_SIZE_M: f64 = 10.0;
 
-
 /// Most path legs one mover covers in one step (the rest of its distance is dropped).
 pub const MAX_LEGS_PER_STEP: usize = 64;
 
@@ -58,7 +57,12 @@ pub(crate) fn validate(
 
 /// `value` as a problem when it is not finite or outside `(low, high]` (`[low, high]` when
 /// `closed`).
-fn check_range(field: &str, value: f64, (low, closed): (f64, bool), high: f64) -> std::result::Result<(), String> {
+fn check_range(
+    field: &str,
+    value: f64,
+    (low, closed): (f64, bool),
+    high: f64,
+) -> std::result::Result<(), String> {
     let above_low = if closed { value >= low } else { value > low };
     if value.is_finite() && above_low && value <= high {
         return Ok(());
@@ -70,7 +74,9 @@ fn check_range(field: &str, value: f64, (low, closed): (f64, bool), high: f64) -
 /// The checks that need no world: shape, speed, waypoint count and values, wander's one point.
 fn check_mover(m: &Mover) -> std::result::Result<(), String> {
     match m.shape {
-        MoverShape::Circle { radius } => check_range("circle.radius", radius, (0.0, false), MAX_MOVER_SIZE_M)?,
+        MoverShape::Circle { radius } => {
+            check_range("circle.radius", radius, (0.0, false), MAX_MOVER_SIZE_M)?;
+        }
         MoverShape::Box { size } => {
             check_range("box.size[0]", size[0], (0.0, false), MAX_MOVER_SIZE_M)?;
             check_range("box.size[1]", size[1], (0.0, false), MAX_MOVER_SIZE_M)?;

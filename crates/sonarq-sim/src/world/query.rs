@@ -15,7 +15,7 @@ use super::edge_grid::{EdgeGrid, GRID_MIN_EDGES};
 use super::grid::{FreeGrid, FreeSpace};
 use super::spec::Bounds;
 use crate::geom::{P2, points_box};
-use crate::narrow::{self, MIN_CLEARANCE_M, Part, RaySet};
+use crate::narrow::{self, MIN_CLEARANCE_M, Part, RaySet, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 
@@ -315,15 +315,4 @@ impl FreeSpace for Scene {
     fn blocked(&self, origin: P2, dir: P2, len: f64) -> bool {
         self.cast_unit_ray(origin, dir, len).is_some()
     }
-}
-
-/// Whether a part with bounding box `[min_x, min_y, max_x, max_y]` is surely no nearer than
-/// `best` to a core of `radius` whose points lie in `core_box`: the gap between the boxes
-/// bounds their distance from below.
-fn cannot_be_nearer(part_box: &[f64; 4], core_box: [P2; 2], radius: f64, best: f64) -> bool {
-    let [lo, hi] = core_box;
-    let gx = (part_box[0] - hi[0]).max(lo[0] - part_box[2]).max(0.0);
-    let gy = (part_box[1] - hi[1]).max(lo[1] - part_box[3]).max(0.0);
-    // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
-    (gx * gx + gy * gy).sqrt() - radius >= best
 }
