@@ -12,6 +12,10 @@
 //! columbia (issue 17: willow ≥ 0.33× and columbia ≥ 0.2× the corridor's steps/s, willow loads
 //! in under 100 ms).
 //!
+//! The `train_loop_movers` group runs the loop on the corridor and on the same corridor with ten
+//! movers (issue 20: `worlds/corridor_movers.toml`'s four and six more discs bouncing along the
+//! corridor's legs): target ≥ 0.5× the static corridor's steps/s.
+//!
 //! Run: `cargo bench --bench train_loop`. Target (issue 8): ≥ 150 000 steps/s on one core.
 //! As in `env_step`, the time measured is the benchmark thread's CPU time (see `common`; the
 //! loop is single-threaded), so other load on a shared machine does not inflate it.
@@ -27,7 +31,7 @@ use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterio
 use sonarq::RunConfig;
 use sonarq::learn::Agent;
 use sonarq::run::{Mode, run};
-use sonarq::sim::World;
+use sonarq::sim::{Mover, MoverMode, MoverShape, World};
 
 const WARM_UP_STEPS: u64 = 100_000;
 /// Steps per timed call of `run`: its set-up (Env, metrics grids) is amortised over them.
@@ -49,6 +53,29 @@ const PUBLIC_MAPS: [&str; 6] = [
 fn corridor() -> Arc<World> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/corridor.toml");
     Arc::new(World::load(path).expect("the default world loads"))
+}
+
+/// The corridor with ten movers: `worlds/corridor_movers.toml`'s four, and six discs of 0.15 m
+/// bouncing at 0.3 m/s along the middle of six more of its legs.
+fn corridor_ten_movers() -> Arc<World> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("worlds/corridor_movers.toml");
+    let world = World::load(path).expect("the corridor with movers loads");
+    let mut movers = world.movers().to_vec();
+    let legs = [
+        ([2.0, 3.0], [2.0, 5.5]),
+        ([3.0, 6.0], [6.5, 6.0]),
+        ([7.0, 6.5], [7.0, 9.5]),
+        ([14.0, 8.0], [17.5, 8.0]),
+        ([13.0, 8.5], [13.0, 11.5]),
+        ([14.0, 12.0], [17.5, 12.0]),
+    ];
+    movers.extend(legs.into_iter().map(|(a, b)| Mover {
+        shape: MoverShape::Circle { radius: 0.15 },
+        waypoints: vec![a, b],
+        speed_mps: 0.3,
+        mode: MoverMode::Bounce,
+    }));
+    Arc::new(world.with_movers(movers).expect("the six extra paths keep clear of the walls"))
 }
 
 /// The shared maps folder, if there is one.
@@ -115,6 +142,17 @@ fn train_loop(c: &mut Criterion) {
     group.finish();
 }
 
+/// The train loop on the static corridor and on the corridor with ten movers, in one run.
+fn train_loop_movers(c: &mut Criterion) {
+    let mut group = c.benchmark_group("train_loop_movers");
+    group.throughput(Throughput::Elements(STEPS_PER_CALL));
+    group.sample_size(20);
+    for (name, world) in [("corridor_static", corridor()), ("corridor_10_movers", corridor_ten_movers())] {
+        bench_training(&mut group, name, &world, (WORLD_WARM_UP_STEPS, STEPS_PER_CALL), false);
+    }
+    group.finish();
+}
+
 /// The train loop on the corridor and every public map, one after the other in one run.
 fn train_loop_world(c: &mut Criterion) {
     let mut worlds = vec![("corridor".to_owned(), corridor())];
@@ -153,5 +191,5 @@ fn world_load(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, train_loop, train_loop_world, world_load);
+criterion_group!(benches, train_loop, train_loop_world, train_loop_movers, world_load);
 criterion_main!(benches);

@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from common import REPO, fmt, parser, runner_args
+from movers import results_section as movers_section
 from sb3_baselines import results_section
 
 HERE = Path(__file__).resolve().parent
@@ -191,7 +192,7 @@ and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
 
 {(out / "wander_suite.md").read_text().replace("](suite_", "](" + rel + "/suite_")}
 {SUITE_READING}
-{results_section(out, rel)}## How to reproduce
+{results_section(out, rel)}{movers_section(out)}## How to reproduce
 
 ```sh
 make wheel WHEEL_PROFILE=release             # or: pip install ".[experiments]"
@@ -202,7 +203,8 @@ make wheel WHEEL_PROFILE=release             # or: pip install ".[experiments]"
 `--runner ray` (with `pip install "sonarq[sweep]"`) runs the sweeps on a local Ray instance,
 `--address HOST:PORT` on a Ray cluster; without Ray a local process pool is used. The SB3
 baselines (`experiments/sb3_baselines.py`, `pip install "sonarq[sb3]"`) are not run by this
-script: they run at Python speed and need PyTorch; §5 shows their last outputs when OUT has them.
+script: they run at Python speed and need PyTorch; §5 shows their last outputs when OUT has them,
+and §6 those of `experiments/movers.py` (not run by this script either).
 """
     results.parent.mkdir(parents=True, exist_ok=True)
     results.write_text(text)

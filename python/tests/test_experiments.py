@@ -163,3 +163,15 @@ def test_an_unreachable_ray_address_fails_fast() -> None:
     assert time.monotonic() - started < 10
     with pytest.raises(SystemExit, match="HOST:PORT"):
         common.check_reachable("nowhere")
+
+
+def test_the_movers_experiment_writes_every_group(tmp_path: Path) -> None:
+    done = run("movers.py", "--out", str(tmp_path), "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    groups = json.loads((tmp_path / "movers.json").read_text())["groups"]
+    assert len(groups) == 8, "2 agents x 2 worlds x movers on/off"
+    for label, g in groups.items():
+        assert len(g["runs"]) == common.BUDGETS["tiny"].seeds, label
+        if label.endswith("/static"):
+            assert all(r["mover_collisions"] == 0 for r in g["runs"]), label
+    assert "| paper | corridor | movers |" in (tmp_path / "movers.md").read_text()

@@ -8,7 +8,7 @@
 //! the layer.
 
 use crate::geom::{P2, points_box};
-use crate::narrow::{self, MAX_CORE_POINTS, MAX_FAN, Part, RaySet, cannot_be_nearer};
+use crate::narrow::{self, MAX_CORE_POINTS, Part, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 
@@ -19,7 +19,6 @@ pub(crate) struct Dynamic {
     parts: Vec<Part>,
     /// Every part's bounding box `[min_x, min_y, max_x, max_y]`.
     boxes: Vec<[f64; 4]>,
-    rays: RaySet,
 }
 
 impl Dynamic {
@@ -29,7 +28,6 @@ impl Dynamic {
         self.parts.extend(parts);
         self.boxes.clear();
         self.boxes.extend(self.parts.iter().map(Part::bounding_box));
-        self.rays.rebuild([0.0, 0.0], &self.parts);
     }
 
     /// Whether the layer holds no part (every query is then trivial).
@@ -86,21 +84,36 @@ impl Dynamic {
         let mut cb = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
         let (na, radius) = robot.core_at_heading(a, heading, &mut ca);
         let (nb, _) = robot.core_at_heading(b, heading, &mut cb);
+        // Nothing near the box of both copies: nothing near the sweep's hull, which lies inside it.
+        let copies_box = points_box(ca[..na].iter().chain(&cb[..nb]));
+        if self.boxes.iter().all(|part_box| cannot_be_nearer(part_box, copies_box, radius, max_m)) {
+            return max_m;
+        }
         sweep_clearance(&ca[..na], &cb[..nb], radius, |core, r| self.clearance_within(core, r, max_m))
     }
 
     /// Lowers every `out[i]` to the distance along the unit ray `o + t dirs[i]` to the first
-    /// part boundary it meets, when that is nearer (at most [`MAX_FAN`] rays). A ray starting
+    /// part boundary it meets, when that is nearer. A ray starting
     /// inside a part is not stopped by it here: test [`Dynamic::contains`] first.
     pub(crate) fn lower_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
-        if self.is_empty() {
-            return;
-        }
-        let mut hits = [max; MAX_FAN];
-        let k = dirs.len().min(out.len()).min(MAX_FAN);
-        self.rays.cast_fan(o, &dirs[..k], max, &mut hits[..k]);
-        for (slot, hit) in out[..k].iter_mut().zip(&hits[..k]) {
-            *slot = slot.min(*hit);
+        let k = dirs.len().min(out.len());
+        let (dirs, out) = (&dirs[..k], &mut out[..k]);
+        for (part, part_box) in self.parts.iter().zip(&self.boxes) {
+            // A part whose box is no nearer than every ray's hit so far cannot lower any.
+            let reach = out.iter().copied().fold(0.0, f64::max).min(max);
+            if cannot_be_nearer(part_box, [o, o], 0.0, reach) {
+                continue;
+            }
+            for (slot, d) in out.iter_mut().zip(dirs) {
+                *slot = match part {
+                    Part::Disc(c, r) => narrow::nearest_disc(&[[c[0], c[1], r * r]], o, *d, *slot),
+                    _ => {
+                        let mut best = *slot;
+                        part.for_each_edge(|a, b| best = best.min(ray_segment(o, *d, a, b)));
+                        best
+                    }
+                };
+            }
         }
     }
 
@@ -118,8 +131,24 @@ impl Dynamic {
 
     /// Whether `p` lies inside (or on) a part.
     pub(crate) fn contains(&self, p: P2) -> bool {
-        self.parts.iter().any(|part| narrow::inside_part(p, part))
+        self.parts.iter().zip(&self.boxes).any(|(part, b)| {
+            p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3] && narrow::inside_part(p, part)
+        })
     }
+}
+
+/// Distance along the unit ray `o + t d` to the segment `a b`, `f64::INFINITY` when it misses
+/// (or runs parallel to it).
+fn ray_segment(o: P2, d: P2, a: P2, b: P2) -> f64 {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let w = [a[0] - o[0], a[1] - o[1]];
+    let den = d[0] * e[1] - d[1] * e[0];
+    if den == 0.0 {
+        return f64::INFINITY;
+    }
+    let t = (w[0] * e[1] - w[1] * e[0]) / den;
+    let s = (w[0] * d[1] - w[1] * d[0]) / den;
+    if t >= 0.0 && (0.0..=1.0).contains(&s) { t } else { f64::INFINITY }
 }
 
 /// The clearance of the region a rounded convex core of `radius` sweeps translating from the

@@ -278,9 +278,11 @@ impl Env {
         Ok(env)
     }
 
-    /// Re-seeds the RNG with `ChaCha8Rng::seed_from_u64(seed)` (the pose is left alone).
+    /// Re-seeds the RNG with `ChaCha8Rng::seed_from_u64(seed)`, and the movers' stream with the
+    /// one derived from it (the pose and the movers' places are left alone).
     pub fn reseed(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.movers.reseed(&self.rng);
     }
 
     /// The environment's running state (see [`EnvState`]).
@@ -408,12 +410,17 @@ impl Env {
     }
 
     /// Moves every mover one `step_s` along its path, stopping short of the robot; how many
-    /// the robot stopped. The clearance known at the pose no longer holds.
+    /// the robot stopped. The clearance known at the pose is lowered to the movers' new one.
     fn advance_movers(&mut self) -> usize {
         let scene = self.world.scene();
         let walls = |core: &[[f64; 2]], r: f64| scene.clearance_within(core, r, 2.0 * MIN_CLEARANCE_M);
-        self.clearance = None;
-        self.movers.advance(self.world.movers(), (&self.robot, self.pose), self.config.step_s, walls)
+        let stopped =
+            self.movers.advance(self.world.movers(), (&self.robot, self.pose), self.config.step_s, walls);
+        // The known clearance still bounds the static part; the movers' is measured anew.
+        if let (Some(c), Some(layer)) = (self.clearance, self.movers.layer()) {
+            self.clearance = Some(c.min(layer.footprint_clearance_within(&self.robot, self.pose, c)));
+        }
+        stopped
     }
 
     /// Turns then drives (`turn_rad`, `forward_m`; a stopped turn ends the move), senses, and

@@ -169,9 +169,13 @@ mod tests {
         // The closing leg runs from (1, 1) back to (0, 0).
         let lap = 2.0 + 2.0_f64.sqrt();
         let mut c = Cursor::start(&m);
-        follow(&m, &mut c, lap, |_, _| 1.0);
-        assert!(c.pos[0].abs() < 1e-12 && c.pos[1].abs() < 1e-12, "one lap ends at the start: {:?}", c.pos);
-        assert_eq!(c.next, 1);
+        follow(&m, &mut c, lap + 0.5, |_, _| 1.0);
+        assert!(
+            (c.pos[0] - 0.5).abs() < 1e-12 && c.pos[1].abs() < 1e-12,
+            "a lap and a half leg: {:?}",
+            c.pos
+        );
+        assert_eq!(c.next, 1, "heading for the second waypoint again");
     }
 
     #[test]

@@ -55,6 +55,11 @@ impl Movers {
         m
     }
 
+    /// Restarts the wanderers' stream from the one derived from `env_rng` (an env re-seeded).
+    pub(crate) fn reseed(&mut self, env_rng: &ChaCha8Rng) {
+        self.state.rng = wander_rng(env_rng);
+    }
+
     /// Every mover back at its start (the random stream goes on, as the env's does).
     pub(crate) fn reset(&mut self, movers: &[Mover]) {
         self.state.cursors = movers.iter().map(Cursor::start).collect();
