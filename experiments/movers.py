@@ -13,6 +13,7 @@ movers.json and movers.md into --out.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any
 
@@ -79,8 +80,8 @@ def table(results: list[dict[str, Any]]) -> tuple[str, dict[str, Any]]:
 def results_section(out: Path) -> str:
     """RESULTS.md's section on moving obstacles from OUT's ``movers.md`` (written by a run of
     this script), or "" when there is none; never runs a learner."""
-    table_md = out / "movers.md"
-    if not table_md.exists():
+    table_md, data = out / "movers.md", out / "movers.json"
+    if not table_md.exists() or not data.exists():
         return ""
     return f"""## 6. Moving obstacles: the corridor with movers, the hall with wanderers
 
@@ -90,7 +91,26 @@ four wanderers (`worlds/hall_wanderers.toml`), and on the same two worlds withou
 collision is a failure (counted in failures/100 m too); the figures are whole training runs'.
 
 {table_md.read_text()}
+{reading(json.loads(data.read_text())["groups"])}
 """
+
+
+def reading(groups: dict[str, Any]) -> str:
+    """One line per agent and world: what the movers did to failures/100 m and coverage."""
+    lines = []
+    for agent in AGENTS:
+        for label, _, _ in WORLDS:
+            moving, still = groups[f"{agent}/{label}/movers"], groups[f"{agent}/{label}/static"]
+            f_m, f_s = moving["failures_per_100m"]["mean"], still["failures_per_100m"]["mean"]
+            ratio = f"{f_m / f_s:.1f}×" if f_s > 0 else "–"
+            share = sum(r["mover_collisions"] for r in moving["runs"]) / max(sum(r["failures"] for r in moving["runs"]), 1)
+            lines.append(
+                f"- `{agent}` on the {label}: {ratio} the failures/100 m without movers "
+                f"({fmt(f_m)} against {fmt(f_s)}; {100 * share:.0f} % of them mover collisions, the rest "
+                f"danger-zone readings and the robot's own bumps), coverage {fmt(moving['coverage']['mean'], 3)} "
+                f"against {fmt(still['coverage']['mean'], 3)}."
+            )
+    return "\n".join(lines) + "\n"
 
 
 def main() -> None:

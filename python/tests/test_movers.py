@@ -51,7 +51,8 @@ def test_a_bad_mover_is_a_value_error_naming_line_and_field() -> None:
 
 
 def test_a_mover_running_into_a_waiting_robot_is_a_mover_collision(room: sonarq.World) -> None:
-    env = sonarq.Env(room, env={"robot": {"preset": "disc"}, "actions": [{"turn_deg": 0, "forward_m": 0}]})
+    wait = [{"turn_deg": 0, "forward_m": 0}]
+    env = sonarq.Env(room, env={"robot": {"preset": "disc"}, "actions": wait}, agent={"n_actions": 1})
     assert env.mover_positions.shape == (2, 2)
     for _ in range(3):
         ranges, reward, failure, info = env.step(0)

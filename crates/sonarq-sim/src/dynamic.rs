@@ -137,6 +137,28 @@ impl Dynamic {
     }
 }
 
+/// Bisection steps of [`last_clear`] (2⁻⁴⁰ of the move).
+const CLEAR_BISECTIONS: usize = 40;
+
+/// How far along a move of length `len` its sweep stays clear: the largest `t` in `[0, len]`
+/// (to 2⁻⁴⁰ of `len`) with `clear(t)`, for a `clear` that holds at 0 and, once false, stays
+/// false (a sweep only grows); `len` itself when `clear(len)`.
+pub(crate) fn last_clear(len: f64, clear: impl Fn(f64) -> bool) -> f64 {
+    if clear(len) {
+        return len;
+    }
+    let (mut lo, mut hi) = (0.0, len);
+    for _ in 0..CLEAR_BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if clear(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// Distance along the unit ray `o + t d` to the segment `a b`, `f64::INFINITY` when it misses
 /// (or runs parallel to it).
 fn ray_segment(o: P2, d: P2, a: P2, b: P2) -> f64 {

@@ -6,7 +6,7 @@ use parry2d::query::ShapeCastOptions;
 use rapier2d::math::Vector;
 use serde::{Deserialize, Serialize};
 
-use crate::dynamic::Dynamic;
+use crate::dynamic::{Dynamic, last_clear};
 use crate::error::{Result, SimError};
 use crate::geom::points_box;
 use crate::narrow::{self, MAX_CORE_POINTS};
@@ -317,13 +317,11 @@ pub(crate) fn drive_among(
     Motion { pose: end, bumped, distance_m: t, clearance_m: Some(clearance), contact_y_m }
 }
 
-/// Bisection steps of [`dynamic_stop`] (2⁻⁴⁰ of the drive).
-const DYNAMIC_BISECTIONS: usize = 40;
-
 /// How far (metres) a drive of `len` along the heading of `(sin, cos)` `heading` from `pose`
 /// may go before the footprint's sweep comes within [`CONTACT_SKIN_M`] of the moving parts
 /// `d` (or nearer than it starts), with the robot-frame lateral coordinate of the nearest part's
-/// centre (the contact's side); `None` when the whole drive is clear of them.
+/// centre (the contact's side); `None` when the whole drive is clear of them. The end is found
+/// by bisection ([`last_clear`]).
 fn dynamic_stop(
     d: &Dynamic,
     robot: &Robot,
@@ -336,19 +334,11 @@ fn dynamic_stop(
     let len = len.abs();
     let cap = SWEEP_CLEARANCE_CAP_M;
     let bound = CONTACT_SKIN_M.min(d.footprint_clearance_within(robot, pose, cap));
-    let swept = |t: f64| d.swept_clearance(robot, (pose, at(t)), heading, cap);
-    if swept(len) >= bound {
+    let clear = |t: f64| d.swept_clearance(robot, (pose, at(t)), heading, cap) >= bound;
+    if clear(len) {
         return None;
     }
-    let (mut lo, mut hi) = (0.0, len);
-    for _ in 0..DYNAMIC_BISECTIONS {
-        let mid = 0.5 * (lo + hi);
-        if swept(mid) >= bound {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
+    let lo = last_clear(len, clear);
     let end = at(lo);
     let side = d.nearest_centre(robot, end).map_or(0.0, |p| -s * (p[0] - end.x) + c * (p[1] - end.y));
     Some((lo, side))

@@ -28,7 +28,7 @@
 //!   static obstacle along every leg (checked when the world is built), so no mover ever
 //!   passes through a wall; movers do not collide with one another.
 //! - **Contact.** A mover never enters the robot: a move that would bring it within
-//!   [`crate::motion::CONTACT_SKIN_M`] of the footprint (or nearer than it already is) stops
+//!   [`CONTACT_SKIN_M`] of the footprint (or nearer than it already is) stops
 //!   at the last point that does not, and the mover waits there until its way is clear (it
 //!   tries again each step). Being stopped by the robot is a *mover collision*: a failure of
 //!   that step (the bumper fires; `StepOutcome::mover_collision`), counted in `collisions` and
@@ -50,7 +50,7 @@ mod validate;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::narrow::MIN_CLEARANCE_M;
+pub use crate::narrow::{CONTACT_SKIN_M, MIN_CLEARANCE_M};
 pub(crate) use run::Movers;
 pub use run::MoversState;
 pub(crate) use validate::validate;

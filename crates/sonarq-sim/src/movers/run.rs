@@ -7,15 +7,11 @@ use serde::{Deserialize, Serialize};
 use super::Mover;
 use super::path::{self, Cursor};
 use super::validate::leg_clearance;
-use crate::dynamic::{Dynamic, sweep_clearance};
+use crate::dynamic::{Dynamic, last_clear, sweep_clearance};
 use crate::geom::{P2, points_box};
 use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
-
-/// Bisection steps that find how far a mover may go before it would touch the robot (2⁻⁴⁰ of
-/// the move).
-const CONTACT_BISECTIONS: usize = 40;
 
 /// The movers' part of an `EnvState`: every mover's place on its path and the wanderers' random
 /// stream. Serde makes it travel; only an env makes one.
@@ -153,23 +149,18 @@ fn allowed_fraction(m: &Mover, (from, to): (P2, P2), gap: &impl Fn(&[P2], f64) -
     let mut cf = [[0.0; 2]; 4];
     let (nf, radius) = m.core_at(from, &mut cf);
     let bound = CONTACT_SKIN_M.min(gap(&cf[..nf], radius));
+    // The box around both ends holds the sweep: clear of the robot, so is the whole move.
+    let mut ct = [[0.0; 2]; 4];
+    let (nt, _) = m.core_at(to, &mut ct);
+    let [lo, hi] = points_box(cf[..nf].iter().chain(&ct[..nt]));
+    if gap(&[lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]], radius) >= CONTACT_SKIN_M {
+        return 1.0;
+    }
     let swept = |f: f64| {
         let at = [from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])];
         let mut ct = [[0.0; 2]; 4];
         let (nt, _) = m.core_at(if f >= 1.0 { to } else { at }, &mut ct);
         sweep_clearance(&cf[..nf], &ct[..nt], radius, gap)
     };
-    if swept(1.0) >= bound {
-        return 1.0;
-    }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..CONTACT_BISECTIONS {
-        let mid = 0.5 * (lo + hi);
-        if swept(mid) >= bound {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    lo
+    last_clear(1.0, |f| swept(f) >= bound)
 }
