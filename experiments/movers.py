@@ -103,12 +103,14 @@ def reading(groups: dict[str, Any]) -> str:
             moving, still = groups[f"{agent}/{label}/movers"], groups[f"{agent}/{label}/static"]
             f_m, f_s = moving["failures_per_100m"]["mean"], still["failures_per_100m"]["mean"]
             ratio = f"{f_m / f_s:.1f}×" if f_s > 0 else "–"
-            share = sum(r["mover_collisions"] for r in moving["runs"]) / max(sum(r["failures"] for r in moving["runs"]), 1)
+            share = sum(r["mover_collisions"] for r in moving["runs"]) / max(
+                sum(r["failures"] for r in moving["runs"]), 1
+            )
             lines.append(
                 f"- `{agent}` on the {label}: {ratio} the failures/100 m without movers "
-                f"({fmt(f_m)} against {fmt(f_s)}; {100 * share:.0f} % of them mover collisions, the rest "
-                f"danger-zone readings and the robot's own bumps), coverage {fmt(moving['coverage']['mean'], 3)} "
-                f"against {fmt(still['coverage']['mean'], 3)}."
+                f"({fmt(f_m)} against {fmt(f_s)}; {100 * share:.0f} % of them mover collisions, "
+                "the rest danger-zone readings and the robot's own bumps), coverage "
+                f"{fmt(moving['coverage']['mean'], 3)} against {fmt(still['coverage']['mean'], 3)}."
             )
     return "\n".join(lines) + "\n"
 

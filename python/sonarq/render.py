@@ -3,10 +3,10 @@
 ``TopView(world)`` draws frames of one world, fitted to the world's bounds with a small margin
 and centred: the walls (dark), each sonar's cone as a translucent wedge out to its reading with
 the echo arc solid, the movers (violet), the robot's footprint (blue) with its heading, the tail
-of its path and the places it failed (red crosses). Drawing is vectorised NumPy over small bounding boxes; the walls
-are drawn once per ``TopView``. ``render_gif`` rolls an ``Env`` with an ``Agent`` or a policy and
-writes an animated GIF (needs Pillow: ``pip install 'sonarq[gif]'``); ``Window`` shows frames in
-a pygame window (``pip install 'sonarq[human]'``).
+of its path and the places it failed (red crosses). Drawing is vectorised NumPy over small
+bounding boxes; the walls are drawn once per ``TopView``. ``render_gif`` rolls an ``Env`` with
+an ``Agent`` or a policy and writes an animated GIF (needs Pillow: ``pip install 'sonarq[gif]'``);
+``Window`` shows frames in a pygame window (``pip install 'sonarq[human]'``).
 """
 
 from __future__ import annotations

@@ -39,7 +39,13 @@ def room() -> sonarq.World:
 
 def test_world_lists_its_movers(room: sonarq.World) -> None:
     circle, box = room.movers
-    assert circle == {"shape": "circle", "radius": 0.3, "waypoints": [(4.0, 2.0), (1.0, 2.5)], "speed_mps": 10.0, "mode": "loop"}
+    assert circle == {
+        "shape": "circle",
+        "radius": 0.3,
+        "waypoints": [(4.0, 2.0), (1.0, 2.5)],
+        "speed_mps": 10.0,
+        "mode": "loop",
+    }
     assert box["shape"] == "box" and box["size"] == (0.6, 0.4) and box["mode"] == "wander"
     assert pickle.loads(pickle.dumps(room)).movers == room.movers
 
@@ -55,7 +61,7 @@ def test_a_mover_running_into_a_waiting_robot_is_a_mover_collision(room: sonarq.
     env = sonarq.Env(room, env={"robot": {"preset": "disc"}, "actions": wait}, agent={"n_actions": 1})
     assert env.mover_positions.shape == (2, 2)
     for _ in range(3):
-        ranges, reward, failure, info = env.step(0)
+        _, reward, failure, info = env.step(0)
         if failure:
             break
     assert failure and info["mover_collision"] is True and info["bumped"] is True and reward == -1.0

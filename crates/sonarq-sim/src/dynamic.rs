@@ -105,13 +105,12 @@ impl Dynamic {
                 continue;
             }
             for (slot, d) in out.iter_mut().zip(dirs) {
-                *slot = match part {
-                    Part::Disc(c, r) => narrow::nearest_disc(&[[c[0], c[1], r * r]], o, *d, *slot),
-                    _ => {
-                        let mut best = *slot;
-                        part.for_each_edge(|a, b| best = best.min(ray_segment(o, *d, a, b)));
-                        best
-                    }
+                *slot = if let Part::Disc(c, r) = part {
+                    narrow::nearest_disc(&[[c[0], c[1], r * r]], o, *d, *slot)
+                } else {
+                    let mut best = *slot;
+                    part.for_each_edge(|a, b| best = best.min(ray_segment(o, *d, a, b)));
+                    best
                 };
             }
         }
