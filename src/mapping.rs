@@ -385,7 +385,7 @@ mod tests {
         let last = figures(&mapped).metrics.explored_free_fraction;
         assert_eq!(Some(explored[2]), last, "the last window's figures are the summary's");
         let row = crate::outputs::metrics_csv(&mapped.windows).lines().nth(1).unwrap_or("").to_owned();
-        assert_eq!(row.split(',').count(), 23, "{row}");
+        assert_eq!(row.split(',').count(), crate::outputs::METRICS_COLUMNS.len() + 3, "{row}");
     }
 
     #[test]

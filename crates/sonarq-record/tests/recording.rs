@@ -582,3 +582,37 @@ fn unrecorded_steps_need_only_a_pose_and_still_extend_the_path() {
     let last: SceneUpdate = messages.iter().rfind(|m| m.topic == "/robot/path").expect("a path").decode();
     assert_eq!(last.entities[0].lines[0].points.len(), 20, "every step's position, recorded or not");
 }
+
+#[test]
+fn movers_are_logged_on_their_own_topic_each_recorded_step() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("run.mcap");
+    let mut scene = scene();
+    scene.movers = vec![
+        sonarq_record::MoverOutline::Circle { radius_m: 0.3 },
+        sonarq_record::MoverOutline::Box { size_m: [0.6, 0.4] },
+    ];
+    let config = RecordConfig { every: 2, ..RecordConfig::default() };
+    let mut rec = Recorder::create(&path, &config, &scene).expect("create");
+    for s in 0..10 {
+        let st = step(s);
+        let x = 1.0 + 0.1 * s as f64;
+        let centres = [[x, 2.0], [5.0, x]];
+        rec.record_step(&sonarq_record::StepRecord { movers: &centres, ..st.record() }).expect("step");
+    }
+    let wrong = rec.record_step(&sonarq_record::StepRecord { movers: &[[1.0, 1.0]], ..step(10).record() });
+    assert!(
+        wrong.is_err_and(|e| e.to_string().contains("the scene has 2 movers")),
+        "one centre for two movers"
+    );
+    let stats = rec.finish().expect("finish");
+    assert_eq!(stats.messages_per_topic["/movers"], 5, "every second step of ten");
+    let bytes = std::fs::read(&path).expect("read");
+    let (messages, err) = read_messages(&bytes, false);
+    assert!(err.is_none(), "{err:?}");
+    let last: SceneUpdate = messages.iter().rfind(|m| m.topic == "/movers").expect("a mover update").decode();
+    let e = &last.entities[0];
+    assert_eq!((e.cylinders.len(), e.cubes.len()), (1, 1));
+    let p = e.cylinders[0].pose.and_then(|p| p.position).expect("position");
+    assert!((p.x - 1.8).abs() < 1e-3 && (p.y - 2.0).abs() < 1e-12, "step 8's centre: {p:?}");
+}
