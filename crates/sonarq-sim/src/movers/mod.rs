@@ -42,7 +42,7 @@
 //! |---|---|
 //! | `validate` | the limits and the path-versus-walls check, with errors naming line and field |
 //! | `path` | the next position along a waypoint path, and a wander step |
-//! | `run` | [`Movers`], the movers' running state in an env, and [`MoversState`] (serde) |
+//! | `run` | `Movers`, the movers' running state in an env, and [`MoversState`] (serde) |
 
 mod path;
 mod run;
