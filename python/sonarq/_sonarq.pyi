@@ -176,8 +176,7 @@ class Env:
     def reset_random(self) -> npt.NDArray[np.float64]:
         """To a seeded random free pose in the safe zone."""
     def step(self, action: int) -> tuple[npt.NDArray[np.float64], float, bool, dict[str, Any]]:
-        """Execute an action: ``(ranges, reward, failure, info)``, ``info`` with ``bumped``,
-        ``danger``, ``distance`` and ``mover_collision``."""
+        """Execute an action: ``(ranges, reward, failure, {"bumped", "danger", "distance"})``."""
     def recover(self) -> npt.NDArray[np.float64]:
         """Run the recovery rules (and the failure-loop escape, when enabled) after a failure;
         the new ranges. ``last_recovery`` tells what it did."""

@@ -1,5 +1,5 @@
 """Moving obstacles from Python (issue 20): World.movers, Env.mover_positions, the
-mover_collision flag, copies that carry the movers, and movers in rgb frames."""
+bumper on a mover collision, copies that carry the movers, and movers in rgb frames."""
 
 from __future__ import annotations
 
@@ -64,7 +64,8 @@ def test_a_mover_running_into_a_waiting_robot_is_a_mover_collision(room: sonarq.
         _, reward, failure, info = env.step(0)
         if failure:
             break
-    assert failure and info["mover_collision"] is True and info["bumped"] is True and reward == -1.0
+    # (The flag itself is summary.json's `mover_collisions`; a step's info says the bumper fired.)
+    assert failure and info["bumped"] is True and reward == -1.0
     assert env.pose == (1.0, 2.0, 0.0), "the robot waited"
 
 

@@ -14,7 +14,7 @@ use crate::error::{BindError, BindResult};
 use crate::snapshot::{Counters, EnvSlot, Reduced, SNAPSHOT_VERSION, Snapshot, reduce};
 use crate::world::{PyWorld, world_arg};
 
-/// A step's info dict: `bumped`, `danger`, `distance` (metres), `mover_collision`.
+/// A step's info dict: `bumped`, `danger`, `distance` (metres) — the keys `VecEnv` gives too.
 ///
 /// The keys are interned once (`intern!`) rather than built as three new strings per step.
 fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bound<'py, PyDict>> {
@@ -22,7 +22,6 @@ fn info<'py>(py: Python<'py>, outcome: &sonarq::sim::StepOutcome) -> PyResult<Bo
     d.set_item(intern!(py, "bumped"), outcome.bumped)?;
     d.set_item(intern!(py, "danger"), outcome.danger)?;
     d.set_item(intern!(py, "distance"), outcome.distance_m)?;
-    d.set_item(intern!(py, "mover_collision"), outcome.mover_collision)?;
     Ok(d)
 }
 
