@@ -90,6 +90,7 @@ impl StepLog {
         // Each of the two reads the rays only of the steps it takes.
         let captured = self.recorded || self.shown;
         let pose = env.pose();
+        let movers = if captured { env.mover_positions() } else { Vec::new() };
         let rec = StepRecord {
             step,
             pose: [pose.x, pose.y, pose.theta],
@@ -101,6 +102,7 @@ impl StepLog {
             td_error: d.td_error,
             q_row,
             reward: outcome.reward,
+            movers: &movers,
         };
         if let Some(file) = self.recorder.as_mut() {
             file.record_step(&rec)?;
@@ -226,8 +228,7 @@ mod tests {
 
     #[test]
     fn the_recovery_event_tells_what_the_escape_did() {
-        let failed =
-            StepOutcome { reward: -1.0, failure: true, bumped: true, danger: false, distance_m: 0.0 };
+        let failed = StepOutcome { reward: -1.0, failure: true, bumped: true, ..StepOutcome::default() };
         let plain = RecoveryOutcome { moves: 2, ..RecoveryOutcome::default() };
         assert_eq!(failure_events(5, &failed, &plain)[1].detail, "", "no escape, no detail");
         let escaped = RecoveryOutcome {

@@ -183,3 +183,15 @@ def test_goal_seeking_runs_tiny_and_its_section_reads_the_numbers(tmp_path: Path
     assert text.startswith("## 6. Goal seeking") and text.endswith("\n\n")
     assert "seeds on target coded" in text and "| pillar_hall |" in text
     assert goal_seeking.results_section(tmp_path / "none", "results") == ""
+
+
+def test_the_movers_experiment_writes_every_group(tmp_path: Path) -> None:
+    done = run("movers.py", "--out", str(tmp_path), "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    groups = json.loads((tmp_path / "movers.json").read_text())["groups"]
+    assert len(groups) == 8, "2 agents x 2 worlds x movers on/off"
+    for label, g in groups.items():
+        assert len(g["runs"]) == common.BUDGETS["tiny"].seeds, label
+        if label.endswith("/static"):
+            assert all(r["mover_collisions"] == 0 for r in g["runs"]), label
+    assert "| paper | corridor | movers |" in (tmp_path / "movers.md").read_text()
