@@ -8,8 +8,9 @@ trained agent greedily (``eval --agent``) on worlds it was not trained on, one e
 Per coordination it reports, over seeds, the goals' success rate, failures per goal and SPL
 (mean with a 95 % t interval, and the worst seed), how many seeds meet the issue's target
 (>= 90 % of goals reached with <= 0.1 failures per goal) and the training steps and CPU time.
-Runs go through the release ``train`` and ``eval`` binaries (``--bin``, default
-``target/release``). Writes ``goal_seeking.json`` and ``goal_seeking.md`` under ``--out``.
+Runs go through ``sonarq.train`` and ``sonarq.evaluate`` (the installed wheel: ``make wheel
+WHEEL_PROFILE=release`` for the full budget). Writes ``goal_seeking.json`` and
+``goal_seeking.md`` under ``--out``.
 """
 
 from __future__ import annotations
@@ -17,10 +18,9 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import json
-import resource
 import shutil
-import subprocess
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +33,10 @@ COORDINATIONS = ["coded", "arbitrated"]
 # units) and needs more states and exploration than the paper's N = 30 greedy agent (a pilot on
 # pillar_hall and ring: 3 % and 64 % of goals greedy with N = 30, 91 % and 99 % with N = 100 and
 # epsilon-greedy); the arbitrated avoider is the paper's agent as it is.
-LEARNER_FLAGS = {"coded": ["--clusters", "100", "--policy", "epsilon_greedy"], "arbitrated": []}
+LEARNER_KEYS: dict[str, dict[str, Any]] = {
+    "coded": {"agent": {"n_clusters": 100, "policy": "epsilon_greedy"}},
+    "arbitrated": {},
+}
 BUDGETS = {
     # Seconds: checks that the script runs and its outputs parse (CI's share).
     "tiny": {"train_steps": 2_000, "eval_steps": 1_000, "seeds": 2},
@@ -43,58 +46,28 @@ BUDGETS = {
 GOAL_KEYS = ["success_rate", "failures_per_goal", "spl"]
 
 
-def cpu_of(cmd: list[str]) -> float:
-    """Runs ``cmd`` (which must succeed) and returns its CPU seconds (user + system)."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def one_seed(coordination: str, seed: int, budget: dict[str, int]) -> dict[str, Any]:
+    """Trains one seed, evaluates it on every unseen world; its figures (temp folders removed).
+    Training CPU is this process's CPU seconds over ``sonarq.train`` (the Rust loop runs in it)."""
+    import sonarq
 
-
-def one_seed(bin_dir: str, coordination: str, seed: int, budget: dict[str, int]) -> dict[str, Any]:
-    """Trains one seed, evaluates it on every unseen world; its figures (temp folders removed)."""
     work = Path(tempfile.mkdtemp(prefix=f"goal-{coordination}-{seed}-"))
     try:
-        common = [
-            "--task",
-            "goal",
-            "--coordination",
-            coordination,
-            "--seed",
-            str(seed),
-            "--record",
-            "off",
-            "-q",
-        ]
-        train = [
-            str(Path(bin_dir) / "train"),
-            *common,
-            *LEARNER_FLAGS[coordination],
-            "--steps",
-            str(budget["train_steps"]),
-        ]
-        for w in TRAIN_WORLDS:
-            train += ["--world", w]
-        train_cpu = cpu_of([*train, "--out", str(work / "train")])
-        trained = json.loads((work / "train" / "summary.json").read_text())
+        quiet = {"record": {"every": 0}, "trajectory_steps": 0}
+        started = time.process_time()
+        trained = sonarq.train(
+            world=TRAIN_WORLDS, task="goal", goal={"coordination": coordination}, seed=seed,
+            steps=budget["train_steps"], out=work / "train", **LEARNER_KEYS[coordination], **quiet,
+        )  # fmt: skip
+        train_cpu = time.process_time() - started
         evals = {}
         for w in EVAL_WORLDS:
             out = work / ("eval-" + w.replace(":", "-").replace(".", "-"))
-            cpu_of(
-                [
-                    str(Path(bin_dir) / "eval"),
-                    *common,
-                    "--agent",
-                    str(work / "train" / "agent.json"),
-                    "--world",
-                    w,
-                    "--steps",
-                    str(budget["eval_steps"]),
-                    "--out",
-                    str(out),
-                ]
-            )
-            evals[w] = json.loads((out / "summary.json").read_text())["goal"]
+            evaluated = sonarq.evaluate(
+                world=w, agent=work / "train" / "agent.json", config=work / "train" / "config.toml",
+                steps=budget["eval_steps"], out=out, **quiet,
+            )  # fmt: skip
+            evals[w] = evaluated["goal"]
         totals = {
             k: sum(e[k] for e in evals.values()) for k in ["goals_attempted", "goals_reached", "failures"]
         }
@@ -241,14 +214,11 @@ failure-loop escape (`env.escape`) under the avoider.
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--budget", choices=sorted(BUDGETS), default="tiny")
-    p.add_argument(
-        "--bin", default=str(REPO / "target" / "release"), help="folder of the train and eval binaries"
-    )
     p.add_argument("--out", default=str(REPO / "docs"))
     p.add_argument("--jobs", type=int, default=2)
     args = p.parse_args()
     budget = BUDGETS[args.budget]
-    jobs = [(args.bin, c, s, budget) for c in COORDINATIONS for s in range(budget["seeds"])]
+    jobs = [(c, s, budget) for c in COORDINATIONS for s in range(budget["seeds"])]
     with concurrent.futures.ProcessPoolExecutor(max_workers=args.jobs) as pool:
         runs = list(pool.map(one_seed, *zip(*jobs)))
     summary = summarise(runs)

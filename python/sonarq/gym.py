@@ -58,6 +58,14 @@ def _check_seed(seed: Any) -> None:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
 
 
+def _check_steppable(started: bool, needs_recovery: bool) -> None:
+    """Refuses a step before the first reset, or after a failure that awaits ``reset()``."""
+    if not started:
+        raise RuntimeError("call reset() before step()")
+    if needs_recovery:
+        raise RuntimeError("the episode terminated with a failure: call reset() to recover")
+
+
 def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
     """An ``AutoresetMode``, or its name in any case with or without ``_``/``-``."""
     if isinstance(mode, AutoresetMode):
@@ -165,10 +173,7 @@ class SonarqEnv(gymnasium.Env):
         return self._obs(ranges), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self._started:
-            raise RuntimeError("call reset() before step()")
-        if self._needs_recovery:
-            raise RuntimeError("the episode terminated with a failure: call reset() to recover")
+        _check_steppable(self._started, self._needs_recovery)
         ranges, reward, failure, info = self._env.step(int(action))
         self._needs_recovery = failure
         self._trail.record(self._env, failure)

@@ -35,7 +35,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sonarq._sonarq import Env, GoalTask
-from sonarq.gym import RENDER_FPS, RENDER_MODES, _check_render_mode, _check_seed
+from sonarq.gym import RENDER_FPS, RENDER_MODES, _check_render_mode, _check_seed, _check_steppable
 from sonarq.render import TopView, Trail, Window
 
 __all__ = ["SonarqGoalEnv"]
@@ -159,10 +159,7 @@ class SonarqGoalEnv(gymnasium.Env):
         return self._obs(ranges), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self._started:
-            raise RuntimeError("call reset() before step()")
-        if self._needs_recovery:
-            raise RuntimeError("the episode terminated with a failure: call reset() to recover")
+        _check_steppable(self._started, self._needs_recovery)
         ranges, reward, failure, info = self._env.step(int(action))
         ended = self._task.after_step(self._env, float(info["distance"]), bool(failure))
         reached = ended is not None and ended["end"] == "reached"

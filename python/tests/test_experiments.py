@@ -166,9 +166,6 @@ def test_an_unreachable_ray_address_fails_fast() -> None:
 
 
 def test_goal_seeking_runs_tiny_and_its_section_reads_the_numbers(tmp_path: Path) -> None:
-    bin_dir = EXPERIMENTS.parent / "target" / "release"
-    if not (bin_dir / "train").exists() or not (bin_dir / "eval").exists():
-        pytest.skip("needs the release train and eval binaries (cargo build --release)")
     cmd = [sys.executable, str(EXPERIMENTS / "goal_seeking.py"), "--budget", "tiny", "--out", str(tmp_path)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=900, check=False)
     assert done.returncode == 0, done.stderr

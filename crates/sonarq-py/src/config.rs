@@ -161,6 +161,19 @@ pub fn valid_config(
     config.validate().map_err(from_facade)
 }
 
+/// The run configuration with keywords as the keys of one table: `table_config("map", {"resolution_m": 0.1})`
+/// sets `map.resolution_m` over the defaults, through the one schema (errors name the dotted key
+/// and the keyword).
+pub fn table_config(table: &str, keywords: Option<&Bound<'_, PyDict>>) -> BindResult<RunConfig> {
+    let mut layers = ConfigLayers::new();
+    for (key, value) in keywords.into_iter().flat_map(pyo3::types::PyDictMethods::iter) {
+        let key: String = key.extract().map_err(|_| BindError::Type("keywords must be strings".into()))?;
+        let dotted = format!("{table}.{key}");
+        layers.set(&dotted, to_value(&value, &dotted)?, &format!("keyword `{key}`")).map_err(from_facade)?;
+    }
+    Ok(layers.build().map_err(from_facade)?.validate().map_err(from_facade)?.into_inner())
+}
+
 /// A Python value as the layers' JSON-like tree; integers beyond 64 bits and values with no
 /// config meaning (None, objects) are errors naming the key.
 pub fn to_value(value: &Bound<'_, PyAny>, key: &str) -> BindResult<Value> {

@@ -3,14 +3,13 @@
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::ConfigLayers;
 use sonarq::goal::goal_rng;
 use sonarq::sim::goal::{FinishedGoal, GoalConfig, GoalTask};
 use sonarq::sim::{Env, Pose};
 
-use crate::config::to_value;
+use crate::config::table_config;
 use crate::env::{PyEnv, seed_arg};
-use crate::error::{BindError, BindResult, from_facade};
+use crate::error::{BindError, BindResult};
 
 /// The goal task of one robot: one goal at a time, given from the world's points or drawn.
 #[pyclass(name = "GoalTask", module = "sonarq._sonarq")]
@@ -21,13 +20,7 @@ pub struct PyGoalTask {
 /// `[goal.task]` keys from keywords, through the one config schema (errors name
 /// `goal.task.<key>`).
 fn goal_config(keywords: Option<&Bound<'_, PyDict>>) -> BindResult<GoalConfig> {
-    let mut layers = ConfigLayers::new();
-    for (key, value) in keywords.into_iter().flat_map(pyo3::types::PyDictMethods::iter) {
-        let key: String = key.extract().map_err(|_| BindError::Type("keywords must be strings".into()))?;
-        let dotted = format!("goal.task.{key}");
-        layers.set(&dotted, to_value(&value, &dotted)?, &format!("keyword `{key}`")).map_err(from_facade)?;
-    }
-    Ok(layers.build().map_err(from_facade)?.validate().map_err(from_facade)?.into_inner().goal.task)
+    Ok(table_config("goal.task", keywords)?.goal.task)
 }
 
 /// A finished goal as a dict: `end` (`"reached"`, `"timed_out"`, `"abandoned"`), `position`,

@@ -6,12 +6,11 @@ use numpy::PyArray2;
 use numpy::ndarray::Array2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sonarq::ConfigLayers;
 use sonarq::map::{MapConfig, Mapper};
 use sonarq::mapping::{sonar_beams, world_bounds, world_metrics};
 
 use crate::arrays::vector;
-use crate::config::to_value;
+use crate::config::table_config;
 use crate::env::PyEnv;
 use crate::error::{BindError, BindResult, from_facade};
 use crate::world::world_arg;
@@ -24,13 +23,7 @@ pub struct PyMapper {
 
 /// `[map]` keys from keywords, through the one config schema (errors name `map.<key>`).
 fn map_config(keywords: Option<&Bound<'_, PyDict>>) -> BindResult<MapConfig> {
-    let mut layers = ConfigLayers::new();
-    for (key, value) in keywords.into_iter().flat_map(pyo3::types::PyDictMethods::iter) {
-        let key: String = key.extract().map_err(|_| BindError::Type("keywords must be strings".into()))?;
-        let dotted = format!("map.{key}");
-        layers.set(&dotted, to_value(&value, &dotted)?, &format!("keyword `{key}`")).map_err(from_facade)?;
-    }
-    let config = layers.build().map_err(from_facade)?.validate().map_err(from_facade)?.into_inner().map;
+    let config = table_config("map", keywords)?.map;
     if !config.odometry.is_zero() {
         return Err(BindError::Value(
             "`map.odometry`: a Mapper maps at the pose it is given; pass update(env, pose=...) with your \
