@@ -18,7 +18,8 @@
 //! radius = 0.3
 //! [[polygon]]
 //! points = [[2, 2], [3, 2], [2.5, 3]]
-//! [[point]]              # a named point of interest (not an obstacle), e.g. an ARIA goal
+//! [[point]]              # a named point of interest (not an obstacle), e.g. an ARIA goal;
+//!                        # [[goal]] is the same table by another name (the goal task's goals)
 //! name = "Goal 1"
 //! x = 3.0
 //! y = 1.5
@@ -61,6 +62,10 @@ struct TomlWorld {
     polygon: Vec<Spanned<TomlPolygon>>,
     #[serde(default)]
     point: Vec<Spanned<TomlPoint>>,
+    /// `[[goal]]`: a named point by another name (the goal task's goals, in file order with the
+    /// `[[point]]`s).
+    #[serde(default)]
+    goal: Vec<Spanned<TomlPoint>>,
     #[serde(default)]
     mover: Vec<Spanned<TomlMover>>,
 }
@@ -198,8 +203,9 @@ pub(crate) fn parse(text: &str, label: &str) -> Result<WorldSpec> {
         (Pose::from_degrees(s.x, s.y, s.theta_deg), line)
     });
     let name = doc.name.unwrap_or_else(|| name_from_label(label));
-    let points = doc
-        .point
+    let mut named: Vec<Spanned<TomlPoint>> = doc.point.into_iter().chain(doc.goal).collect();
+    named.sort_by_key(|p| p.span().start);
+    let points = named
         .into_iter()
         .map(|p| {
             let line = line_of(p.span().start);
@@ -352,5 +358,35 @@ points = [[2, 2], [3, 2], [2.5, 3]]
         let (start, line) = spec.start.expect("start pose");
         assert_eq!((start.x, start.y, start.theta), (1.0, 1.0, 0.0));
         assert!((3..=4).contains(&line), "start table near line 3, got {line}");
+    }
+
+    #[test]
+    fn goal_tables_are_named_points_kept_in_file_order_with_the_points() {
+        let text = r#"
+[[wall]]
+points = [[0, 0], [10, 0], [10, 4], [0, 4]]
+closed = true
+[[goal]]
+name = "dock"
+x = 8.0
+y = 2.0
+[[point]]
+name = "sign"
+x = 5.0
+y = 3.0
+[[goal]]
+x = 2.0
+y = 1.0
+theta_deg = 90
+"#;
+        let spec = parse(text, "goals.toml").expect("goals parse");
+        let names: Vec<&str> = spec.points.iter().map(|(p, _)| p.name.as_str()).collect();
+        assert_eq!(names, ["dock", "sign", ""]);
+        let (last, line) = &spec.points[2];
+        assert_eq!((last.pose.x, last.pose.y), (2.0, 1.0));
+        assert!((last.pose.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(*line, 13, "the line of the second [[goal]]");
+        let bad = parse("[[goal]]\nx = 1.0\n", "bad.toml").expect_err("y is missing");
+        assert!(bad.to_string().contains("bad.toml"), "{bad}");
     }
 }
