@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 use sonarq_learn::{CoarseCoder, Decision, Learner, RangeFilter};
+use sonarq_sim::goal::FinishedGoal;
 use sonarq_sim::{ChaCha8Rng, Env, World, env_rng};
 
 use crate::config::ValidConfig;
@@ -81,6 +82,7 @@ pub fn run<L: Learner>(
     let mut tally = Tally::new(worlds, config);
     let mut map = RunMap::open(config, &envs[0])?;
     let mut goal = GoalHook::open(config, &envs)?;
+    log_goal(&mut log, 0, 0, goal.as_ref(), None)?;
     let mut x = vec![0.0; config.n_inputs()];
     code_input(&coder, &mut filter, goal.as_mut(), (0, &envs[0]), &mut x)?;
     // Whether the goal-seeking rule acted last (arbitrated goal seeking).
@@ -110,6 +112,7 @@ pub fn run<L: Learner>(
             Some(g) => g.after_step(current, env, &outcome)?,
             None => GoalStep::default(),
         };
+        log_goal(&mut log, step, current, goal.as_ref(), sought.ended.as_ref())?;
         reward = if outcome.failure {
             outcome.reward
         } else {
@@ -133,7 +136,8 @@ pub fn run<L: Learner>(
             tally.record_recovery(&recovery, env.pose());
             map.observe(current, env)?;
             if let Some(g) = goal.as_mut() {
-                g.after_recovery(current, failed_at, env)?;
+                let ended = g.after_recovery(current, failed_at, env)?;
+                log_goal(&mut log, step, current, Some(g), ended.as_ref())?;
             }
             filter.clear();
             code_input(&coder, &mut filter, goal.as_mut(), (current, env), &mut x)?;
@@ -158,7 +162,8 @@ pub fn run<L: Learner>(
             // another place.
             reward = 0.0;
             if let Some(g) = goal.as_mut() {
-                g.placed(current, &envs[current])?;
+                let ended = g.placed(current, &envs[current])?;
+                log_goal(&mut log, step, current, Some(g), ended.as_ref())?;
             }
             filter.clear();
             code_input(&coder, &mut filter, goal.as_mut(), (current, &envs[current]), &mut x)?;
@@ -184,6 +189,21 @@ pub fn run<L: Learner>(
     outcome.map = map.finish()?;
     outcome.goal = goal.map(|g| g.summary());
     Ok(outcome)
+}
+
+/// Logs the goal task's news of world `current` at `step` ([`StepLog::goal`]); nothing without
+/// the goal task.
+fn log_goal(
+    log: &mut StepLog,
+    step: u64,
+    current: usize,
+    goal: Option<&GoalHook>,
+    ended: Option<&FinishedGoal>,
+) -> Result<()> {
+    match goal.and_then(|g| g.marker(current)) {
+        Some(marker) => log.goal(step, current, ended, &marker),
+        None => Ok(()),
+    }
 }
 
 /// The decision of a step: the goal-seeking rule's action when it acts (arbitrated goal seeking;

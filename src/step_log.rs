@@ -11,7 +11,8 @@ use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::Decision;
 use sonarq_record::live::{LiveConfig, LiveView};
-use sonarq_record::{Event, EventKind, MapGrid, RecordConfig, RecordStats, Recorder, StepRecord};
+use sonarq_record::{Event, EventKind, GoalMarker, MapGrid, RecordConfig, RecordStats, Recorder, StepRecord};
+use sonarq_sim::goal::{FinishedGoal, GoalEnd};
 use sonarq_sim::{Env, RecoveryOutcome, StepOutcome};
 
 use crate::error::Result;
@@ -30,6 +31,8 @@ pub(crate) struct StepLog {
     /// Whether the live view publishes the step in progress.
     shown: bool,
     sensed: Vec<f64>,
+    /// The goal last logged on `/goal` (goal task only).
+    last_goal: Option<[f64; 2]>,
 }
 
 impl StepLog {
@@ -48,7 +51,15 @@ impl StepLog {
             Some(path) => Recorder::create_if_enabled(path, record, &scene)?,
             None => None,
         };
-        Ok(Self { recorder, live, logging: false, recorded: false, shown: false, sensed: Vec::new() })
+        Ok(Self {
+            recorder,
+            live,
+            logging: false,
+            recorded: false,
+            shown: false,
+            sensed: Vec::new(),
+            last_goal: None,
+        })
     }
 
     /// The live view's URL (`ws://127.0.0.1:8765`), if it is served.
@@ -109,6 +120,38 @@ impl StepLog {
         }
         if let Some(live) = self.live.as_mut() {
             live.step(&rec, self.shown)?;
+        }
+        Ok(())
+    }
+
+    /// The goal task's news in world `world` at `step` (the first world only): the goal that
+    /// ended, if one did, as an event on `/events`, and `goal` on `/goal` when it moved.
+    pub(crate) fn goal(
+        &mut self,
+        step: u64,
+        world: usize,
+        ended: Option<&FinishedGoal>,
+        goal: &GoalMarker,
+    ) -> Result<()> {
+        if world != 0 || (self.recorder.is_none() && self.live.is_none()) {
+            return Ok(());
+        }
+        if let Some(event) = ended.map(|e| goal_event(step, e)) {
+            if let Some(file) = self.recorder.as_mut() {
+                file.record_event(&event)?;
+            }
+            if let Some(live) = self.live.as_mut() {
+                live.event(&event)?;
+            }
+        }
+        if self.last_goal != Some(goal.position_m) {
+            self.last_goal = Some(goal.position_m);
+            if let Some(file) = self.recorder.as_mut() {
+                file.record_goal(step, goal)?;
+            }
+            if let Some(live) = self.live.as_mut() {
+                live.goal(step, goal)?;
+            }
         }
         Ok(())
     }
@@ -188,6 +231,20 @@ impl StepLog {
 
 /// The recorder's events for one failure and the recovery after it (the recorder writes the
 /// step and what each kind means).
+/// The `/events` entry of a goal that ended at `step`.
+fn goal_event(step: u64, ended: &FinishedGoal) -> Event {
+    let steps = u32::try_from(ended.steps).unwrap_or(u32::MAX);
+    let kind = match ended.end {
+        GoalEnd::Reached => EventKind::GoalReached { steps },
+        GoalEnd::TimedOut => EventKind::GoalTimedOut { steps },
+        GoalEnd::Abandoned => EventKind::GoalAbandoned { steps },
+    };
+    let [x, y] = ended.position;
+    let detail =
+        format!("goal at ({x:.2}, {y:.2}), {:.2} m driven, {} failures", ended.driven_m, ended.failures);
+    Event { step, kind, detail }
+}
+
 fn failure_events(step: u64, outcome: &StepOutcome, recovery: &RecoveryOutcome) -> [Event; 2] {
     let moves = u32::try_from(recovery.moves).unwrap_or(u32::MAX);
     let after = if recovery.external_reset {

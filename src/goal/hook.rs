@@ -2,6 +2,7 @@
 //! inputs, which behaviour acts, and the reward terms of the goal.
 
 use sonarq_learn::PolarCoder;
+use sonarq_record::GoalMarker;
 use sonarq_sim::goal::{FinishedGoal, GoalEnd, GoalStats, GoalSummary, GoalTask};
 use sonarq_sim::{ChaCha8Rng, Env, Pose, StepOutcome, env_rng};
 
@@ -148,6 +149,12 @@ impl GoalHook {
     /// The current goal of world `current`, metres.
     pub fn goal(&self, current: usize) -> Option<[f64; 2]> {
         self.tasks.get(current).map(GoalTask::goal)
+    }
+
+    /// The current goal of world `current` as `/goal` logs it (position and reach radius).
+    pub fn marker(&self, current: usize) -> Option<GoalMarker> {
+        self.goal(current)
+            .map(|position_m| GoalMarker { position_m, radius_m: self.config.task.goal_radius_m })
     }
 
     /// The figures over every world.

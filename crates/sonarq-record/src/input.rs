@@ -110,6 +110,30 @@ pub enum EventKind {
         /// Recovery moves tried before giving up.
         moves: u32,
     },
+    /// The goal task's goal was reached.
+    GoalReached {
+        /// Policy steps spent on the goal.
+        steps: u32,
+    },
+    /// The goal task's goal ran out of steps.
+    GoalTimedOut {
+        /// Policy steps spent on the goal (its budget).
+        steps: u32,
+    },
+    /// The goal was given up because the robot was placed elsewhere.
+    GoalAbandoned {
+        /// Policy steps spent on the goal.
+        steps: u32,
+    },
+}
+
+/// The goal task's current goal, logged on `/goal` as a ring on the floor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GoalMarker {
+    /// The goal's position, metres.
+    pub position_m: [f64; 2],
+    /// The reach radius, metres (positive).
+    pub radius_m: f64,
 }
 
 /// A run event, logged on `/events` as a `foxglove.Log`.
@@ -121,7 +145,7 @@ pub struct Event {
     /// Policy step the event belongs to (sets its log time).
     pub step: u64,
     /// What happened (sets the log level and the text: failure WARNING, recovery INFO, external
-    /// reset ERROR).
+    /// reset ERROR, goal reached INFO, goal timed out WARNING, goal abandoned INFO).
     pub kind: EventKind,
     /// Anything the kind does not already say; empty for none. Do not repeat the step or the
     /// kind here: the recorder writes them.

@@ -36,7 +36,7 @@ pub mod topics;
 
 pub use config::{Compression, DEFAULT_ACTIONS_PER_SECOND, DEFAULT_CHUNK_BYTES, RecordConfig};
 pub use error::{RecordError, Result};
-pub use input::{Event, EventKind, MapGrid, MoverOutline, SceneInfo, SonarInfo, StepRecord};
+pub use input::{Event, EventKind, GoalMarker, MapGrid, MoverOutline, SceneInfo, SonarInfo, StepRecord};
 pub use mcap_sink::{McapSink, McapSummary};
 pub use plots::{
     LearningPoint, TrajectoryLayout, TrajectoryPlot, path_colour, plot_learning, plot_trajectory,

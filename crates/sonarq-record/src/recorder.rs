@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
+use crate::input::{Event, GoalMarker, MapGrid, SceneInfo, StepRecord};
 use crate::mcap_sink::McapSink;
 use crate::stats::RecordStats;
 use crate::topics::Topics;
@@ -104,6 +104,11 @@ impl Recorder {
     /// Logs the occupancy map on `/map` at the time of `last_step`. See [`Topics::map`].
     pub fn record_map(&mut self, last_step: u64, map: &MapGrid<'_>) -> Result<()> {
         self.topics.map(&mut self.sink, last_step, map)
+    }
+
+    /// Logs the goal task's current goal on `/goal` at the time of `step`. See [`Topics::goal`].
+    pub fn record_goal(&mut self, step: u64, goal: &GoalMarker) -> Result<()> {
+        self.topics.goal(&mut self.sink, step, goal)
     }
 
     /// Logs one window's figures — any row that serialises to a JSON object — on `/metrics` at

@@ -3,6 +3,7 @@
 mod common;
 mod convert;
 mod generated;
+mod goal;
 mod learners;
 mod live;
 mod map;

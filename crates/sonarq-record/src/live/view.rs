@@ -14,7 +14,7 @@ use super::throttle::Throttle;
 use super::ws_sink::WsSink;
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, MapGrid, SceneInfo, StepRecord};
+use crate::input::{Event, GoalMarker, MapGrid, SceneInfo, StepRecord};
 use crate::stats::RecordStats;
 use crate::topics::Topics;
 
@@ -201,6 +201,12 @@ impl LiveView {
     /// Publishes the occupancy map (every call: once per window, and it stands for late viewers).
     pub fn map(&mut self, last_step: u64, map: &MapGrid<'_>) -> Result<()> {
         self.topics.map(&mut self.sink, last_step, map)
+    }
+
+    /// The goal task's current goal on `/goal` (see [`Topics::goal`]), published whatever the
+    /// pace (a goal changes at most once a step), standing for a viewer that connects later.
+    pub fn goal(&mut self, step: u64, goal: &GoalMarker) -> Result<()> {
+        self.topics.goal(&mut self.sink, step, goal)
     }
 
     /// Publishes the last path, gives it 200 ms to reach the viewers, stops the server (closing

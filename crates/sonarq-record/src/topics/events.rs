@@ -1,4 +1,5 @@
-//! `/events`: failures, recoveries and external resets as `foxglove.Log` messages.
+//! `/events`: failures, recoveries, external resets and the goal task's ends as `foxglove.Log`
+//! messages.
 
 use foxglove::messages::Log;
 use foxglove::messages::log::Level;
@@ -28,6 +29,15 @@ pub(crate) fn event_log(event: &Event, t: u64) -> Log {
             "external_reset",
             format!("recovery gave up after {}: placed at a random free pose", moves_text(moves)),
         ),
+        EventKind::GoalReached { steps } => {
+            (Level::Info, "goal_reached", format!("goal reached after {}", steps_text(steps)))
+        }
+        EventKind::GoalTimedOut { steps } => {
+            (Level::Warning, "goal_timeout", format!("goal timed out after {}", steps_text(steps)))
+        }
+        EventKind::GoalAbandoned { steps } => {
+            (Level::Info, "goal_abandoned", format!("goal abandoned after {}", steps_text(steps)))
+        }
     };
     let mut message = format!("step {}: {what}", event.step);
     if !event.detail.is_empty() {
@@ -46,6 +56,10 @@ pub(crate) fn event_log(event: &Event, t: u64) -> Log {
 
 fn moves_text(moves: u32) -> String {
     if moves == 1 { "1 move".to_owned() } else { format!("{moves} moves") }
+}
+
+fn steps_text(steps: u32) -> String {
+    if steps == 1 { "1 step".to_owned() } else { format!("{steps} steps") }
 }
 
 #[cfg(test)]
@@ -68,6 +82,12 @@ mod tests {
             text(EventKind::ExternalReset { moves: 40 }, "stuck"),
             "step 140: recovery gave up after 40 moves: placed at a random free pose; stuck"
         );
+        assert_eq!(
+            text(EventKind::GoalReached { steps: 87 }, "at (2.50, 1.00)"),
+            "step 140: goal reached after 87 steps; at (2.50, 1.00)"
+        );
+        assert_eq!(text(EventKind::GoalTimedOut { steps: 1 }, ""), "step 140: goal timed out after 1 step");
+        assert_eq!(text(EventKind::GoalAbandoned { steps: 5 }, ""), "step 140: goal abandoned after 5 steps");
     }
 
     #[test]
@@ -76,5 +96,7 @@ mod tests {
         assert_eq!(level(EventKind::Failure { bumped: false, danger: true }), Level::Warning as i32);
         assert_eq!(level(EventKind::Recovery { moves: 2 }), Level::Info as i32);
         assert_eq!(level(EventKind::ExternalReset { moves: 2 }), Level::Error as i32);
+        assert_eq!(level(EventKind::GoalReached { steps: 2 }), Level::Info as i32);
+        assert_eq!(level(EventKind::GoalTimedOut { steps: 2 }), Level::Warning as i32);
     }
 }

@@ -10,11 +10,12 @@
 //! | `/sonar/<i>` | `foxglove.LaserScan` (protobuf) | every recorded step, frame `sonar_<i>`, the cone's rays from −beam/2 to +beam/2; NaN for a ray with no echo |
 //! | `/sonar/cones` | `foxglove.SceneUpdate` (protobuf) | every recorded step: entity `cone_<i>` in frame `sonar_<i>`, a translucent triangle fan to the nearest echo (grey to the maximum range when there is none) |
 //! | `/robot/path` | `foxglove.SceneUpdate` (protobuf) | every [`RecordConfig::path_every`] recorded steps and at finish: the last [`RecordConfig::path_points`] positions (`LINE_STRIP`) |
-//! | `/events` | `foxglove.Log` (protobuf) | every event: failures (WARNING), recoveries (INFO), external resets (ERROR) |
+//! | `/events` | `foxglove.Log` (protobuf) | every event: failures (WARNING), recoveries (INFO), external resets (ERROR), goals reached (INFO), timed out (WARNING), abandoned (INFO) |
 //! | `/agent` | `sonarq.AgentStep` (JSON) | every recorded step: step, cluster, action, TD error, Q row, reward, readings, coded input |
 //! | `/metrics` | `sonarq.WindowMetrics` (JSON) | every window: the caller's row, schema derived from the first row |
 //! | `/map` | `foxglove.Grid` (protobuf) | every window of a run that maps: the occupancy map (frame `world`, field `occupancy`, ROS values); declared with the first |
 //! | `/movers` | `foxglove.SceneUpdate` (protobuf) | every recorded step of a scene with movers: entity `movers` in frame `world`, a cylinder per circle and a cube per box at its centre |
+//! | `/goal` | `foxglove.SceneUpdate` (protobuf) | every new goal of the goal task: entity `goal` in frame `world`, a green disc of the reach radius; declared with the first |
 //!
 //! The Foxglove messages are the SDK's own types (`foxglove::messages`), with the schemas
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
@@ -27,6 +28,7 @@ mod agent;
 mod channels;
 mod events;
 mod geometry;
+mod goal;
 mod grid;
 mod json;
 mod metrics;
@@ -48,7 +50,7 @@ pub use world::{FRAME_ROBOT, FRAME_WORLD};
 
 use crate::config::RecordConfig;
 use crate::error::{RecordError, Result};
-use crate::input::{Event, MapGrid, MoverOutline, SceneInfo, StepRecord};
+use crate::input::{Event, GoalMarker, MapGrid, MoverOutline, SceneInfo, StepRecord};
 use crate::sink::{ChannelId, Sink};
 use crate::stats::RecordStats;
 use crate::time::SimClock;
@@ -75,6 +77,8 @@ pub const TOPIC_CONES: &str = "/sonar/cones";
 pub const TOPIC_MAP: &str = "/map";
 /// Topic of the moving obstacles (declared only when the scene has some).
 pub const TOPIC_MOVERS: &str = "/movers";
+/// The goal task's current goal.
+pub const TOPIC_GOAL: &str = "/goal";
 
 /// Topic of sonar `i`'s scans: `/sonar/<i>`.
 pub fn sonar_topic(i: usize) -> String {
@@ -96,6 +100,8 @@ struct Ids {
     map: ChannelId,
     /// `/movers`, when the scene has movers.
     movers: Option<ChannelId>,
+    /// Declared with the first goal (a run without the goal task has no `/goal`).
+    goal: ChannelId,
 }
 
 /// Builds every message of the log and hands it to a [`Sink`]. See the [module docs](self).
@@ -147,7 +153,8 @@ impl Topics {
         let map = channels.push(protobuf_spec::<Grid>(TOPIC_MAP.into(), none()));
         let movers = (!scene.movers.is_empty())
             .then(|| channels.push(protobuf_spec::<SceneUpdate>(TOPIC_MOVERS.into(), none())));
-        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map, movers };
+        let goal = channels.push(protobuf_spec::<SceneUpdate>(TOPIC_GOAL.into(), none()));
+        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map, movers, goal };
         for id in (0..metrics.0).map(ChannelId).chain(movers) {
             channels.declare(id, sink)?;
         }
@@ -316,6 +323,16 @@ impl Topics {
         self.channels.declare(id, sink)?;
         let t = self.channels.stamp(id, self.clock.step_time_ns(last_step));
         self.publish_latched(sink, id, t, 0, &grid::grid_message(map, t))
+    }
+
+    /// Logs the goal task's current goal on `/goal` at the time of `step` (declaring the channel
+    /// with the first goal); the latest goal stands for a live viewer that connects later.
+    pub fn goal<S: Sink + ?Sized>(&mut self, sink: &mut S, step: u64, goal: &GoalMarker) -> Result<()> {
+        goal::validate(goal)?;
+        let id = self.ids.goal;
+        self.channels.declare(id, sink)?;
+        let t = self.channels.stamp(id, self.clock.step_time_ns(step));
+        self.publish_latched(sink, id, t, 0, &goal::goal_update(goal, t))
     }
 
     /// Publishes the path if it changed since it was last sent: call once at the end.
