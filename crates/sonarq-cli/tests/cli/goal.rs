@@ -7,8 +7,8 @@ use crate::common::{summary, train};
 /// The messages of `topic` in the MCAP file `bytes`, decoded as `M`.
 fn messages<M: Message + Default>(bytes: &[u8], topic: &str) -> Vec<M> {
     mcap::MessageStream::new(bytes)
-        .unwrap()
-        .map(|m| m.unwrap())
+        .expect("an MCAP file")
+        .map(|m| m.expect("a readable message"))
         .filter(|m| m.channel.topic == topic)
         .map(|m| M::decode(&m.data[..]).expect("a protobuf message"))
         .collect()
