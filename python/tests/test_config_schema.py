@@ -21,6 +21,9 @@ ALTERNATIVES = {
     "coding.scale": "log",
     "live.address": "localhost",
     "live.rate": "max",
+    "task": "goal",
+    "goal.coordination": "arbitrated",
+    "goal.task.source": "drawn",
 }
 
 
