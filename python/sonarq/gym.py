@@ -66,6 +66,15 @@ def _check_steppable(started: bool, needs_recovery: bool) -> None:
         raise RuntimeError("the episode terminated with a failure: call reset() to recover")
 
 
+def _show_or_return(window: Window | None, frame: np.ndarray) -> np.ndarray | None:
+    """A single env's ``render()``: ``frame`` shown in ``window`` (``human``, None returned), or
+    returned (``rgb_array``)."""
+    if window is not None:
+        window.show(frame)
+        return None
+    return frame
+
+
 def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
     """An ``AutoresetMode``, or its name in any case with or without ``_``/``-``."""
     if isinstance(mode, AutoresetMode):
@@ -185,11 +194,7 @@ class SonarqEnv(gymnasium.Env):
         """The frame (``rgb_array``), or shows it (``human``, returning None)."""
         if self._view is None:
             return None
-        frame = self._view.frame(self._env, self._trail)
-        if self._window is not None:
-            self._window.show(frame)
-            return None
-        return frame
+        return _show_or_return(self._window, self._view.frame(self._env, self._trail))
 
     def close(self) -> None:
         if self._window is not None:

@@ -35,7 +35,14 @@ import numpy as np
 from gymnasium import spaces
 
 from sonarq._sonarq import Env, GoalTask
-from sonarq.gym import RENDER_FPS, RENDER_MODES, _check_render_mode, _check_seed, _check_steppable
+from sonarq.gym import (
+    RENDER_FPS,
+    RENDER_MODES,
+    _check_render_mode,
+    _check_seed,
+    _check_steppable,
+    _show_or_return,
+)
 from sonarq.render import TopView, Trail, Window
 
 __all__ = ["SonarqGoalEnv"]
@@ -189,10 +196,7 @@ class SonarqGoalEnv(gymnasium.Env):
             return None
         gx, gy = self._task.goal
         frame = self._view.frame(self._env, self._trail, goal=(gx, gy, self._task.goal_radius))
-        if self._window is not None:
-            self._window.show(frame)
-            return None
-        return frame
+        return _show_or_return(self._window, frame)
 
     def close(self) -> None:
         if self._window is not None:
