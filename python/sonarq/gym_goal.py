@@ -57,6 +57,9 @@ GOAL_KEYS = (
     "path_cell_m",
     "distance_noise_m",
     "bearing_noise_deg",
+    "guidance",
+    "lookahead_m",
+    "inflation_m",
 )
 
 

@@ -24,6 +24,7 @@ ALTERNATIVES = {
     "task": "goal",
     "goal.coordination": "arbitrated",
     "goal.task.source": "drawn",
+    "goal.task.guidance": "planned",
 }
 
 

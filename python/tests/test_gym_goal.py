@@ -152,3 +152,39 @@ def test_goal_task_from_python_senses_the_goal_in_the_robots_frame() -> None:
     assert task.goal == pytest.approx((2.5, 2.0))
     assert distance == pytest.approx(1.0) and bearing == pytest.approx(0.0, abs=1e-12)
     assert task.path_distance(env) == pytest.approx(1.0, abs=0.15)
+
+
+# A 10 x 6 m room split by a wall from (5, 0) to (5, 4); the goal point lies behind it.
+WALLED = """
+name = "walled"
+[start]
+x = 2.0
+y = 2.0
+theta_deg = 0.0
+[[wall]]
+points = [[0, 0], [10, 0], [10, 6], [0, 6]]
+closed = true
+[[wall]]
+points = [[5, 0], [5, 4]]
+[[point]]
+name = "behind"
+x = 8.0
+y = 2.0
+"""
+
+
+def test_planned_guidance_senses_the_path_round_a_wall_from_python_and_goal_v0() -> None:
+    env = sonarq.Env(sonarq.World.from_toml(WALLED))
+    direct = sonarq.GoalTask(env, source="points")
+    planned = sonarq.GoalTask(env, source="points", guidance="planned")
+    (d_direct, b_direct), (d_planned, b_planned) = direct.sense(env), planned.sense(env)
+    assert b_direct == pytest.approx(0.0, abs=1e-12) and d_direct == pytest.approx(6.0)
+    assert b_planned > 0.1, "planned: left, up round the wall's end"
+    assert d_planned == pytest.approx(planned.path_distance(env)) and d_planned > 7.0
+    gym_env = SonarqGoalEnv(
+        sonarq.World.from_toml(WALLED), start="fixed", goal={"source": "points", "guidance": "planned"}
+    )
+    obs, _ = gym_env.reset(seed=0)
+    assert obs[-1] == pytest.approx(b_planned) and obs[-2] == pytest.approx(d_planned)
+    with pytest.raises(ValueError, match="guidance"):
+        sonarq.GoalTask(env, guidance="magic")

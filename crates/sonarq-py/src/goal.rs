@@ -48,7 +48,8 @@ impl PyGoalTask {
     /// the robot's pose; `seed` fixes the draws and sensing noise (the stream `train` uses for
     /// the first world); keywords are the `[goal.task]` keys (`goal_radius_m=0.3`,
     /// `steps_per_goal=600`, `min_distance_m`, `source`, `clearance_m`, `path_cell_m`,
-    /// `distance_noise_m`, `bearing_noise_deg`).
+    /// `distance_noise_m`, `bearing_noise_deg`, `guidance="direct"|"planned"`, `lookahead_m`,
+    /// `inflation_m`).
     #[new]
     #[pyo3(signature = (env, *, seed = None, **keywords))]
     fn new(

@@ -30,6 +30,21 @@ pub enum GoalSource {
     Drawn,
 }
 
+/// What the robot senses as its goal's distance and bearing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Guidance {
+    /// The goal itself: straight-line distance and bearing (the default), as a compass and a
+    /// range to a beacon would give them.
+    #[default]
+    Direct,
+    /// A global planner's guidance on the world's map: the distance along the shortest path
+    /// that keeps `clearance_m`, and the bearing of the point up to `lookahead_m` down a path
+    /// that keeps to the middle of corridors (`inflation_m`,
+    /// [`PathGrid::carrot`](super::PathGrid::carrot)) — the goal itself once it is in sight.
+    Planned,
+}
+
 /// The goal task's parameters; `Default` gives the documented defaults.
 ///
 /// In TOML (every key optional):
@@ -42,6 +57,9 @@ pub enum GoalSource {
 /// path_cell_m = 0.1
 /// distance_noise_m = 0.0
 /// bearing_noise_deg = 0.0
+/// guidance = "direct"      # or "planned"
+/// lookahead_m = 1.0
+/// inflation_m = 0.8
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -64,6 +82,15 @@ pub struct GoalConfig {
     pub distance_noise_m: f64,
     /// Standard deviation (degrees) of Gaussian noise on the sensed goal bearing. Default 0.
     pub bearing_noise_deg: f64,
+    /// What is sensed: the goal, or a planner's guidance toward it. Default [`Guidance::Direct`].
+    pub guidance: Guidance,
+    /// Planned guidance: how far down the path (metres) the sensed bearing points.
+    /// Default 1.0.
+    pub lookahead_m: f64,
+    /// Planned guidance: paths through cells closer than this many metres to an obstacle cost
+    /// more ([`PathGrid::inflated_field`](super::PathGrid::inflated_field)), so the guidance
+    /// keeps to the middle of corridors; 0 follows the shortest path. Default 0.8.
+    pub inflation_m: f64,
 }
 
 impl Default for GoalConfig {
@@ -77,6 +104,9 @@ impl Default for GoalConfig {
             path_cell_m: 0.1,
             distance_noise_m: 0.0,
             bearing_noise_deg: 0.0,
+            guidance: Guidance::Direct,
+            lookahead_m: 1.0,
+            inflation_m: 0.8,
         }
     }
 }
@@ -101,7 +131,14 @@ impl GoalConfig {
         let (lo, hi) = PATH_CELL_RANGE_M;
         check_within("path_cell_m", self.path_cell_m, (lo, Lower::Closed), hi)?;
         check_within("distance_noise_m", self.distance_noise_m, (0.0, Lower::Closed), MAX_GOAL_LENGTH_M)?;
-        check_within("bearing_noise_deg", self.bearing_noise_deg, (0.0, Lower::Closed), MAX_BEARING_NOISE_DEG)
+        check_within(
+            "bearing_noise_deg",
+            self.bearing_noise_deg,
+            (0.0, Lower::Closed),
+            MAX_BEARING_NOISE_DEG,
+        )?;
+        check_within("lookahead_m", self.lookahead_m, (0.0, Lower::Open), MAX_GOAL_LENGTH_M)?;
+        check_within("inflation_m", self.inflation_m, (0.0, Lower::Closed), MAX_GOAL_LENGTH_M)
     }
 }
 
@@ -126,5 +163,7 @@ mod tests {
         assert!(msg.contains("path_cell_m") && msg.contains("0.001"), "{msg}");
         let msg = bad(GoalConfig { bearing_noise_deg: f64::NAN, ..GoalConfig::default() });
         assert!(msg.contains("bearing_noise_deg") && msg.contains("NaN"), "{msg}");
+        let msg = bad(GoalConfig { lookahead_m: 0.0, ..GoalConfig::default() });
+        assert!(msg.contains("lookahead_m") && msg.contains("(0, 1000]"), "{msg}");
     }
 }

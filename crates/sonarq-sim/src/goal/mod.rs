@@ -6,8 +6,8 @@
 //!
 //! | module | job |
 //! |---|---|
-//! | `config` | [`GoalConfig`], [`GoalSource`] and their validation |
-//! | `path` | [`PathGrid`]: the clearance grid, A* and the pulled shortest path |
+//! | `config` | [`GoalConfig`], [`GoalSource`], [`Guidance`] and their validation |
+//! | `path` | [`PathGrid`]: the clearance grid, A*, the pulled shortest path and the planner's carrot |
 //! | `draw` | [`draw_goal`]: a seeded goal among the reachable cells far enough away |
 //! | `sense` | [`GoalReading`]: distance and bearing in the robot's frame, with noise |
 //! | `stats` | [`FinishedGoal`], [`GoalStats`], [`GoalSummary`] and SPL |
@@ -21,7 +21,8 @@ mod stats;
 mod task;
 
 pub use config::{
-    GoalConfig, GoalSource, MAX_BEARING_NOISE_DEG, MAX_GOAL_LENGTH_M, MAX_STEPS_PER_GOAL, PATH_CELL_RANGE_M,
+    GoalConfig, GoalSource, Guidance, MAX_BEARING_NOISE_DEG, MAX_GOAL_LENGTH_M, MAX_STEPS_PER_GOAL,
+    PATH_CELL_RANGE_M,
 };
 pub use draw::draw_goal;
 pub use path::{MAX_PATH_CELLS, PathGrid};

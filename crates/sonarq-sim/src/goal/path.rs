@@ -23,6 +23,8 @@ pub struct PathGrid {
     nx: usize,
     ny: usize,
     clear: Vec<bool>,
+    /// Each clear cell's centre's distance to the nearest obstacle, metres (0 for others).
+    room_m: Vec<f64>,
 }
 
 /// An A* queue entry: f-cost in fixed point (so the heap orders integers), then the cell.
@@ -39,15 +41,24 @@ impl PathGrid {
         let cell_m = if cell_m.is_finite() && cell_m > 0.0 { cell_m } else { 0.1 };
         let (cell_m, nx, ny) = grid_dims(b, cell_m, 1, MAX_PATH_CELLS);
         let reach_cells = (clearance_m / cell_m).ceil() as i64 + 1;
-        let mut grid = Self { origin: [b.min_x, b.min_y], reach_cells, cell_m, nx, ny, clear: Vec::new() };
+        let mut grid = Self {
+            origin: [b.min_x, b.min_y],
+            reach_cells,
+            cell_m,
+            nx,
+            ny,
+            clear: Vec::new(),
+            room_m: Vec::new(),
+        };
         let free_region = world.free_grid();
-        grid.clear = (0..nx * ny)
+        (grid.clear, grid.room_m) = (0..nx * ny)
             .map(|i| {
                 let (x, y) = grid.center(i);
                 let in_region = free_region.cell_of(x, y).is_some_and(|c| free_region.is_free(c));
-                in_region && world.point_clearance(x, y) >= clearance_m
+                let room_m = if in_region { world.point_clearance(x, y) } else { 0.0 };
+                if in_region && room_m >= clearance_m { (true, room_m) } else { (false, 0.0) }
             })
-            .collect();
+            .unzip();
         grid
     }
 
@@ -151,7 +162,7 @@ impl PathGrid {
             let (dx, dy) = ((x - gx).abs(), (y - gy).abs());
             dx.max(dy) + (std::f64::consts::SQRT_2 - 1.0) * dx.min(dy)
         };
-        let (_, came) = self.search(s, Some(g), h);
+        let (_, came) = self.search(s, Some(g), h, |_| 1.0);
         if s != g && came[g] == usize::MAX {
             return None;
         }
@@ -169,9 +180,26 @@ impl PathGrid {
     /// clear cell nearest `to` (Dijkstra); infinite where no path leads. `None` when `to` has no
     /// clear cell near it.
     pub fn distance_field(&self, to: [f64; 2]) -> Option<Vec<f64>> {
+        self.field(to, |_| 1.0)
+    }
+
+    /// [`PathGrid::distance_field`] with each step into a cell whose centre lies closer than
+    /// `inflation_m` to an obstacle made dearer, by up to 3× at the wall (a costmap's inflation:
+    /// `1 + 2 · (1 − room / inflation_m)`), so that descending it keeps to the middle of
+    /// corridors and doorways; `inflation_m = 0` gives the distance field.
+    pub fn inflated_field(&self, to: [f64; 2], inflation_m: f64) -> Option<Vec<f64>> {
+        if inflation_m <= 0.0 {
+            return self.distance_field(to);
+        }
+        self.field(to, |j| 1.0 + 2.0 * (1.0 - self.room_m[j] / inflation_m).max(0.0))
+    }
+
+    /// The cost field to `to`'s clear cell with step weights `weight` (offset by `to`'s
+    /// distance to that cell's centre).
+    fn field(&self, to: [f64; 2], weight: impl Fn(usize) -> f64) -> Option<Vec<f64>> {
         let g = self.nearest_clear(to[0], to[1])?;
         let (gx, gy) = self.center(g);
-        let (mut cost, _) = self.search(g, None, |_| 0.0);
+        let (mut cost, _) = self.search(g, None, |_| 0.0, weight);
         let offset = (gx - to[0]).hypot(gy - to[1]);
         for c in &mut cost {
             *c += offset;
@@ -179,9 +207,51 @@ impl PathGrid {
         Some(cost)
     }
 
+    /// The point a robot at `from` should head for to follow the shortest path to `to`: `to`
+    /// itself when it is in clear sight, else the furthest point down `field` (a cost field to
+    /// `to`: [`PathGrid::distance_field`], [`PathGrid::inflated_field`]) from `from`'s clear cell, at most `lookahead_m` of path
+    /// away, that is still in clear sight of `from` (at least the first step down). `None`
+    /// when `from` has no clear cell or no path leads from it.
+    pub fn carrot(&self, field: &[f64], from: [f64; 2], to: [f64; 2], lookahead_m: f64) -> Option<[f64; 2]> {
+        if self.in_sight(from, to) {
+            return Some(to);
+        }
+        let mut at = self.nearest_clear(from[0], from[1])?;
+        if !field.get(at).is_some_and(|d| d.is_finite()) {
+            return None;
+        }
+        let point = |c: usize| {
+            let (x, y) = self.center(c);
+            [x, y]
+        };
+        let mut carrot = point(at);
+        let mut walked_m = 0.0;
+        loop {
+            // Steepest descent; ties go to the lower index, so the walk is deterministic.
+            let down = self
+                .moves(at)
+                .filter(|&(j, _)| field[j] < field[at])
+                .min_by(|a, b| field[a.0].total_cmp(&field[b.0]).then(a.0.cmp(&b.0)));
+            let Some((next, step_m)) = down else { break };
+            let first = walked_m == 0.0;
+            if !first && (walked_m + step_m > lookahead_m || !self.in_sight(from, point(next))) {
+                break;
+            }
+            (at, walked_m, carrot) = (next, walked_m + step_m, point(next));
+        }
+        Some(carrot)
+    }
+
     /// Best-first search from `s` with heuristic `h` (A*; Dijkstra with `h = 0`), stopping at
-    /// `goal` when given: the cost of every settled cell and the cell each was reached from.
-    fn search(&self, s: usize, goal: Option<usize>, h: impl Fn(usize) -> f64) -> (Vec<f64>, Vec<usize>) {
+    /// `goal` when given: the cost of every settled cell and the cell each was reached from. A
+    /// step into cell `j` costs its length times `weight(j)`.
+    fn search(
+        &self,
+        s: usize,
+        goal: Option<usize>,
+        h: impl Fn(usize) -> f64,
+        weight: impl Fn(usize) -> f64,
+    ) -> (Vec<f64>, Vec<usize>) {
         let n = self.clear.len();
         let mut cost = vec![f64::INFINITY; n];
         let mut came = vec![usize::MAX; n];
@@ -199,7 +269,7 @@ impl PathGrid {
             }
             done[i] = true;
             for (j, step_m) in self.moves(i) {
-                let c = cost[i] + step_m;
+                let c = cost[i] + step_m * weight(j);
                 if c < cost[j] {
                     cost[j] = c;
                     came[j] = i;

@@ -24,22 +24,27 @@ impl GoalReading {
     }
 
     /// The reading of `goal` from `pose` with zero-mean Gaussian noise of standard deviations
-    /// `distance_sd_m` and `bearing_sd_rad` (a zero deviation draws nothing), the distance kept
-    /// non-negative and the bearing wrapped.
-    pub fn noisy<R: Rng + ?Sized>(
-        pose: Pose,
-        goal: [f64; 2],
+    /// `distance_sd_m` and `bearing_sd_rad` ([`GoalReading::with_noise`]).
+    pub fn noisy<R: Rng + ?Sized>(pose: Pose, goal: [f64; 2], sd: (f64, f64), rng: &mut R) -> Self {
+        Self::exact(pose, goal).with_noise(sd, rng)
+    }
+
+    /// This reading with zero-mean Gaussian noise of standard deviations `distance_sd_m` and
+    /// `bearing_sd_rad` (a zero deviation draws nothing), the distance kept non-negative and the
+    /// bearing wrapped.
+    #[must_use]
+    pub fn with_noise<R: Rng + ?Sized>(
+        mut self,
         (distance_sd_m, bearing_sd_rad): (f64, f64),
         rng: &mut R,
     ) -> Self {
-        let mut r = Self::exact(pose, goal);
         if distance_sd_m > 0.0 {
-            r.distance_m = (r.distance_m + gaussian(distance_sd_m, rng)).max(0.0);
+            self.distance_m = (self.distance_m + gaussian(distance_sd_m, rng)).max(0.0);
         }
         if bearing_sd_rad > 0.0 {
-            r.bearing_rad = wrap_angle(r.bearing_rad + gaussian(bearing_sd_rad, rng));
+            self.bearing_rad = wrap_angle(self.bearing_rad + gaussian(bearing_sd_rad, rng));
         }
-        r
+        self
     }
 }
 

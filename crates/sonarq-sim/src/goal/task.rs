@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use rand_chacha::ChaCha8Rng;
 
-use super::config::{GoalConfig, GoalSource};
+use super::config::{GoalConfig, GoalSource, Guidance};
 use super::draw::draw_goal;
 use super::path::PathGrid;
 use super::sense::GoalReading;
@@ -61,6 +61,8 @@ pub struct GoalTask {
     active: Active,
     /// The path distance field of the active goal, computed on first use.
     field: Option<Vec<f64>>,
+    /// The inflated cost field planned guidance descends, computed on first use.
+    guide: Option<Vec<f64>>,
     stats: GoalStats,
 }
 
@@ -128,6 +130,7 @@ impl GoalTask {
             rng,
             active: placeholder,
             field: None,
+            guide: None,
             stats: GoalStats::default(),
         };
         task.give(pose)?;
@@ -161,6 +164,7 @@ impl GoalTask {
         })?;
         self.active = Active { position, shortest_m, steps: 0, driven_m: 0.0, failures: 0 };
         self.field = None;
+        self.guide = None;
         Ok(())
     }
 
@@ -223,10 +227,28 @@ impl GoalTask {
     }
 
     /// The goal as the robot at `pose` senses it (with the configured noise, drawn from the
-    /// task's own stream).
+    /// task's own stream): the goal itself, or with [`Guidance::Planned`] the path distance and
+    /// the bearing of the planner's carrot (the goal itself where no path leads from `pose`).
     pub fn sense(&mut self, pose: Pose) -> GoalReading {
         let sd = (self.config.distance_noise_m, self.config.bearing_noise_deg.to_radians());
-        GoalReading::noisy(pose, self.active.position, sd, &mut self.rng)
+        let goal = self.active.position;
+        let exact = match self.config.guidance {
+            Guidance::Direct => GoalReading::exact(pose, goal),
+            Guidance::Planned => self.planned(pose).unwrap_or_else(|| GoalReading::exact(pose, goal)),
+        };
+        exact.with_noise(sd, &mut self.rng)
+    }
+
+    /// The planner's exact guidance from `pose`: path distance and the carrot's bearing.
+    fn planned(&mut self, pose: Pose) -> Option<GoalReading> {
+        let distance_m = self.path_distance_m(pose)?;
+        let goal = self.active.position;
+        if self.guide.is_none() {
+            self.guide = self.grid.inflated_field(goal, self.config.inflation_m);
+        }
+        let guide = self.guide.as_ref()?;
+        let carrot = self.grid.carrot(guide, [pose.x, pose.y], goal, self.config.lookahead_m)?;
+        Some(GoalReading { distance_m, bearing_rad: GoalReading::exact(pose, carrot).bearing_rad })
     }
 
     /// The path distance (metres) from `pose` to the current goal over the clearance grid: the

@@ -163,3 +163,61 @@ fn worlds_without_points_refuse_the_points_source_and_auto_draws() {
     assert!(msg.contains("min_distance_m = 50"), "{msg}");
     GoalTask::new(&w, GoalConfig::default(), rng(0), Pose::new(2.0, 2.0, 0.0)).expect("auto draws");
 }
+
+#[test]
+fn planned_guidance_points_round_the_wall_and_at_the_goal_once_in_sight() {
+    let w = walled_room();
+    let planned = GoalConfig { guidance: Guidance::Planned, ..GoalConfig::default() };
+    // Goal (8, 2) behind the wall from (2, 2): straight ahead, but the path leaves over (5, 4).
+    let grid = Arc::new(PathGrid::new(&w, planned.path_cell_m, planned.clearance_m));
+    let field = grid.distance_field([8.0, 2.0]).expect("goal on the grid");
+    let carrot = grid.carrot(&field, [2.0, 2.0], [8.0, 2.0], planned.lookahead_m).expect("a path");
+    let walked = (carrot[0] - 2.05).hypot(carrot[1] - 2.05);
+    assert!(carrot[1] > 2.05 && walked > 0.5 && walked <= 1.0 + 1e-9, "up and toward the tip: {carrot:?}");
+
+    let world = World::from_toml_str(
+        "name = \"walled\"\n[[wall]]\npoints = [[0, 0], [10, 0], [10, 6], [0, 6]]\nclosed = true\n\
+         [[wall]]\npoints = [[5, 0], [5, 4]]\n[[point]]\nname = \"behind\"\nx = 8\ny = 2\n",
+        "walled.toml",
+    )
+    .expect("valid");
+    let start = Pose::new(2.0, 2.0, 0.0);
+    let config = GoalConfig { source: GoalSource::Points, ..planned };
+    let mut task = GoalTask::new(&world, config, rng(0), start).expect("task");
+    let r = task.sense(start);
+    assert!(r.bearing_rad > 0.1, "planned: turn left, up round the wall's end, got {r:?}");
+    let d = task.path_distance_m(start).expect("reachable");
+    assert!((r.distance_m - d).abs() < 1e-12 && d > 7.0, "planned distance is the path's: {r:?}");
+    let direct = GoalConfig { guidance: Guidance::Direct, ..config };
+    let mut plain = GoalTask::new(&world, direct, rng(0), start).expect("task");
+    let r = plain.sense(start);
+    assert!(r.bearing_rad.abs() < 1e-12 && (r.distance_m - 6.0).abs() < 1e-12, "direct: {r:?}");
+    // Past the wall, with the goal in clear sight, planned guidance senses the goal itself.
+    let past = Pose::new(6.5, 3.0, 0.0);
+    let (p, q) = (task.sense(past), plain.sense(past));
+    assert!((p.bearing_rad - q.bearing_rad).abs() < 1e-12, "in sight: {p:?} vs {q:?}");
+}
+
+#[test]
+fn the_inflated_field_keeps_the_carrot_in_the_middle_of_a_corridor() {
+    // A 2 m wide corridor that turns a corner: (0..8, 0..2) then up (6..8, 2..8).
+    let w = World::new(
+        "corner",
+        vec![Obstacle::Wall {
+            points: vec![[0.0, 0.0], [8.0, 0.0], [8.0, 8.0], [6.0, 8.0], [6.0, 2.0], [0.0, 2.0]],
+            closed: true,
+        }],
+        Some(Pose::new(1.0, 1.0, 0.0)),
+    )
+    .expect("valid corner");
+    let grid = PathGrid::new(&w, 0.1, 0.35);
+    let (from, to) = ([4.0, 1.0], [7.0, 7.0]);
+    let shortest = grid.distance_field(to).expect("field");
+    let inflated = grid.inflated_field(to, 1.0).expect("field");
+    let hug = grid.carrot(&shortest, from, to, 1.5).expect("path");
+    let mid = grid.carrot(&inflated, from, to, 1.5).expect("path");
+    // The shortest path cuts toward the inner corner (6, 2); the inflated one stays nearer y = 1.
+    assert!(hug[1] > mid[1] + 0.1, "shortest {hug:?} hugs the inner wall more than inflated {mid:?}");
+    assert!(w.point_clearance(mid[0], mid[1]) > w.point_clearance(hug[0], hug[1]), "{mid:?} vs {hug:?}");
+    assert_eq!(grid.inflated_field(to, 0.0), Some(shortest), "no inflation: the distance field");
+}
