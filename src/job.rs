@@ -250,12 +250,18 @@ fn check_agent_fits(agent: &impl Learner, config: &RunConfig) -> Result<()> {
     Ok(())
 }
 
-/// The task an agent was trained on, found beside its checkpoint (`eval --agent RUN/agent.json`
-/// reads `task` and `[goal]` from `RUN/config.toml`, the training run's effective configuration):
-/// adds to `layers` the `task` and `goal.*` keys of the training run whose checkpoint is
-/// `agent_path` (its folder's `config.toml`), each only where no layer set it; nothing when the
-/// folder has no `config.toml`. Whether it found one.
-pub fn adopt_trained_task(layers: &mut ConfigLayers, agent_path: &Path) -> Result<bool> {
+/// What an evaluation takes from the agent's training run unless a layer sets it: the task and
+/// its `[goal]`, and what the agent's states and actions mean — the input coding, the action set
+/// and the failure-loop escape (so `eval --agent` of a `--preset wander` or `--preset goal` run
+/// needs no preset).
+const TRAINED_KEYS: [&str; 5] = ["task", "goal", "coding", "env.actions", "env.escape"];
+
+/// The task and interface an agent was trained with, found beside its checkpoint (`eval --agent
+/// RUN/agent.json` reads [`TRAINED_KEYS`] from `RUN/config.toml`, the training run's effective
+/// configuration): adds to `layers` every leaf under those keys of the training run whose
+/// checkpoint is `agent_path` (its folder's `config.toml`), each only where no layer set it;
+/// nothing when the folder has no `config.toml`. Whether it found one.
+pub fn adopt_training_run(layers: &mut ConfigLayers, agent_path: &Path) -> Result<bool> {
     let Some(config_path) = agent_path.parent().map(|d| d.join(files::CONFIG)) else {
         return Ok(false);
     };
@@ -265,9 +271,13 @@ pub fn adopt_trained_task(layers: &mut ConfigLayers, agent_path: &Path) -> Resul
     let trained = RunConfig::from_file(&config_path)?;
     let origin = format!("{} (the agent's training run)", config_path.display());
     let bad = |e: serde_json::Error| Error::invalid("config", "", e.to_string());
+    let tree = serde_json::to_value(&trained).map_err(bad)?;
     let mut leaves = Vec::new();
-    flatten("task", serde_json::to_value(trained.task).map_err(bad)?, &mut leaves);
-    flatten("goal", serde_json::to_value(trained.goal).map_err(bad)?, &mut leaves);
+    for key in TRAINED_KEYS {
+        if let Some(value) = key.split('.').try_fold(&tree, |v, part| v.get(part)) {
+            flatten(key, value.clone(), &mut leaves);
+        }
+    }
     for (key, value) in leaves {
         if !layers.is_set(&key) {
             layers.set(&key, value, &origin)?;

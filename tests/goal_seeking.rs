@@ -58,16 +58,34 @@ fn eval_takes_the_task_from_the_training_runs_config_where_no_layer_set_it() {
     std::fs::write(dir.path().join("config.toml"), trained.to_toml_string().expect("TOML")).expect("written");
     let mut layers = ConfigLayers::new();
     layers.set("goal.task.steps_per_goal", serde_json::json!(77), "--set").expect("a key");
-    assert!(sonarq::job::adopt_trained_task(&mut layers, &dir.path().join("agent.json")).expect("read"));
+    assert!(sonarq::job::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
     let c = layers.build().expect("a config");
     assert_eq!((c.task, c.goal.coordination), (TaskKind::Goal, Coordination::Arbitrated));
     assert_eq!(c.goal.task.steps_per_goal, 77, "a key a layer set wins over the training run's");
     let mut none = ConfigLayers::new();
     assert!(
-        !sonarq::job::adopt_trained_task(&mut none, &dir.path().join("elsewhere").join("agent.json"))
+        !sonarq::job::adopt_training_run(&mut none, &dir.path().join("elsewhere").join("agent.json"))
             .expect("ok")
     );
     assert_eq!(none.build().expect("a config").task, TaskKind::Wander);
+}
+
+#[test]
+fn eval_takes_a_presets_coding_actions_and_escape_from_the_training_run() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let mut preset = ConfigLayers::new();
+    preset.add_preset("goal").expect("a preset");
+    let mut trained = preset.build().expect("a config");
+    trained.worlds.restart_every = 5000;
+    std::fs::write(dir.path().join("config.toml"), trained.to_toml_string().expect("TOML")).expect("written");
+    let mut layers = ConfigLayers::new();
+    assert!(sonarq::job::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
+    let c = layers.build().expect("a config");
+    assert_eq!(c.env.actions, trained.env.actions, "the agent's actions");
+    assert_eq!(c.coding, trained.coding, "the agent's input coding");
+    assert_eq!(c.env.escape, trained.env.escape, "the escape it was trained with");
+    assert_eq!(c.goal.task.guidance, sonarq::sim::goal::Guidance::Planned);
+    assert_eq!(c.worlds.restart_every, 0, "how the eval runs is not the training's business");
 }
 
 #[test]

@@ -111,9 +111,13 @@ impl ConfigLayers {
         self.set(key, value, &format!("{origin} {key}"))
     }
 
-    /// Adds preset `name` ([`super::presets`]) as a layer, its keys reported as `preset NAME`.
+    /// Adds preset `name`'s layers ([`super::presets`]), their keys reported as `preset NAME`.
     pub fn add_preset(&mut self, name: &str) -> Result<()> {
-        self.add_toml(super::presets::preset_toml(name)?, &super::presets::preset_origin(name))
+        let origin = super::presets::preset_origin(name);
+        for layer in super::presets::preset_layers(name)? {
+            self.add_toml(layer, &origin)?;
+        }
+        Ok(())
     }
 
     /// The origin of the layer that last set `key` (a leaf), if any did.

@@ -10,12 +10,17 @@ use crate::error::{Error, Result};
 /// over 80 % of the default run, restarts every 5 000 steps and the failure-loop escape.
 pub const WANDER: &str = include_str!("presets/wander.toml");
 
-/// Every preset, by name.
-pub const PRESETS: [(&str, &str); 1] = [("wander", WANDER)];
+/// `goal`: the goal seeker the goal-seeking experiment (`experiments/goal_seeking.py`) measured
+/// best — `wander`'s avoider without its restarts, arbitrated with a turn-toward-the-goal rule
+/// that follows a planner's guidance (`goal.task.guidance = "planned"`).
+pub const GOAL: &str = include_str!("presets/goal.toml");
 
-/// The TOML text of preset `name`; an unknown name is an error listing the known ones.
-pub fn preset_toml(name: &str) -> Result<&'static str> {
-    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, text)| *text).ok_or_else(|| {
+/// Every preset, by name, as the TOML layers it applies in order (later ones override).
+pub const PRESETS: [(&str, &[&str]); 2] = [("wander", &[WANDER]), ("goal", &[WANDER, GOAL])];
+
+/// The TOML layers of preset `name`; an unknown name is an error listing the known ones.
+pub fn preset_layers(name: &str) -> Result<&'static [&'static str]> {
+    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, layers)| *layers).ok_or_else(|| {
         let known: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
         Error::invalid("preset", name, format!("unknown preset; known: {}", known.join(", ")))
     })
@@ -50,7 +55,7 @@ mod tests {
 
     #[test]
     fn unknown_presets_are_named_with_the_known_ones() {
-        let msg = preset_toml("fast").unwrap_err().to_string();
+        let msg = preset_layers("fast").unwrap_err().to_string();
         assert!(msg.contains("fast") && msg.contains("wander"), "{msg}");
     }
 
@@ -64,5 +69,19 @@ mod tests {
         assert_eq!(c.agent.n_actions, 4, "the rest of the preset stays");
         assert_eq!(layers.origin("agent.n_actions"), Some("preset wander"));
         assert_eq!(layers.origin("agent.gamma"), Some("--set agent.gamma"));
+    }
+
+    #[test]
+    fn the_goal_preset_is_the_wander_avoider_without_restarts_beside_planned_guidance() {
+        let mut layers = ConfigLayers::new();
+        layers.add_preset("goal").unwrap();
+        let c = layers.build().unwrap();
+        assert_eq!(c.task, crate::config::TaskKind::Goal);
+        assert_eq!(c.goal.coordination, crate::config::Coordination::Arbitrated);
+        assert_eq!(c.goal.task.guidance, sonarq_sim::goal::Guidance::Planned);
+        assert_eq!(c.agent.n_actions, 4, "wander's actions stay");
+        assert!(c.env.escape.enabled, "wander's escape stays");
+        assert_eq!(c.worlds.restart_every, 0, "goal overrides wander's restarts");
+        assert_eq!(layers.origin("worlds.restart_every"), Some("preset goal"));
     }
 }

@@ -15,7 +15,7 @@ use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 14] = [
+pub const FLAG_KEYS: [(&str, &str); 15] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -30,6 +30,7 @@ pub const FLAG_KEYS: [(&str, &str); 14] = [
     ("--live-rate", "live.rate"),
     ("--task", "task"),
     ("--coordination", "goal.coordination"),
+    ("--guidance", "goal.task.guidance"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
@@ -54,7 +55,8 @@ pub struct RunArgs {
         value_name = "NAME",
         help = "Preset under --config and the flags (which override it): wander (the beyond-the-paper \
                 wanderer: a turn-in-place action, reward terms, log coding, ε decay, restarts, the \
-                failure-loop escape; --print-config shows every key it sets)"
+                failure-loop escape) or goal (task goal: wander's avoider without restarts, arbitrated \
+                with a turn-to-goal rule on a planner's guidance); --print-config shows every key it sets"
     )]
     pub preset: Option<String>,
     /// TOML file with any agent, robot, sonar and run parameters (see `--print-config`).
@@ -106,6 +108,16 @@ pub struct RunArgs {
                 elsewhere) [default: coded]"
     )]
     pub coordination: Option<String>,
+    /// What the robot senses of its goal, `goal.task.guidance`.
+    #[arg(
+        long,
+        value_name = "NAME",
+        value_parser = ["direct", "planned"],
+        help = "Goal guidance (goal.task.guidance): direct (the goal's distance and bearing) or planned \
+                (the path distance and the bearing of a point 1 m down a planned path through the \
+                middle of corridors) [default: direct]"
+    )]
+    pub guidance: Option<String>,
     /// Robot preset, `env.robot.preset`.
     #[arg(
         long,
@@ -212,6 +224,7 @@ impl RunArgs {
         push("--learner", self.learner.clone().map(Value::String));
         push("--task", self.task.clone().map(Value::String));
         push("--coordination", self.coordination.clone().map(Value::String));
+        push("--guidance", self.guidance.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
         push("--record", self.record.map(|x| json!(x)));
         push("--map", self.map.then_some(Value::Bool(true)));

@@ -40,6 +40,7 @@ fn other(key: &str, value: &Value) -> Value {
         ("task", "goal"),
         ("goal.coordination", "arbitrated"),
         ("goal.task.source", "drawn"),
+        ("goal.task.guidance", "planned"),
     ];
     match value {
         Value::Bool(b) => Value::Bool(!b),
@@ -127,6 +128,7 @@ fn every_parameter_flag_is_its_key() {
         ("--live-rate", "max"),
         ("--task", "goal"),
         ("--coordination", "arbitrated"),
+        ("--guidance", "planned"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
