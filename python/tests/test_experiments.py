@@ -172,7 +172,7 @@ def test_goal_seeking_runs_tiny_and_its_section_reads_the_numbers(tmp_path: Path
     import goal_seeking
 
     data = json.loads((tmp_path / "goal_seeking.json").read_text())
-    assert {r["coordination"] for r in data["runs"]} == set(goal_seeking.COORDINATIONS)
+    assert {r["variant"] for r in data["runs"]} == set(goal_seeking.VARIANTS)
     for r in data["runs"]:
         assert set(r["eval"]) == set(goal_seeking.EVAL_WORLDS)
         assert 0.0 <= r["spl"] <= r["success_rate"] + 1e-12 <= 1.0 + 1e-12, r
