@@ -5,10 +5,8 @@
 //! is compiled on its own; [`AnyJob`] picks the learner at run time (from the config, or from a
 //! loaded checkpoint) and dispatches to the right [`Job`].
 
-use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
-use serde_json::Value;
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
 use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
@@ -248,52 +246,4 @@ fn check_agent_fits(agent: &impl Learner, config: &RunConfig) -> Result<()> {
         ));
     }
     Ok(())
-}
-
-/// What an evaluation takes from the agent's training run unless a layer sets it: the task and
-/// its `[goal]`, and what the agent's states and actions mean — the input coding, the action set
-/// and the failure-loop escape (so `eval --agent` of a `--preset wander` or `--preset goal` run
-/// needs no preset).
-const TRAINED_KEYS: [&str; 5] = ["task", "goal", "coding", "env.actions", "env.escape"];
-
-/// The task and interface an agent was trained with, found beside its checkpoint (`eval --agent
-/// RUN/agent.json` reads [`TRAINED_KEYS`] from `RUN/config.toml`, the training run's effective
-/// configuration): adds to `layers` every leaf under those keys of the training run whose
-/// checkpoint is `agent_path` (its folder's `config.toml`), each only where no layer set it;
-/// nothing when the folder has no `config.toml`. Whether it found one.
-pub fn adopt_training_run(layers: &mut ConfigLayers, agent_path: &Path) -> Result<bool> {
-    let Some(config_path) = agent_path.parent().map(|d| d.join(files::CONFIG)) else {
-        return Ok(false);
-    };
-    if !config_path.is_file() {
-        return Ok(false);
-    }
-    let trained = RunConfig::from_file(&config_path)?;
-    let origin = format!("{} (the agent's training run)", config_path.display());
-    let bad = |e: serde_json::Error| Error::invalid("config", "", e.to_string());
-    let tree = serde_json::to_value(&trained).map_err(bad)?;
-    let mut leaves = Vec::new();
-    for key in TRAINED_KEYS {
-        if let Some(value) = key.split('.').try_fold(&tree, |v, part| v.get(part)) {
-            flatten(key, value.clone(), &mut leaves);
-        }
-    }
-    for (key, value) in leaves {
-        if !layers.is_set(&key) {
-            layers.set(&key, value, &origin)?;
-        }
-    }
-    Ok(true)
-}
-
-/// The leaves of `value` under the dotted `prefix`.
-fn flatten(prefix: &str, value: Value, out: &mut Vec<(String, Value)>) {
-    match value {
-        Value::Object(map) => {
-            for (k, v) in map {
-                flatten(&format!("{prefix}.{k}"), v, out);
-            }
-        }
-        leaf => out.push((prefix.to_owned(), leaf)),
-    }
 }

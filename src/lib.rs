@@ -15,7 +15,8 @@
 //!   [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`] (one
 //!   whole run), [`worlds`] (shipped worlds and loading a world argument), [`mapping`] (map
 //!   building in a run: the mapper fed from the simulator, scored against its world), [`scene`]
-//!   (plain-data views for the recorder), [`error`].
+//!   (plain-data views for the recorder), [`trained`] (what an agent was trained with, kept in its
+//!   checkpoint and adopted by an evaluation), [`error`].
 //!
 //! The command line lives in the `sonarq-cli` crate, not here: this library has no clap,
 //! progress bar or signal handler.
@@ -34,6 +35,7 @@ pub mod run_dir;
 pub mod scene;
 mod step_log;
 mod tally;
+pub mod trained;
 pub mod worlds;
 
 pub use sonarq_io as io;

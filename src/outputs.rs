@@ -273,7 +273,8 @@ pub fn write_outputs<L: Learner>(
         .ok_or_else(|| Error::invalid("worlds", 0, "a run needs at least one world"))?
         .world;
     if mode == Mode::Train {
-        outcome.agent.save_checkpoint(&dir.join(files::AGENT))?;
+        let context = crate::trained::training_context(config)?;
+        outcome.agent.save_checkpoint_with(&dir.join(files::AGENT), Some(&context))?;
     }
     write(dir, files::CONFIG, config.to_toml_string()?.as_bytes())?;
     write(dir, files::METRICS, metrics_csv(&outcome.windows).as_bytes())?;

@@ -58,13 +58,13 @@ fn eval_takes_the_task_from_the_training_runs_config_where_no_layer_set_it() {
     std::fs::write(dir.path().join("config.toml"), trained.to_toml_string().expect("TOML")).expect("written");
     let mut layers = ConfigLayers::new();
     layers.set("goal.task.steps_per_goal", serde_json::json!(77), "--set").expect("a key");
-    assert!(sonarq::job::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
+    assert!(sonarq::trained::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
     let c = layers.build().expect("a config");
     assert_eq!((c.task, c.goal.coordination), (TaskKind::Goal, Coordination::Arbitrated));
     assert_eq!(c.goal.task.steps_per_goal, 77, "a key a layer set wins over the training run's");
     let mut none = ConfigLayers::new();
     assert!(
-        !sonarq::job::adopt_training_run(&mut none, &dir.path().join("elsewhere").join("agent.json"))
+        !sonarq::trained::adopt_training_run(&mut none, &dir.path().join("elsewhere").join("agent.json"))
             .expect("ok")
     );
     assert_eq!(none.build().expect("a config").task, TaskKind::Wander);
@@ -79,7 +79,7 @@ fn eval_takes_a_presets_coding_actions_and_escape_from_the_training_run() {
     trained.worlds.restart_every = 5000;
     std::fs::write(dir.path().join("config.toml"), trained.to_toml_string().expect("TOML")).expect("written");
     let mut layers = ConfigLayers::new();
-    assert!(sonarq::job::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
+    assert!(sonarq::trained::adopt_training_run(&mut layers, &dir.path().join("agent.json")).expect("read"));
     let c = layers.build().expect("a config");
     assert_eq!(c.env.actions, trained.env.actions, "the agent's actions");
     assert_eq!(c.coding, trained.coding, "the agent's input coding");
@@ -110,4 +110,41 @@ fn the_goal_task_sets_the_learners_inputs_and_validates_its_keys() {
     assert!(msg.contains("agent.n_inputs") && msg.contains("goal"), "{msg}");
     let err = RunConfig::from_toml_str("task = \"fetch\"\n", "c.toml").unwrap_err().to_string();
     assert!(err.contains("fetch"), "{err}");
+}
+
+#[test]
+fn a_checkpoint_moved_away_from_its_run_still_says_what_it_was_trained_with() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let mut layers = ConfigLayers::new();
+    layers.add_preset("goal").expect("a preset");
+    layers.set("steps", serde_json::json!(300), "test").expect("a key");
+    let trained = layers.build().expect("a config");
+    let world = LoadedWorld::resolve("pillar_hall").expect("the shipped hall");
+    let out = sonarq::run_dir::RunDir::prepare(&dir.path().join("run"), false).expect("a run folder");
+    let job: Job = Job {
+        worlds: vec![world],
+        config: trained.clone().validate().expect("valid"),
+        mode: Mode::Train,
+        agent: None,
+        out: Some(out),
+    };
+    job.execute(&AtomicBool::new(false), &mut |_| {}).expect("the run succeeds");
+    let alone = dir.path().join("agent.json");
+    std::fs::copy(dir.path().join("run").join("agent.json"), &alone).expect("copied");
+    let mut eval = ConfigLayers::new();
+    assert!(sonarq::trained::adopt_training_run(&mut eval, &alone).expect("read"), "the checkpoint knows");
+    let c = eval.build().expect("a config");
+    assert_eq!((c.task, c.goal), (TaskKind::Goal, trained.goal), "task and [goal]");
+    assert_eq!(
+        (c.coding, &c.env.actions, c.env.escape),
+        (trained.coding, &trained.env.actions, trained.env.escape)
+    );
+    let loaded = sonarq_learn_agent(&alone);
+    assert_eq!(loaded, 4, "the checkpoint is still an ordinary agent of the preset's 4 actions");
+}
+
+/// The action count of the agent checkpoint at `path`.
+fn sonarq_learn_agent(path: &std::path::Path) -> usize {
+    use sonarq::learn::Learner as _;
+    sonarq::learn::AnyLearner::load(path).expect("a checkpoint").agent_config().n_actions
 }

@@ -2,7 +2,7 @@
 //! the goal-seeking rule ([`arbiter`]), and [`hook`], the goal task inside the run loop (inputs,
 //! which behaviour acts, rewards, figures). The `task` key and `[goal]` table are
 //! [`crate::config::goal`]; `eval --agent` finds the task in the agent's run folder
-//! (`job::adopt_training_run`). The task itself — goals, reach, time-out, A*, SPL — is [`sonarq_sim::goal`].
+//! (`trained::adopt_training_run`). The task itself — goals, reach, time-out, A*, SPL — is [`sonarq_sim::goal`].
 
 pub mod arbiter;
 pub mod hook;

@@ -66,7 +66,7 @@ fn run_eval(cli: &EvalCli) -> anyhow::Result<()> {
     let (config, agent) = match (&cli.agent, cli.untrained) {
         (Some(path), _) => {
             let agent = AnyLearner::load(path)?;
-            sonarq::job::adopt_training_run(&mut layers, path)?;
+            sonarq::trained::adopt_training_run(&mut layers, path)?;
             (config_for_learner(&layers, &agent)?, Some(agent))
         }
         (None, true) => (layers.build()?, None),

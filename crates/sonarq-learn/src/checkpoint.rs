@@ -41,8 +41,8 @@ pub const LEARNER_VERSION: u64 = 1;
 /// agent, L = 8, M = 3, in pretty-printed JSON).
 pub const MAX_CHECKPOINT_BYTES: u64 = 256 << 20;
 
-/// The header keys; every other key belongs to the body.
-const HEADER_KEYS: [&str; 3] = ["format", "version", "learner"];
+/// The header keys (and the application's `context`); every other key belongs to the body.
+const HEADER_KEYS: [&str; 4] = ["format", "version", "learner", "context"];
 
 /// A learner a checkpoint can hold: its kind fixes the header, its body is the rest.
 pub(crate) trait Checkpointed: Sized {
@@ -71,19 +71,23 @@ fn header_of(kind: LearnerKind) -> (&'static str, u64, Option<&'static str>) {
 
 /// The written envelope: the header, then the body's keys.
 #[derive(Serialize)]
-struct Envelope<B> {
+struct Envelope<'a, B> {
     format: &'static str,
     version: u64,
     #[serde(skip_serializing_if = "Option::is_none")]
     learner: Option<&'static str>,
     #[serde(flatten)]
     body: B,
+    /// What the application trained the learner with, opaque to it ([`context_of`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    context: Option<&'a serde_json::Value>,
 }
 
-/// The checkpoint of `learner` as pretty JSON with a trailing newline.
-pub(crate) fn to_json<C: Checkpointed>(learner: &C) -> String {
+/// The checkpoint of `learner` as pretty JSON with a trailing newline, with the application's
+/// `context` after the body when given.
+pub(crate) fn to_json<C: Checkpointed>(learner: &C, context: Option<&serde_json::Value>) -> String {
     let (format, version, tag) = header_of(C::KIND);
-    let envelope = Envelope { format, version, learner: tag, body: learner.body() };
+    let envelope = Envelope { format, version, learner: tag, body: learner.body(), context };
     let mut text = serde_json::to_string_pretty(&envelope)
         .unwrap_or_else(|e| unreachable!("a checkpoint of plain numbers always serialises: {e}"));
     text.push('\n');
@@ -161,6 +165,24 @@ pub(crate) fn kind_of(text: &str, path: &Path) -> Result<LearnerKind> {
         .into_iter()
         .find(|&k| header_of(k).2 == Some(name.as_str()))
         .ok_or_else(|| invalid(path, format!("unknown `learner` {name:?} (expected grid, linear or grow)")))
+}
+
+/// The application's `context` of the checkpoint `text` (any learner's; `None` when it has none):
+/// what it was trained with, for the application to read back (sonarq: the task, coding and
+/// actions an evaluation needs). `path` only labels errors.
+pub fn context_of(text: &str, path: &Path) -> Result<Option<serde_json::Value>> {
+    /// Only the `context` key; every other key is skipped.
+    #[derive(Deserialize)]
+    struct ContextOnly {
+        context: Option<serde_json::Value>,
+    }
+    serde_json::from_str::<ContextOnly>(text).map(|c| c.context).map_err(|e| invalid(path, json_error(&e)))
+}
+
+/// The application's `context` of the checkpoint file at `path` ([`context_of`], at most
+/// [`MAX_CHECKPOINT_BYTES`] read).
+pub fn read_context(path: &Path) -> Result<Option<serde_json::Value>> {
+    context_of(&read_text(path)?, path)
 }
 
 /// Parses the checkpoint `text` as `C`'s, whose header must say `C::KIND`; `path` only labels

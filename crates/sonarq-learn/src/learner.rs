@@ -113,13 +113,26 @@ pub trait Learner {
     /// whatever `state`.
     fn q_row(&self, state: usize) -> &[f64];
 
-    /// The checkpoint as JSON text.
-    fn checkpoint_json(&self) -> String;
+    /// The checkpoint as JSON text, with the application's `context` (what it was trained with,
+    /// opaque to the learner, which the checkpoint module's `context_of` reads back)
+    /// when given.
+    fn checkpoint_json_with(&self, context: Option<&serde_json::Value>) -> String;
 
-    /// Writes the checkpoint to `path` atomically (temp file, fsync, rename).
-    fn save_checkpoint(&self, path: &Path) -> Result<()> {
-        write_atomic(path, self.checkpoint_json().as_bytes())
+    /// The checkpoint as JSON text, without a context.
+    fn checkpoint_json(&self) -> String {
+        self.checkpoint_json_with(None)
+    }
+
+    /// Writes the checkpoint (with `context`, if given) to `path` atomically (temp file, fsync,
+    /// rename).
+    fn save_checkpoint_with(&self, path: &Path, context: Option<&serde_json::Value>) -> Result<()> {
+        write_atomic(path, self.checkpoint_json_with(context).as_bytes())
             .map_err(|source| LearnError::Io { path: path.to_owned(), source })
+    }
+
+    /// Writes the checkpoint to `path` atomically, without a context.
+    fn save_checkpoint(&self, path: &Path) -> Result<()> {
+        self.save_checkpoint_with(path, None)
     }
 }
 

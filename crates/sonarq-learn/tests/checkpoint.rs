@@ -169,6 +169,23 @@ fn every_version_1_checkpoint_loads_and_writes_back_byte_for_byte() {
 }
 
 #[test]
+fn an_applications_context_rides_along_and_leaves_the_learner_as_it_was() {
+    let dir = tempfile::tempdir().unwrap();
+    let context = serde_json::json!({"task": "goal", "env": {"actions": [{"turn_deg": 0.0}]}});
+    for kind in LearnerKind::ALL {
+        let learner = data_learner(kind);
+        let path = dir.path().join(format!("{}.json", kind.name()));
+        learner.save_checkpoint_with(&path, Some(&context)).unwrap();
+        assert_eq!(AnyLearner::load(&path).unwrap(), learner, "{kind:?}: the context is not the body");
+        assert_eq!(sonarq_learn::checkpoint::read_context(&path).unwrap(), Some(context.clone()));
+        let bare = std::fs::read_to_string(data_file(kind)).unwrap();
+        assert_eq!(sonarq_learn::checkpoint::context_of(&bare, &path).unwrap(), None, "{kind:?}");
+    }
+    let msg = sonarq_learn::checkpoint::context_of("{", Path::new("a.json")).unwrap_err().to_string();
+    assert!(msg.contains("a.json") && msg.contains("not valid JSON"), "{msg}");
+}
+
+#[test]
 fn typed_loaders_read_their_own_version_1_files_and_name_the_others() {
     let text = |kind| std::fs::read_to_string(data_file(kind)).unwrap();
     let p = Path::new("v1.json");

@@ -76,7 +76,7 @@ pub fn evaluate(
         let path: PathBuf = agent
             .extract()
             .map_err(|_| BindError::Type("`agent` must be an Agent or a checkpoint's path".into()))?;
-        sonarq::job::adopt_training_run(&mut layers, &path).map_err(from_facade)?;
+        sonarq::trained::adopt_training_run(&mut layers, &path).map_err(from_facade)?;
         AnyLearner::load(&path)?
     };
     let config =

@@ -192,7 +192,7 @@ impl Agent {
 
     /// The checkpoint as JSON text (the same as [`Learner::checkpoint_json`]).
     pub fn to_checkpoint_json(&self) -> String {
-        checkpoint::to_json(self)
+        checkpoint::to_json(self, None)
     }
 
     /// Writes the checkpoint to `path` atomically (temp file, fsync, rename).
@@ -298,8 +298,8 @@ impl Learner for Agent {
         self.table().row(state)
     }
 
-    fn checkpoint_json(&self) -> String {
-        self.to_checkpoint_json()
+    fn checkpoint_json_with(&self, context: Option<&serde_json::Value>) -> String {
+        checkpoint::to_json(self, context)
     }
 }
 

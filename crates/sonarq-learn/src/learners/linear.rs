@@ -499,8 +499,8 @@ impl Learner for LinearQ {
         &self.q
     }
 
-    fn checkpoint_json(&self) -> String {
-        checkpoint::to_json(self)
+    fn checkpoint_json_with(&self, context: Option<&serde_json::Value>) -> String {
+        checkpoint::to_json(self, context)
     }
 }
 

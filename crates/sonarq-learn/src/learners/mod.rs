@@ -133,8 +133,8 @@ impl Learner for AnyLearner {
         each!(self, l => l.q_row(state))
     }
 
-    fn checkpoint_json(&self) -> String {
-        each!(self, l => l.checkpoint_json())
+    fn checkpoint_json_with(&self, context: Option<&serde_json::Value>) -> String {
+        each!(self, l => l.checkpoint_json_with(context))
     }
 }
 
