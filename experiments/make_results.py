@@ -20,6 +20,7 @@ from common import REPO, fmt, parser, runner_args
 from goal_seeking import results_section as goal_section
 from movers import results_section as movers_section
 from sb3_baselines import results_section
+from sb3_goal import results_section as sb3_goal_section
 
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ["paper_setting.py", "learning_curves.py", "sensitivity.py", "wander_suite.py"]
@@ -140,6 +141,7 @@ def write_results(out: Path, results: Path, budget: str) -> None:
     rel = os.path.relpath(out, results.parent)
     crit = curves["criterion"]
     n_seeds = len(curves["learners"][0]["seeds"])
+    goals = goal_section(out, rel) + sb3_goal_section(out)
     import sonarq
 
     text = f"""# Results
@@ -193,7 +195,7 @@ and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
 
 {(out / "wander_suite.md").read_text().replace("](suite_", "](" + rel + "/suite_")}
 {SUITE_READING}
-{results_section(out, rel)}{goal_section(out, rel)}{movers_section(out)}## How to reproduce
+{results_section(out, rel)}{goals}{movers_section(out)}## How to reproduce
 
 ```sh
 make wheel WHEEL_PROFILE=release             # or: pip install ".[experiments]"

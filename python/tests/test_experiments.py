@@ -77,6 +77,35 @@ def test_sb3_baselines_without_sb3_says_so_and_succeeds(tmp_path: Path) -> None:
     assert not list(tmp_path.iterdir()), "nothing is written when SB3 is missing"
 
 
+def test_sb3_on_goal_v0_without_sb3_says_so_and_its_section_reads_the_numbers(tmp_path: Path) -> None:
+    import sb3_goal
+
+    if importlib.util.find_spec("stable_baselines3") is None:
+        cmd = [sys.executable, str(EXPERIMENTS / "sb3_goal.py"), "--out", str(tmp_path)]
+        done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, check=False)
+        assert done.returncode == 0, done.stderr
+        assert 'pip install "sonarq[sb3]"' in done.stderr, done.stderr
+        assert not list(tmp_path.iterdir()), "nothing is written when SB3 is missing"
+    assert sb3_goal.results_section(tmp_path / "none") == ""
+    assert sb3_goal.training_worlds() == ["office", "l_corridor", "gen:hall:0", "gen:hall:1", "gen:hall:2"]
+    run_of = {"train_steps": 100, "train_cpu_s": 1.0, "eval": {}}
+    runs = [
+        {
+            **run_of,
+            "algorithm": "ppo",
+            "seed": 0,
+            "success_rate": 0.95,
+            "failures_per_goal": 0.05,
+            "spl": 0.9,
+        },
+        {**run_of, "algorithm": "dqn", "seed": 0, "success_rate": 0.25, "failures_per_goal": 3.0, "spl": 0.1},
+    ]
+    budget = {"train_steps": 100, "eval_steps": 10, "seeds": 1}
+    (tmp_path / "sb3_goal.json").write_text(json.dumps({"budget": budget, "runs": runs}))
+    text = sb3_goal.results_section(tmp_path)
+    assert "| PPO | 0.950" in text and "| 1/1 |" in text and "| DQN | 0.250" in text and "| 0/1 |" in text
+
+
 def test_results_page_keeps_the_sb3_table_only_when_its_outputs_exist(tmp_path: Path) -> None:
     import sb3_baselines as sb3
 
