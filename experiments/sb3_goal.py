@@ -152,6 +152,20 @@ def results_section(out: Path) -> str:
         return ""
     data = json.loads(path.read_text())
     b = data["budget"]
+    runs = data["runs"]
+
+    def mean_of(a: str, k: str) -> float:
+        return mean_ci([r[k] for r in runs if r["algorithm"] == a])[0]
+
+    best = max(
+        ALGORITHMS, key=lambda a: mean_of(a, "success_rate") if any(r["algorithm"] == a for r in runs) else -1
+    )
+    reading = (
+        f"{best.upper()} does best: {fmt(mean_of(best, 'success_rate'), 3)} of the goals with "
+        f"{fmt(mean_of(best, 'failures_per_goal'), 3)} failures per goal, sensing the goal directly — "
+        "where the direct Kohonen variants above stall at walls. Its shaping reward, though, is the "
+        "A* path progress, so the map informs its training (not its eval)."
+    )
     return f"""**Deep-RL baselines on `sonarq/Goal-v0`** (`experiments/sb3_goal.py --budget full`, optional,
 not in CI): SB3's PPO and DQN with their defaults (`MlpPolicy` over the 8 ranges, distance and
 bearing; reward +1 reach, −1 failure, 0.1 per metre of path progress), trained on the same
@@ -159,7 +173,9 @@ training worlds at once ({b["train_steps"]:,} steps in total), seeds 0–{b["see
 greedy for {b["eval_steps"]:,} steps on each of the same unseen worlds. They sense the goal
 directly (`guidance = "direct"`).
 
-{table(data["runs"])}
+{table(runs)}
+{reading}
+
 """
 
 
