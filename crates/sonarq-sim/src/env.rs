@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Lower, Result, SimError, check_clearance, check_count, check_within};
 use crate::escape::{self, Escape, EscapeConfig, EscapeMemory};
 use crate::motion::{self, Action, AfterStoppedTurn, Around, MIN_CLEARANCE_M, TurnThenDrive};
-use crate::movers::{Movers, MoversState};
+use crate::movers::{Movers, MoversState, Obstruction};
+use crate::narrow::Part;
 use crate::pose::Pose;
 use crate::recovery::{Bump, RecoveryMove, RecoveryOutcome, RecoveryRules, RecoveryState};
 use crate::robot::{Robot, RobotConfig};
@@ -342,6 +343,11 @@ impl Env {
     /// has none), clears the failure state and returns the new readings.
     pub fn reset(&mut self) -> Result<&[f64]> {
         self.movers.reset(self.world.movers());
+        self.reset_robot()
+    }
+
+    /// [`Env::reset`] for the robot alone (the movers stay where they are).
+    pub(crate) fn reset_robot(&mut self) -> Result<&[f64]> {
         match self.world.start() {
             Some(start) => {
                 self.place(start);
@@ -383,7 +389,8 @@ impl Env {
         self.sense();
     }
 
-    fn sense(&mut self) {
+    /// Senses at the pose (again, when the dynamic layer changed around the robot).
+    pub(crate) fn sense(&mut self) {
         let around = (&*self.world, self.movers.layer());
         self.sonar.sense_among(around, self.pose, &mut self.rng, &mut self.readings);
     }
@@ -392,13 +399,26 @@ impl Env {
     /// A failure (bumper or a reading under the danger zone) gives reward −1 and must be
     /// followed by [`Env::recover`] before the next step.
     pub fn step(&mut self, action: usize) -> Result<StepOutcome> {
+        let a = self.checked_action(action)?;
+        let hit = !self.movers.is_empty() && self.advance_movers() > 0;
+        Ok(self.step_after_movers(a, hit))
+    }
+
+    /// The action `action` names, when the env may step (not failed, the index in range).
+    pub(crate) fn checked_action(&self, action: usize) -> Result<Action> {
         if self.failed {
             return Err(SimError::NeedsRecovery);
         }
-        let Some(a) = self.config.actions.get(action).copied() else {
-            return Err(SimError::InvalidAction { action, count: self.config.actions.len() });
-        };
-        let hit = !self.movers.is_empty() && self.advance_movers() > 0;
+        self.config
+            .actions
+            .get(action)
+            .copied()
+            .ok_or(SimError::InvalidAction { action, count: self.config.actions.len() })
+    }
+
+    /// The rest of a step once the movers have moved (`hit`: one ran into the robot): runs
+    /// action `a` and judges it.
+    pub(crate) fn step_after_movers(&mut self, a: Action, hit: bool) -> StepOutcome {
         let mut outcome = self.act((a.turn_deg.to_radians(), a.forward_m));
         if hit {
             outcome =
@@ -406,7 +426,20 @@ impl Env {
             self.failed = true;
         }
         self.driven_m += outcome.distance_m;
-        Ok(outcome)
+        outcome
+    }
+
+    /// Hands the dynamic layer to a caller (a `MultiEnv`): the env's own movers are dropped,
+    /// and from now on the layer holds only the parts [`Env::set_others`] gives it.
+    pub(crate) fn hand_over_layer(&mut self) {
+        self.movers = Movers::new(&[], &self.rng);
+    }
+
+    /// Replaces the parts the caller moves in the dynamic layer; the clearance known at the
+    /// pose is lowered to the new layer's.
+    pub(crate) fn set_others(&mut self, others: impl IntoIterator<Item = Part>) {
+        self.movers.set_others(&[], others);
+        self.lower_clearance_to_layer();
     }
 
     /// Moves every mover one `step_s` along its path, stopping short of the robot; how many
@@ -414,13 +447,18 @@ impl Env {
     fn advance_movers(&mut self) -> usize {
         let scene = self.world.scene();
         let walls = |core: &[[f64; 2]], r: f64| scene.clearance_within(core, r, 2.0 * MIN_CLEARANCE_M);
-        let stopped =
-            self.movers.advance(self.world.movers(), (&self.robot, self.pose), self.config.step_s, walls);
-        // The known clearance still bounds the static part; the movers' is measured anew.
+        let mut stopped = [0];
+        let me = [Obstruction::new(&self.robot, self.pose)];
+        self.movers.advance(self.world.movers(), &me, self.config.step_s, walls, &mut stopped);
+        self.lower_clearance_to_layer();
+        stopped[0]
+    }
+
+    /// The known clearance still bounds the static part; the dynamic layer's is measured anew.
+    fn lower_clearance_to_layer(&mut self) {
         if let (Some(c), Some(layer)) = (self.clearance, self.movers.layer()) {
             self.clearance = Some(c.min(layer.footprint_clearance_within(&self.robot, self.pose, c)));
         }
-        stopped
     }
 
     /// Turns then drives (`turn_rad`, `forward_m`; a stopped turn ends the move), senses, and

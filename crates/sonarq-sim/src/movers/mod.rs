@@ -42,7 +42,7 @@
 //! |---|---|
 //! | `validate` | the limits and the path-versus-walls check, with errors naming line and field |
 //! | `path` | the next position along a waypoint path, and a wander step |
-//! | `run` | `Movers`, the movers' running state in an env, and [`MoversState`] (serde) |
+//! | `run` | `Movers`, the movers' running state in an env (stopping short of one robot or several), and [`MoversState`] (serde) |
 
 mod path;
 mod run;
@@ -51,8 +51,8 @@ mod validate;
 use serde::{Deserialize, Serialize};
 
 pub use crate::narrow::{CONTACT_SKIN_M, MIN_CLEARANCE_M};
-pub(crate) use run::Movers;
 pub use run::MoversState;
+pub(crate) use run::{Movers, Obstruction};
 pub(crate) use validate::validate;
 pub use validate::{
     MAX_LEGS_PER_STEP, MAX_MOVER_SIZE_M, MAX_MOVER_SPEED_MPS, MAX_MOVERS, MAX_WAYPOINTS, WANDER_TRIES,

@@ -1,5 +1,6 @@
 //! [`Movers`]: the running state of a world's movers inside one env — where each one is, the
-//! wanderers' random stream, and the dynamic-obstacle layer the robot's motion and sonars query.
+//! wanderers' random stream, and the dynamic-obstacle layer the robot's motion and sonars query
+//! (the movers, then any other parts a caller sets: the other robots of a `MultiEnv`).
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -9,7 +10,7 @@ use super::path::{self, Cursor};
 use super::validate::leg_clearance;
 use crate::dynamic::{Dynamic, last_clear, sweep_clearance};
 use crate::geom::{P2, points_box};
-use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M, cannot_be_nearer};
+use crate::narrow::{self, CONTACT_SKIN_M, MIN_CLEARANCE_M, Part, cannot_be_nearer};
 use crate::pose::Pose;
 use crate::robot::{MAX_FOOTPRINT_POINTS, Robot};
 
@@ -31,7 +32,39 @@ impl Default for MoversState {
 #[derive(Debug, Clone)]
 pub(crate) struct Movers {
     state: MoversState,
+    /// Parts a caller moves (other robots, or a `MultiEnv`'s movers), after the movers' own.
+    others: Vec<Part>,
     layer: Dynamic,
+}
+
+/// A robot the movers must stop short of: its footprint's rounded core where it stands, and
+/// the core's bounding box `[min_x, min_y, max_x, max_y]`.
+pub(crate) struct Obstruction {
+    core: [P2; MAX_FOOTPRINT_POINTS],
+    n: usize,
+    radius: f64,
+    part_box: [f64; 4],
+}
+
+impl Obstruction {
+    /// `robot`'s footprint at `pose`.
+    pub(crate) fn new(robot: &Robot, pose: Pose) -> Self {
+        let mut core = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
+        let (n, radius) = robot.core_at(pose, &mut core);
+        let b = points_box(&core[..n]);
+        Self { core, n, radius, part_box: [b[0][0], b[0][1], b[1][0], b[1][1]] }
+    }
+
+    /// The distance from a rounded core to the footprint; beyond twice the skin a lower bound
+    /// decides as well as the distance (see `allowed_fraction`), so the boxes' gap, when it is
+    /// that large, spares the exact test.
+    fn gap(&self, core: &[P2], radius: f64) -> f64 {
+        let far = 2.0 * CONTACT_SKIN_M;
+        if cannot_be_nearer(&self.part_box, points_box(core), radius + self.radius, far) {
+            return far;
+        }
+        (narrow::core_distance(core, &self.core[..self.n]) - radius - self.radius).max(0.0)
+    }
 }
 
 /// The wanderers' stream of an env whose own stream is `env_rng`: the same seed, the stream
@@ -46,7 +79,7 @@ impl Movers {
     /// `movers` at their starts, wanderers drawing from a stream derived from `env_rng`.
     pub(crate) fn new(movers: &[Mover], env_rng: &ChaCha8Rng) -> Self {
         let state = MoversState { rng: wander_rng(env_rng), cursors: Vec::new() };
-        let mut m = Self { state, layer: Dynamic::default() };
+        let mut m = Self { state, others: Vec::new(), layer: Dynamic::default() };
         m.reset(movers);
         m
     }
@@ -94,36 +127,40 @@ impl Movers {
         Ok(())
     }
 
-    fn refresh(&mut self, movers: &[Mover]) {
-        self.layer.set(movers.iter().zip(&self.state.cursors).map(|(m, c)| m.part_at(c.pos)));
+    /// Replaces the parts a caller moves (kept after the movers' own in the layer).
+    pub(crate) fn set_others(&mut self, movers: &[Mover], others: impl IntoIterator<Item = Part>) {
+        self.others.clear();
+        self.others.extend(others);
+        self.refresh(movers);
     }
 
-    /// Moves every mover `dt_s` seconds along its path, stopping short of `robot`'s footprint at
-    /// `pose` (see the module docs); `walls(core, radius)` is a rounded core's clearance from
-    /// the static obstacles (a wanderer's check). Returns how many movers the robot stopped.
+    /// Every mover where it is now, as a solid part, in the world's order.
+    pub(crate) fn parts<'a>(&'a self, movers: &'a [Mover]) -> impl Iterator<Item = Part> + 'a {
+        movers.iter().zip(&self.state.cursors).map(|(m, c)| m.part_at(c.pos))
+    }
+
+    fn refresh(&mut self, movers: &[Mover]) {
+        let parts = movers.iter().zip(&self.state.cursors).map(|(m, c)| m.part_at(c.pos));
+        self.layer.set(parts.chain(self.others.iter().cloned()));
+    }
+
+    /// Moves every mover `dt_s` seconds along its path, stopping short of every robot in
+    /// `robots` (see the module docs); `walls(core, radius)` is a rounded core's clearance from
+    /// the static obstacles (a wanderer's check). Adds to `stopped[i]` how many movers robot
+    /// `i` stopped: a mover cut short is put down to the robot nearest it where it stopped
+    /// (the lowest index on a tie).
     pub(crate) fn advance(
         &mut self,
         movers: &[Mover],
-        (robot, pose): (&Robot, Pose),
+        robots: &[Obstruction],
         dt_s: f64,
         walls: impl Fn(&[P2], f64) -> f64,
-    ) -> usize {
-        let mut core = [[0.0; 2]; MAX_FOOTPRINT_POINTS];
-        let (n, robot_radius) = robot.core_at(pose, &mut core);
-        let robot_core = &core[..n];
-        let robot_box = points_box(robot_core);
-        let robot_part = [robot_box[0][0], robot_box[0][1], robot_box[1][0], robot_box[1][1]];
-        // Beyond twice the skin a lower bound decides as well as the distance (see
-        // `allowed_fraction`): the boxes' gap, when it is that large, spares the exact test.
+        stopped: &mut [usize],
+    ) {
         let gap = |core: &[P2], radius: f64| {
-            let far = 2.0 * CONTACT_SKIN_M;
-            if cannot_be_nearer(&robot_part, points_box(core), radius + robot_radius, far) {
-                return far;
-            }
-            (narrow::core_distance(core, robot_core) - radius - robot_radius).max(0.0)
+            robots.iter().map(|r| r.gap(core, radius)).fold(f64::INFINITY, f64::min)
         };
         let MoversState { rng, cursors } = &mut self.state;
-        let mut stopped = 0;
         for (m, c) in movers.iter().zip(cursors.iter_mut()) {
             let allow = |from: P2, to: P2| allowed_fraction(m, (from, to), &gap);
             let distance = m.speed_mps * dt_s;
@@ -135,11 +172,24 @@ impl Movers {
                 }
                 _ => path::follow(m, c, distance, allow),
             };
-            stopped += usize::from(cut);
+            if cut && let Some(slot) = stopped.get_mut(nearest(m, c.pos, robots)) {
+                *slot += 1;
+            }
         }
         self.refresh(movers);
-        stopped
     }
+}
+
+/// The index of the robot nearest mover `m` centred at `at` (0 for a lone robot; the lowest
+/// index on a tie).
+fn nearest(m: &Mover, at: P2, robots: &[Obstruction]) -> usize {
+    if robots.len() < 2 {
+        return 0;
+    }
+    let mut core = [[0.0; 2]; 4];
+    let (n, radius) = m.core_at(at, &mut core);
+    let gaps = robots.iter().map(|r| r.gap(&core[..n], radius));
+    gaps.enumerate().fold((0, f64::INFINITY), |best, (i, g)| if g < best.1 { (i, g) } else { best }).0
 }
 
 /// The fraction of the straight move `from → to` mover `m` may make before it comes within
