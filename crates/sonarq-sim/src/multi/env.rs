@@ -69,8 +69,20 @@ impl MultiEnv {
     /// (or a seeded random free pose without one), every other at a seeded random free pose
     /// clear of the robots placed before it.
     pub fn new(world: &Arc<World>, config: &EnvConfig, count: usize, seed: u64) -> Result<Self> {
+        Self::with_streams(world, config, count, (seed, 0))
+    }
+
+    /// [`MultiEnv::new`] with robot `i` seeded with [`env_rng`]`(seed, first_stream + i)` (a
+    /// training run keeps stream 0 for its learner).
+    pub fn with_streams(
+        world: &Arc<World>,
+        config: &EnvConfig,
+        count: usize,
+        (seed, first_stream): (u64, usize),
+    ) -> Result<Self> {
         check_count("robots", count, 1, MAX_ROBOTS)?;
-        let first = Env::with_rng(Arc::clone(world), config.clone(), env_rng(seed, 0))?;
+        let stream = |i: usize| env_rng(seed, first_stream.saturating_add(i));
+        let first = Env::with_rng(Arc::clone(world), config.clone(), stream(0))?;
         let most = most_robots(world, first.robot());
         if count > most {
             return Err(SimError::config(
@@ -80,7 +92,7 @@ impl MultiEnv {
             ));
         }
         let mut multi = Self {
-            movers: Movers::new(world.movers(), &env_rng(seed, 0)),
+            movers: Movers::new(world.movers(), &stream(0)),
             world: Arc::clone(world),
             robots: Vec::with_capacity(count),
             others: Dynamic::default(),
@@ -93,7 +105,7 @@ impl MultiEnv {
         multi.robots[0].hand_over_layer();
         multi.show_others(0, 0);
         for i in 1..count {
-            let mut env = Env::with_rng(Arc::clone(world), config.clone(), env_rng(seed, i))?;
+            let mut env = Env::with_rng(Arc::clone(world), config.clone(), stream(i))?;
             env.hand_over_layer();
             multi.robots.push(env);
             multi.place_random(i)?;
@@ -154,6 +166,28 @@ impl MultiEnv {
         }
         self.sense_all_but_last();
         Ok(&self.steps)
+    }
+
+    /// Recovers robot `i` now, as [`Env::recover`] does, among the others where they stand (a
+    /// training loop recovers each failed robot after its failure update; [`MultiEnv::step`]
+    /// recovers any robot still failed). The others' readings are left as they are: they see
+    /// where it went at the end of the next step. Returns the recovery.
+    pub fn recover(&mut self, i: usize) -> Result<RecoveryOutcome> {
+        self.check_index(i)?;
+        self.show_others(i, self.robots.len());
+        let recovery = self.robots[i].recover()?;
+        let n = self.num_sonars();
+        self.readings[i * n..(i + 1) * n].copy_from_slice(self.robots[i].readings());
+        Ok(recovery)
+    }
+
+    /// An error unless robot `i` exists.
+    fn check_index(&self, i: usize) -> Result<()> {
+        let count = self.robots.len();
+        if i < count {
+            return Ok(());
+        }
+        Err(SimError::config("robot", i, format!("this MultiEnv has robots 0 to {}", count - 1)))
     }
 
     /// Moves the movers one `step_s`, stopping short of every robot; `stopped[i]` counts the
@@ -220,11 +254,8 @@ impl MultiEnv {
     /// Moves robot `i` to `pose` as [`Env::set_pose`] does, which must also leave its footprint
     /// clear of every other robot; then every robot senses again. Returns all the readings.
     pub fn set_pose(&mut self, i: usize, pose: Pose) -> Result<&[f64]> {
-        let count = self.robots.len();
-        if i >= count {
-            return Err(SimError::config("robot", i, format!("this MultiEnv has robots 0 to {}", count - 1)));
-        }
-        self.show_others(i, count);
+        self.check_index(i)?;
+        self.show_others(i, self.robots.len());
         self.robots[i].set_pose(pose)?;
         self.sense_all_but(i);
         Ok(&self.readings)

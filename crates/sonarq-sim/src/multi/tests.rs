@@ -167,11 +167,18 @@ fn one_robot_is_bit_for_bit_an_env_stepped_and_recovered_in_turn() {
         for t in 0..600 {
             let action = rng.random_range(0..env.num_actions());
             let recovery = if env.is_failed() { Some(env.recover().expect("recovers")) } else { None };
+            // Half the time the caller recovers, half the time the step does.
+            if t % 4 < 2 && multi.robots()[0].is_failed() {
+                assert_eq!(Some(multi.recover(0).expect("recovers")), recovery, "step {t}: recovered alike");
+                assert_eq!(bits(env.readings()), bits(multi.readings()), "step {t}: recovered readings");
+            }
             let outcome = env.step(action).expect("steps");
             let step = multi.step(&[action]).expect("steps")[0];
             assert_eq!(step.outcome, outcome, "step {t} in {}", world.name());
             assert!(!step.robot_collision, "no other robot");
-            assert_eq!(multi.recoveries()[0], recovery, "step {t}: the same recovery");
+            if multi.recoveries()[0].is_some() {
+                assert_eq!(multi.recoveries()[0], recovery, "step {t}: the same recovery");
+            }
             assert_eq!(bits(env.readings()), bits(multi.readings()), "step {t}: the same readings");
             assert_eq!(env.pose(), multi.poses()[0], "step {t}: the same pose");
             assert_eq!(env.mover_positions(), multi.mover_positions(), "step {t}: the movers alike");
@@ -228,6 +235,8 @@ fn bad_robot_counts_and_actions_are_clear_errors() {
     let msg = multi.step(&[0, 3]).expect_err("no action 3").to_string();
     assert!(msg.contains('3'), "{msg}");
     let msg = multi.set_pose(2, Pose::new(1.0, 1.0, 0.0)).expect_err("no robot 2").to_string();
+    assert!(msg.contains("robots 0 to 1"), "{msg}");
+    let msg = multi.recover(5).expect_err("no robot 5").to_string();
     assert!(msg.contains("robots 0 to 1"), "{msg}");
     let on_top = multi.poses()[1];
     let msg = multi.set_pose(0, on_top).expect_err("onto robot 1").to_string();
