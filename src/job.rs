@@ -13,6 +13,7 @@ use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, Linear
 
 use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
 use crate::error::{Error, Result};
+use crate::multi_run::{robot_learner_seed, run_multi};
 use crate::outputs::{Summary, files, write_outputs};
 use crate::run::{Mode, Progress, RunOutcome, run};
 use crate::run_dir::RunDir;
@@ -43,7 +44,7 @@ pub struct JobResult<L = Agent> {
 }
 
 /// A learner type a [`Job`] can create fresh from its run config.
-pub trait RunLearner: Learner + Sized {
+pub trait RunLearner: Learner + Clone + Sized {
     /// The `learner` config value that selects this type.
     const KIND: LearnerKind;
 
@@ -89,6 +90,7 @@ impl<L: RunLearner> Job<L> {
     /// A fresh learner needs `config.learner` to be `L`'s kind; a given one sets it.
     pub fn execute(self, stop: &AtomicBool, progress: &mut dyn FnMut(&Progress)) -> Result<JobResult<L>> {
         let worlds: Vec<_> = self.worlds.iter().map(|w| std::sync::Arc::clone(&w.world)).collect();
+        let fresh = self.agent.is_none();
         let agent = match self.agent {
             Some(agent) => {
                 check_agent_fits(&agent, &self.config)?;
@@ -103,8 +105,13 @@ impl<L: RunLearner> Job<L> {
                 ));
             }
         };
-        let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
-        let outcome = run(&worlds, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?;
+        let outcome = if self.config.robots.count > 1 {
+            let agents = robot_learners(agent, fresh, &self.config)?;
+            run_multi(&worlds, &self.config, agents, self.mode, stop, progress)?
+        } else {
+            let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
+            run(&worlds, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?
+        };
         let summary = match &self.out {
             Some(dir) => write_outputs(dir.path(), &outcome, &self.config, &self.worlds, self.mode)?,
             None => Summary::new(&outcome, &self.config, &self.worlds, self.mode),
@@ -239,6 +246,22 @@ pub fn config_for_learner(layers: &ConfigLayers, learner: &AnyLearner) -> Result
 
 /// A given agent must be the one the config describes (see [`adopt_learner`]), which validation
 /// matched to the robot's sonars and the action set.
+/// One learner per robot of a run of several robots: `first` for robot 0; for the others, fresh
+/// learners seeded with [`robot_learner_seed`] when `first` is fresh, copies of it when it was
+/// given (a trained agent evaluated, or trained on, by every robot).
+fn robot_learners<L: RunLearner>(first: L, fresh: bool, config: &RunConfig) -> Result<Vec<L>> {
+    let mut agents = Vec::with_capacity(config.robots.count);
+    for i in 1..config.robots.count {
+        agents.push(if fresh {
+            L::fresh(&RunConfig { seed: robot_learner_seed(config.seed, i), ..config.clone() })?
+        } else {
+            first.clone()
+        });
+    }
+    agents.insert(0, first);
+    Ok(agents)
+}
+
 fn check_agent_fits(agent: &impl Learner, config: &RunConfig) -> Result<()> {
     if agent.kind() != config.learner || agent.agent_config() != &config.agent {
         return Err(Error::invalid(

@@ -11,7 +11,8 @@
 //! - [`config`] (the one configuration schema and its layers), [`behaviour`] (wander, circle,
 //!   stuck or unreliable), [`goal`] (goal seeking in a run: the arbitration and the
 //!   loop's goal hook), [`run`] (the training/evaluation
-//!   loop) and [`outcome`] (what it produces), [`reward`] (reward terms beyond the paper's),
+//!   loop), [`multi_run`] (the loop of several robots in one world) and [`outcome`] (what they
+//!   produce), [`reward`] (reward terms beyond the paper's),
 //!   [`outputs`] (the run folder's files), [`run_dir`] (preparing and locking it), [`job`] (one
 //!   whole run), [`worlds`] (shipped worlds and loading a world argument), [`mapping`] (map
 //!   building in a run: the mapper fed from the simulator, scored against its world), [`scene`]
@@ -26,6 +27,7 @@ pub mod error;
 pub mod goal;
 pub mod job;
 pub mod mapping;
+pub mod multi_run;
 pub mod outcome;
 pub mod outputs;
 pub mod reward;

@@ -57,6 +57,18 @@ impl Progress {
     }
 }
 
+/// One robot's whole-run figures in a run of several robots (`summary.json`'s `robots` list).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RobotFigures {
+    /// The robot's index (its step order).
+    pub robot: usize,
+    /// Its figures, as a one-robot run counts them.
+    #[serde(flatten)]
+    pub figures: MetricsSummary,
+    /// Its failures from running into another robot (part of `collisions`).
+    pub robot_collisions: u64,
+}
+
 /// Everything a finished (or interrupted) run produced, before it is written to disk.
 ///
 /// `L` is the learner (the paper's Kohonen [`Agent`] by default).
@@ -88,12 +100,18 @@ pub struct RunOutcome<L = Agent> {
     pub map: Option<MapOutcome>,
     /// The goal task's figures over every world, if `task = "goal"`.
     pub goal: Option<GoalSummary>,
+    /// Each robot's figures, in a run of several robots (`robots.count` > 1; the fields above
+    /// then count every robot together).
+    pub robots: Option<Vec<RobotFigures>>,
+    /// The learners of robots 1, 2, ... in a run of several robots (`agent` is robot 0's).
+    pub robot_agents: Vec<L>,
 }
 
 impl<L> RunOutcome<L> {
     /// The same outcome with the learner converted (e.g. into an `AnyLearner`).
-    pub fn map_agent<M>(self, f: impl FnOnce(L) -> M) -> RunOutcome<M> {
+    pub fn map_agent<M>(self, f: impl Fn(L) -> M) -> RunOutcome<M> {
         RunOutcome {
+            robot_agents: self.robot_agents.into_iter().map(&f).collect(),
             agent: f(self.agent),
             total: self.total,
             last_window: self.last_window,
@@ -107,6 +125,7 @@ impl<L> RunOutcome<L> {
             record_stats: self.record_stats,
             map: self.map,
             goal: self.goal,
+            robots: self.robots,
         }
     }
 }

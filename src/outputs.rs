@@ -16,6 +16,7 @@ use crate::behaviour::Behaviour;
 use crate::config::RunConfig;
 use crate::error::{Error, Result};
 use crate::mapping::{MapOutcome, MapSummary};
+use crate::outcome::RobotFigures;
 use crate::run::{Mode, RunOutcome, WindowRow};
 use crate::worlds::LoadedWorld;
 
@@ -43,6 +44,12 @@ pub mod files {
     pub const MAP_PNG: &str = "map.png";
     /// The stem of `map.yaml` and `map.pgm`.
     pub const MAP_STEM: &str = "map";
+
+    /// The checkpoint of robot `i` (1, 2, ...) of a run of several robots (robot 0's is
+    /// [`AGENT`]): `agent_robot_<i>.json`.
+    pub fn robot_agent(i: usize) -> String {
+        format!("agent_robot_{i}.json")
+    }
     /// Every file a run may write (what `--overwrite` removes before a new run).
     pub const ALL: [&str; 10] =
         [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG, MAP_YAML, MAP_PGM, MAP_PNG];
@@ -101,6 +108,10 @@ pub struct Summary {
     /// The goal task's figures over every world, if `task = "goal"` (absent otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub goal: Option<GoalSummary>,
+    /// Each robot's figures, in a run of several robots (`robots.count` > 1; the top-level
+    /// figures then count every robot together); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robots: Option<Vec<RobotFigures>>,
 }
 
 /// One world's part of a run.
@@ -165,6 +176,7 @@ impl Summary {
             map: outcome.map.as_ref().map(|m| m.summary.clone()),
             task: config.task.name(),
             goal: outcome.goal,
+            robots: outcome.robots.clone(),
         }
     }
 
@@ -274,10 +286,14 @@ pub fn write_outputs<L: Learner>(
         .world;
     if mode == Mode::Train {
         outcome.agent.save_checkpoint(&dir.join(files::AGENT))?;
+        for (i, agent) in outcome.robot_agents.iter().enumerate() {
+            agent.save_checkpoint(&dir.join(files::robot_agent(i + 1)))?;
+        }
     }
     write(dir, files::CONFIG, config.to_toml_string()?.as_bytes())?;
     write(dir, files::METRICS, metrics_csv(&outcome.windows).as_bytes())?;
-    let shown = outcome.trajectory.len();
+    // A run of several robots parts their paths with non-finite points.
+    let shown = outcome.trajectory.iter().filter(|p| p[0].is_finite()).count();
     let size = match summary.clusters {
         Some(n) => format!("{n} clusters"),
         None if summary.learner == "linear" => format!("linear, {} features", summary.states),

@@ -158,6 +158,8 @@ impl Tally {
             // The loop adds its map and goal figures, which the tally does not keep.
             map: None,
             goal: None,
+            robots: None,
+            robot_agents: Vec::new(),
         }
     }
 }

@@ -37,6 +37,9 @@
 //! [worlds]                 # several worlds: switch_every; restarts: restart_every
 //! switch_every = 10000
 //!
+//! [robots]                 # several robots in one world (train --robots K)
+//! count = 1
+//!
 //! [map]                    # sonarq_map::MapConfig: occupancy-grid mapping (train --map)
 //! enabled = false          # resolution_m, l_free, l_occ, ..., [map.odometry] noise
 //!
@@ -52,6 +55,7 @@
 pub mod goal;
 mod layers;
 pub mod presets;
+mod robots;
 
 use std::ops::Deref;
 use std::path::Path;
@@ -69,6 +73,7 @@ use crate::reward::RewardConfig;
 pub use crate::error::KeyProblem;
 pub use goal::{Coordination, GoalRunConfig, TaskKind};
 pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
+pub use robots::RobotsConfig;
 
 /// Everything a training or evaluation run needs besides the world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -114,6 +119,8 @@ pub struct RunConfig {
     /// Goal seeking: the task, the goal's code, the coordination and the reward (used when
     /// `task = "goal"`).
     pub goal: GoalRunConfig,
+    /// Several robots in one world (`count`, default 1).
+    pub robots: RobotsConfig,
 }
 
 /// How a run over several worlds (`--world A --world B`, `gen:maze:0..9`) moves between them,
@@ -163,6 +170,7 @@ impl Default for RunConfig {
             live: LiveConfig::default(),
             task: TaskKind::Wander,
             goal: GoalRunConfig::default(),
+            robots: RobotsConfig::default(),
         }
     }
 }
@@ -206,6 +214,7 @@ impl RunConfig {
         self.goal.validate()?;
         self.goal.task.validate().map_err(|e| sim_field("goal.task", e))?;
         self.goal.coding.validate().map_err(|e| learn_field("goal.coding", e))?;
+        self.robots.validate(&self)?;
         let (sonars, actions) = (self.env.robot.sonars.len(), self.env.actions.len());
         let inputs = self.n_inputs();
         if self.agent.n_inputs != inputs {

@@ -15,7 +15,7 @@ use sonarq::sim::{ROBOT_PRESETS, RobotConfig};
 use sonarq::worlds::DEFAULT_WORLD;
 
 /// Each parameter flag and the config key it sets.
-pub const FLAG_KEYS: [(&str, &str); 14] = [
+pub const FLAG_KEYS: [(&str, &str); 15] = [
     ("--steps", "steps"),
     ("--seed", "seed"),
     ("--window", "window"),
@@ -30,6 +30,7 @@ pub const FLAG_KEYS: [(&str, &str); 14] = [
     ("--live-rate", "live.rate"),
     ("--task", "task"),
     ("--coordination", "goal.coordination"),
+    ("--robots", "robots.count"),
 ];
 
 /// Flags common to `train` and `eval`. Parameter flags override the config file.
@@ -114,6 +115,11 @@ pub struct RunArgs {
         help = "Robot preset (env.robot.preset): p2dx (Pioneer 2-DX, 8 front sonars) or disc (0.25 m radius) [default: p2dx]"
     )]
     pub robot: Option<String>,
+    /// Robots in the world (robots.count), each with its own learner; K > 1 adds summary.json's
+    /// `robots` (one entry per robot) and `agent_robot_<i>.json` checkpoints, and writes no
+    /// run.mcap yet [default: 1].
+    #[arg(long, value_name = "K")]
+    pub robots: Option<usize>,
     /// Steps per learning-curve window (one metrics.csv row) [default: 1000].
     #[arg(long, value_name = "N")]
     pub window: Option<u64>,
@@ -213,6 +219,7 @@ impl RunArgs {
         push("--task", self.task.clone().map(Value::String));
         push("--coordination", self.coordination.clone().map(Value::String));
         push("--robot", self.robot.clone().map(Value::String));
+        push("--robots", self.robots.map(|x| json!(x)));
         push("--record", self.record.map(|x| json!(x)));
         push("--map", self.map.then_some(Value::Bool(true)));
         push("--live-rate", self.live_rate.map(|r| json!(r)));

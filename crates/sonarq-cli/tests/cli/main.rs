@@ -7,5 +7,6 @@ mod goal;
 mod learners;
 mod live;
 mod map;
+mod robots;
 mod schema;
 mod train;

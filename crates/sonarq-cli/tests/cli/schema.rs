@@ -127,6 +127,7 @@ fn every_parameter_flag_is_its_key() {
         ("--live-rate", "max"),
         ("--task", "goal"),
         ("--coordination", "arbitrated"),
+        ("--robots", "3"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
