@@ -14,6 +14,7 @@ __all__ = [
     "Env",
     "GoalTask",
     "Mapper",
+    "MultiEnv",
     "VecEnv",
     "World",
     "__version__",
@@ -368,6 +369,56 @@ class VecEnv:
     def max_range(self) -> float:
         """Sonar maximum range, metres."""
 
+@final
+class MultiEnv:
+    """``robots`` robots in one world that see and stop at one another, stepped together with
+    the GIL released: robot 0 first, each against the others' new poses; a robot that failed
+    recovers at the start of the next step. ``config`` and keywords as for ``Env``; robot ``i``
+    draws from stream ``i`` of the seed (one robot reads exactly as ``Env`` does)."""
+
+    def __new__(
+        cls, world: _World, robots: int, *, config: _Path | dict[str, Any] | None = None, **keywords: Any
+    ) -> Self: ...
+    def __copy__(self) -> Self:
+        """A copy with its own running state (the immutable world is shared)."""
+    def __deepcopy__(self, memo: Any, /) -> Self:
+        """As ``__copy__``: nothing is shared but the immutable world."""
+    def reset(self) -> npt.NDArray[np.float64]:
+        """Every robot back (robot 0 to the start, the others to seeded random free poses clear
+        of one another); ranges of shape (robots, sonars)."""
+    def step(
+        self, actions: npt.ArrayLike
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], dict[str, npt.NDArray[Any]]
+    ]:
+        """Step every robot: ``(ranges, rewards, failures, info)``, ``info`` holding (robots,)
+        arrays ``bumped``, ``danger``, ``distance``, ``mover_collision``, ``robot_collision``."""
+    @property
+    def last_recoveries(self) -> dict[str, npt.NDArray[Any]]:
+        """The recoveries at the start of the last step: ``recovered`` (robots,) and the
+        ``Env.last_recovery`` fields as (robots,) arrays."""
+    @property
+    def ranges(self) -> npt.NDArray[np.float64]:
+        """The latest readings of every robot, shape (robots, sonars)."""
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """Poses of every robot, shape (robots, 3)."""
+    @property
+    def mover_positions(self) -> npt.NDArray[np.float64]:
+        """Every mover's centre, metres, shape (movers, 2)."""
+    def is_failed(self, i: int) -> bool:
+        """Whether robot ``i`` failed in the last step (it recovers at the start of the next)."""
+    def __len__(self) -> int: ...
+    @property
+    def n_actions(self) -> int:
+        """Number of actions."""
+    @property
+    def n_sonars(self) -> int:
+        """Number of sonars of each robot."""
+    @property
+    def max_range(self) -> float:
+        """Sonar maximum range, metres."""
+
 def train(
     *,
     world: _World | list[_World],
@@ -386,7 +437,9 @@ def train(
     ``preset="wander"`` is the base layer; ``config`` (a TOML file's path or a dict shaped like
     one) goes over it; keywords are its top-level keys
     (``steps``, ``seed``, ``learner``, ``window``, ``agent={...}``, ``env={...}``,
-    ``record={"every": 0}``, ...) and win key by key. With ``out``, every output file is written
+    ``record={"every": 0}``, ``robots=3`` (short for ``robots={"count": 3}``: several robots in
+    one world, ``summary["robots"]`` one entry each), ...) and win key by key. With ``out``,
+    every output file is written
     there (a folder holding an earlier run's files needs ``overwrite=True``; ``out=True`` picks a
     fresh ``runs/<world>-<seed>-<time>`` folder). The flat keywords of earlier versions
     (``n_clusters``, ``bins``, ``record="off"``, ...) still work and warn.

@@ -69,6 +69,9 @@ pub enum Keywords {
 /// The top-level keys `Agent(...)` takes as themselves rather than as `[agent]` keys.
 const AGENT_TOP_LEVEL: [&str; 6] = ["learner", "seed", "agent", "grid", "linear", "grow"];
 
+/// The keyword of the `[robots]` table, which also takes a count alone (`robots=3`).
+const ROBOTS_KEYWORD: &str = "robots";
+
 /// The keyword naming a preset: its layer goes under `config=` and the other keywords.
 const PRESET_KEYWORD: &str = "preset";
 
@@ -105,6 +108,11 @@ pub fn layers(
         }
         let origin = format!("keyword `{key}`");
         let mut value = to_value(&value, &key)?;
+        if shape == Keywords::Run && key == ROBOTS_KEYWORD && !value.is_object() {
+            // `robots=K` is short for `robots={"count": K}`.
+            layers.set("robots.count", value, &origin).map_err(from_facade)?;
+            continue;
+        }
         if shape == Keywords::Run && key == LIVE_KEYWORD && !value.is_object() {
             for (dotted, v) in live_shorthand(&value)? {
                 layers.set(dotted, v, &origin).map_err(from_facade)?;

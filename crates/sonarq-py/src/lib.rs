@@ -1,7 +1,7 @@
 //! Python bindings of sonarq, built by maturin into the `sonarq` package as `sonarq._sonarq`.
 //!
 //! Modules: [`agent`] (`Agent`), [`coding`] (`coarse_code`), [`world`] (`World`), [`env`](mod@env)
-//! (`Env`), [`vec_env`] (`VecEnv`), [`snapshot`] (what `pickle` carries), [`mapper`] (`Mapper`), [`goal`] (`GoalTask`),
+//! (`Env`), [`vec_env`] (`VecEnv`), [`multi_env`] (`MultiEnv`), [`snapshot`] (what `pickle` carries), [`mapper`] (`Mapper`), [`goal`] (`GoalTask`),
 //! [`train`] (`train`, `config`), [`config`] (keywords → the one config schema), [`arrays`]
 //! (NumPy conversions), [`error`] (the one Rust → Python error bridge).
 
@@ -15,6 +15,7 @@ pub mod env;
 pub mod error;
 pub mod goal;
 pub mod mapper;
+pub mod multi_env;
 pub mod snapshot;
 pub mod train;
 pub mod vec_env;
@@ -28,6 +29,7 @@ fn _sonarq(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::PyWorld>()?;
     m.add_class::<env::PyEnv>()?;
     m.add_class::<vec_env::PyVecEnv>()?;
+    m.add_class::<multi_env::PyMultiEnv>()?;
     m.add_class::<mapper::PyMapper>()?;
     m.add_class::<goal::PyGoalTask>()?;
     m.add_function(wrap_pyfunction!(coding::coarse_code, m)?)?;

@@ -28,7 +28,7 @@ pub struct PyVecEnv {
 }
 
 /// A fresh `(rows, cols)` array copied from row-major `flat` (one allocation).
-fn batch<'py>(
+pub(crate) fn batch<'py>(
     py: Python<'py>,
     flat: &[f64],
     rows: usize,
@@ -40,7 +40,7 @@ fn batch<'py>(
 
 /// The batch's actions as indices: `int64` arrays are read in place, anything else through the
 /// float conversion; either way the same checks and the same errors.
-fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) -> BindResult<Vec<usize>> {
+pub(crate) fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) -> BindResult<Vec<usize>> {
     let invalid =
         |a: f64| BindError::Value(format!("every action must be an integer in 0..{count}, got {a}"));
     let wrong_shape =
@@ -84,6 +84,23 @@ fn batch_mask(mask: &Bound<'_, PyAny>, n: usize, name: &str) -> BindResult<Vec<b
         return Err(BindError::Value(format!("`{name}` must have shape ({n},), got ({},)", values.len())));
     }
     Ok(values)
+}
+
+/// The `last_recoveries` dict of a batch: `recovered` as a `(n,)` bool array, and the
+/// recoveries' fields as `(n,)` arrays (zero where none ran).
+pub(crate) fn recoveries_dict<'py>(
+    py: Python<'py>,
+    recoveries: &[Option<RecoveryOutcome>],
+) -> PyResult<Bound<'py, PyDict>> {
+    let all: Vec<RecoveryOutcome> = recoveries.iter().map(|r| r.unwrap_or_default()).collect();
+    let d = recovery_fields(
+        py,
+        &all,
+        |v| PyArray1::from_iter(py, v.into_iter().map(|c| c as i64)),
+        |v| PyArray1::from_vec(py, v),
+    )?;
+    d.set_item(intern!(py, "recovered"), PyArray1::from_iter(py, recoveries.iter().map(Option::is_some)))?;
+    Ok(d)
 }
 
 /// `VecEnv.step_or_reset`'s `(ranges, rewards, failures, bumped, danger, distance)`.
@@ -286,19 +303,7 @@ impl PyVecEnv {
     /// arrays (zero where `recovered` is false).
     #[getter]
     fn last_recoveries<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let recoveries = self.inner.recoveries();
-        let all: Vec<RecoveryOutcome> = recoveries.iter().map(|r| r.unwrap_or_default()).collect();
-        let d = recovery_fields(
-            py,
-            &all,
-            |v| PyArray1::from_iter(py, v.into_iter().map(|c| c as i64)),
-            |v| PyArray1::from_vec(py, v),
-        )?;
-        d.set_item(
-            intern!(py, "recovered"),
-            PyArray1::from_iter(py, recoveries.iter().map(Option::is_some)),
-        )?;
-        Ok(d)
+        recoveries_dict(py, self.inner.recoveries())
     }
 
     /// The recovery counters of every environment as `(n,)` `uint64` arrays:
