@@ -393,6 +393,13 @@ class MultiEnv:
     ]:
         """Step every robot: ``(ranges, rewards, failures, info)``, ``info`` holding (robots,)
         arrays ``bumped``, ``danger``, ``distance``, ``mover_collision``, ``robot_collision``."""
+    def step_or_reset(
+        self, actions: npt.ArrayLike, resets: npt.ArrayLike
+    ) -> tuple[
+        npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.bool_], dict[str, npt.NDArray[Any]]
+    ]:
+        """As ``step``, but where ``resets[i]`` robot ``i`` takes a reset step (recovers if it
+        failed, else stands still; reward 0)."""
     @property
     def last_recoveries(self) -> dict[str, npt.NDArray[Any]]:
         """The recoveries at the start of the last step: ``recovered`` (robots,) and the

@@ -94,6 +94,33 @@ def _observation_space(observation: str, n_sonars: int, max_range: float) -> spa
     raise ValueError(f"observation must be 'ranges' or 'coded', got {observation!r}")
 
 
+def _observe(observation: str, ranges: np.ndarray, max_range: float) -> np.ndarray:
+    """The observation of ``ranges``: the coarse code, or the ranges clipped to the sonar's."""
+    if observation == "coded":
+        return coarse_code(ranges).astype(np.float32)
+    return np.clip(ranges, 0.0, max_range).astype(np.float32)
+
+
+def _recovery_info(recoveries: dict[str, np.ndarray], infos: dict[str, Any]) -> dict[str, Any]:
+    """Adds a batch's ``last_recoveries`` to ``infos`` as ``recovery`` (each field masked by
+    ``recovered``, zero elsewhere), when any robot recovered."""
+    recovered = recoveries.pop("recovered")
+    if recovered.any():
+        nested: dict[str, Any] = {}
+        for key, values in recoveries.items():
+            values[~recovered] = 0
+            nested[key], nested[f"_{key}"] = values, recovered.copy()
+        infos["recovery"], infos["_recovery"] = nested, recovered
+    return infos
+
+
+def _truncated(elapsed: np.ndarray, stepped: np.ndarray, max_episode_steps: int | None) -> np.ndarray:
+    """Which robots' episodes end by time: those that stepped and reached ``max_episode_steps``."""
+    if max_episode_steps is None:
+        return np.zeros(elapsed.shape, dtype=bool)
+    return stepped & (elapsed >= max_episode_steps)
+
+
 class SonarqEnv(gymnasium.Env):
     """A sonar robot in a world; reward -1 on a failure (bumper or danger zone), else 0.
 
@@ -146,9 +173,7 @@ class SonarqEnv(gymnasium.Env):
         return self._env
 
     def _obs(self, ranges: np.ndarray) -> np.ndarray:
-        if self._observation == "coded":
-            return coarse_code(ranges).astype(np.float32)
-        return np.clip(ranges, 0.0, self._env.max_range).astype(np.float32)
+        return _observe(self._observation, ranges, self._env.max_range)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -274,9 +299,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
         return self._vec
 
     def _obs(self, ranges: np.ndarray) -> np.ndarray:
-        if self._observation == "coded":
-            return coarse_code(ranges).astype(np.float32)
-        return np.clip(ranges, 0.0, self._max_range).astype(np.float32)
+        return _observe(self._observation, ranges, self._max_range)
 
     def _seeds(self, seed: int | list[int] | None) -> list[int]:
         if seed is None:
@@ -336,15 +359,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
         return ranges, self._recovery_info({})
 
     def _recovery_info(self, infos: dict[str, Any]) -> dict[str, Any]:
-        recoveries = self._vec.last_recoveries
-        recovered = recoveries.pop("recovered")
-        if recovered.any():
-            nested: dict[str, Any] = {}
-            for key, values in recoveries.items():
-                values[~recovered] = 0
-                nested[key], nested[f"_{key}"] = values, recovered.copy()
-            infos["recovery"], infos["_recovery"] = nested, recovered
-        return infos
+        return _recovery_info(self._vec.last_recoveries, infos)
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         if not self._started:
@@ -367,10 +382,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
         self._recovery_info(infos)
         self._elapsed[resets] = 0
         self._elapsed[stepped] += 1
-        if self._max_episode_steps is None:
-            truncated = np.zeros(self.num_envs, dtype=bool)
-        else:
-            truncated = stepped & (self._elapsed >= self._max_episode_steps)
+        truncated = _truncated(self._elapsed, stepped, self._max_episode_steps)
         self._needs_recovery = failures.copy()
         self._autoreset = failures | truncated
         self._record(failures, stepped)

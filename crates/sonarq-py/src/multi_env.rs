@@ -9,7 +9,7 @@ use sonarq::sim::{MultiEnv, RobotStep};
 
 use crate::config::{Keywords, valid_config};
 use crate::error::{BindError, BindResult};
-use crate::vec_env::{batch, batch_actions, recoveries_dict};
+use crate::vec_env::{batch, batch_actions, batch_mask, recoveries_dict};
 use crate::world::world_arg;
 
 /// K robots in one world, stepped robot 0 first (each against the others' new poses); a failed
@@ -45,6 +45,21 @@ fn step_info<'py>(py: Python<'py>, steps: &[RobotStep]) -> PyResult<Bound<'py, P
 }
 
 impl PyMultiEnv {
+    /// Steps (or, for `None`, reset-steps) every robot with the GIL released; the readings and
+    /// the outcomes as arrays.
+    fn run<'py>(&mut self, py: Python<'py>, acts: &[Option<usize>]) -> BindResult<MultiStepResult<'py>> {
+        let inner = &mut self.inner;
+        py.detach(|| inner.step_or_reset(acts).map(|_| ()))?;
+        let steps = self.inner.steps();
+        let info = step_info(py, steps).map_err(BindError::Python)?;
+        Ok((
+            self.ranges(py)?,
+            field(py, steps, |s| s.outcome.reward),
+            field(py, steps, |s| s.outcome.failure),
+            info,
+        ))
+    }
+
     /// The readings as a fresh `(K, sonars)` array.
     fn ranges<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray2<f64>>> {
         batch(py, self.inner.readings(), self.inner.len(), self.inner.num_sonars())
@@ -98,16 +113,21 @@ impl PyMultiEnv {
         actions: &Bound<'py, PyAny>,
     ) -> BindResult<MultiStepResult<'py>> {
         let acts = batch_actions(actions, self.inner.len(), self.inner.num_actions())?;
-        let inner = &mut self.inner;
-        py.detach(|| inner.step(&acts).map(|_| ()))?;
-        let steps = self.inner.steps();
-        let info = step_info(py, steps).map_err(BindError::Python)?;
-        Ok((
-            self.ranges(py)?,
-            field(py, steps, |s| s.outcome.reward),
-            field(py, steps, |s| s.outcome.failure),
-            info,
-        ))
+        self.run(py, &acts.into_iter().map(Some).collect::<Vec<_>>())
+    }
+
+    /// As `step`, but where `resets[i]` robot `i` takes a *reset step*: it recovers if it failed
+    /// (see `last_recoveries`) and otherwise stands still, with reward 0 and nothing driven.
+    fn step_or_reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        resets: &Bound<'py, PyAny>,
+    ) -> BindResult<MultiStepResult<'py>> {
+        let n = self.inner.len();
+        let acts = batch_actions(actions, n, self.inner.num_actions())?;
+        let resets = batch_mask(resets, n, "resets")?;
+        self.run(py, &acts.into_iter().zip(resets).map(|(a, r)| (!r).then_some(a)).collect::<Vec<_>>())
     }
 
     /// The recoveries run at the start of the last step: `recovered` (K,) bool, and the

@@ -74,7 +74,7 @@ pub(crate) fn batch_actions(actions: &Bound<'_, PyAny>, n: usize, count: usize) 
 }
 
 /// A `(n,)` boolean mask: a NumPy bool array, or any sequence of Python bools.
-fn batch_mask(mask: &Bound<'_, PyAny>, n: usize, name: &str) -> BindResult<Vec<bool>> {
+pub(crate) fn batch_mask(mask: &Bound<'_, PyAny>, n: usize, name: &str) -> BindResult<Vec<bool>> {
     let values: Vec<bool> = if let Ok(array) = mask.extract::<PyReadonlyArray1<'_, bool>>() {
         array.as_array().to_vec()
     } else {

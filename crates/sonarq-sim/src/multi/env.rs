@@ -133,12 +133,20 @@ impl MultiEnv {
     /// robots act in index order, each against the others where they are by then; then every
     /// robot but the last senses again, so all readings see the step's end.
     pub fn step(&mut self, actions: &[usize]) -> Result<&[RobotStep]> {
+        let actions: Vec<Option<usize>> = actions.iter().copied().map(Some).collect();
+        self.step_or_reset(&actions)
+    }
+
+    /// [`MultiEnv::step`] where robot `i` acts with `actions[i]`, or, for `None`, takes a *reset
+    /// step*: it recovers if it failed (as every failed robot does first) and otherwise stands
+    /// still, with a default (zero) [`RobotStep`] — Gymnasium's next-step autoreset.
+    pub fn step_or_reset(&mut self, actions: &[Option<usize>]) -> Result<&[RobotStep]> {
         let count = self.robots.len();
         if actions.len() != count {
             return Err(SimError::BatchSize { what: "actions", expected: count, got: actions.len() });
         }
         let num_actions = self.num_actions();
-        if let Some(&action) = actions.iter().find(|&&a| a >= num_actions) {
+        if let Some(&action) = actions.iter().flatten().find(|&&a| a >= num_actions) {
             return Err(SimError::InvalidAction { action, count: num_actions });
         }
         for i in 0..count {
@@ -150,7 +158,11 @@ impl MultiEnv {
             };
         }
         self.advance_movers();
-        for (i, &action) in actions.iter().enumerate() {
+        for (i, action) in actions.iter().enumerate() {
+            let Some(action) = *action else {
+                self.steps[i] = RobotStep::default();
+                continue;
+            };
             self.show_others(i, count);
             let robot = &mut self.robots[i];
             let a = robot.checked_action(action)?;

@@ -265,3 +265,21 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_reset_step_recovers_a_failed_robot_and_otherwise_stands_still() {
+    let world = Arc::new(room(10.0, 6.0, true));
+    let config = disc(vec![WAIT, Action::new(0.0, 2.6)]);
+    let mut multi = MultiEnv::new(&world, &config, 2, 3).expect("two robots");
+    multi.set_pose(0, Pose::new(4.0, 3.0, 0.0)).expect("clear");
+    multi.set_pose(1, Pose::new(2.0, 3.0, 0.0)).expect("clear");
+    assert!(multi.step(&[0, 1]).expect("steps")[1].robot_collision, "robot 1 runs into robot 0");
+    let before = multi.poses()[0];
+    let steps = multi.step_or_reset(&[None, None]).expect("reset steps").to_vec();
+    assert_eq!(steps, vec![RobotStep::default(); 2], "a reset step does nothing but recover");
+    assert!(multi.recoveries()[1].is_some() && multi.recoveries()[0].is_none(), "only the failed one");
+    assert!(!multi.robots()[1].is_failed(), "recovered");
+    assert_eq!(multi.poses()[0], before, "the standing robot stayed");
+    let msg = multi.step_or_reset(&[Some(2), None]).expect_err("no action 2").to_string();
+    assert!(msg.contains('2'), "{msg}");
+}
