@@ -6,7 +6,7 @@ use sonarq_sim::multi::MAX_ROBOTS;
 use crate::error::{Error, Result};
 
 /// The `[robots]` table (`train --robots K`): K robots in one world, each with its own learner
-/// ([`crate::multi_run`]).
+/// (the `multi_run` loop).
 ///
 /// ```toml
 /// [robots]
