@@ -41,6 +41,19 @@ pub fn robot_learner_seed(seed: u64, i: usize) -> u64 {
     z ^ (z >> 31)
 }
 
+/// Checks that a run of `count` robots has `worlds` that it can run in: one world for several
+/// robots (any number for one). A caller checks it before making a run folder.
+pub fn check_worlds(count: usize, worlds: usize) -> Result<()> {
+    if count > 1 && worlds != 1 {
+        return Err(Error::invalid(
+            "robots.count",
+            count,
+            format!("several robots run in one world, not {worlds}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Runs `config.steps` loop steps of `config.robots.count` robots in `world` (exactly one),
 /// robot `i` learning with `agents[i]` (one per robot); `stop` is polled every step, `progress`
 /// called after every window.
@@ -53,12 +66,9 @@ pub fn run_multi<L: Learner>(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunOutcome<L>> {
     let count = config.robots.count;
+    check_worlds(count, worlds.len())?;
     let [world] = worlds else {
-        return Err(Error::invalid(
-            "robots.count",
-            count,
-            format!("several robots run in one world, not {}", worlds.len()),
-        ));
+        return Err(Error::invalid("worlds", worlds.len(), "a run needs at least one world"));
     };
     if agents.len() != count {
         return Err(Error::invalid(

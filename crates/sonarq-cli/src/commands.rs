@@ -87,6 +87,7 @@ fn run_job(args: &RunArgs, config: ValidConfig, mode: Mode, agent: Option<AnyLea
     for spec in &args.world {
         worlds.extend(LoadedWorld::resolve_all(spec)?);
     }
+    sonarq::multi_run::check_worlds(config.robots.count, worlds.len())?;
     let stem = match worlds.as_slice() {
         [one] => one.stem(),
         many => format!(

@@ -87,7 +87,14 @@ fn what_several_robots_cannot_do_is_refused_naming_the_key() {
         let err = error_of(&train(&[&["--robots", "2", "--steps", "5"], args].concat()));
         assert!(err.contains(&format!("`{key}`")) && err.contains("several robots"), "{args:?}: {err}");
     }
-    let err =
-        error_of(&train(&["--robots", "2", "--steps", "5", "--world", "corridor", "--world", "corridor"]));
+    // Refused before a run folder is made (in the working directory, without --out).
+    let dir = tempfile::tempdir().expect("tempdir");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_train"))
+        .args(["--robots", "2", "--steps", "5", "--world", "corridor", "--world", "corridor"])
+        .current_dir(dir.path())
+        .output()
+        .expect("train starts");
+    let err = error_of(&o);
     assert!(err.contains("one world"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).expect("readable").count(), 0, "no run folder left behind");
 }
