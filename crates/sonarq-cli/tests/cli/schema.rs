@@ -129,6 +129,7 @@ fn every_parameter_flag_is_its_key() {
         ("--task", "goal"),
         ("--coordination", "arbitrated"),
         ("--guidance", "planned"),
+        ("--robots", "3"),
     ];
     assert_eq!(values.len(), FLAG_KEYS.len(), "a value for every flag");
     for (flag, value) in values {
