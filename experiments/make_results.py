@@ -19,6 +19,7 @@ from typing import Any
 from common import REPO, fmt, parser, runner_args
 from goal_seeking import results_section as goal_section
 from movers import results_section as movers_section
+from robots import results_section as robots_section
 from sb3_baselines import results_section
 from sb3_goal import results_section as sb3_goal_section
 
@@ -195,7 +196,7 @@ and without noise. "worlds ≥ 9/10" counts the worlds that meet it.
 
 {(out / "wander_suite.md").read_text().replace("](suite_", "](" + rel + "/suite_")}
 {SUITE_READING}
-{results_section(out, rel)}{goals}{movers_section(out)}## How to reproduce
+{results_section(out, rel)}{goals}{movers_section(out)}{robots_section(out)}## How to reproduce
 
 ```sh
 make wheel WHEEL_PROFILE=release             # or: pip install ".[experiments]"

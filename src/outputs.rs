@@ -285,7 +285,7 @@ pub fn write_outputs<L: Learner>(
         .ok_or_else(|| Error::invalid("worlds", 0, "a run needs at least one world"))?
         .world;
     if mode == Mode::Train {
-        let context = crate::trained::training_context(config)?;
+        let context = config.training_context()?;
         outcome.agent.save_checkpoint_with(&dir.join(files::AGENT), Some(&context))?;
         for (i, agent) in outcome.robot_agents.iter().enumerate() {
             agent.save_checkpoint_with(&dir.join(files::robot_agent(i + 1)), Some(&context))?;

@@ -221,3 +221,16 @@ def test_the_movers_experiment_writes_every_group(tmp_path: Path) -> None:
         if label.endswith("/static"):
             assert all(r["mover_collisions"] == 0 for r in g["runs"]), label
     assert "| paper | corridor | movers |" in (tmp_path / "movers.md").read_text()
+
+
+def test_the_robots_experiment_compares_one_robot_with_two(tmp_path: Path) -> None:
+    cmd = [sys.executable, str(EXPERIMENTS / "robots.py"), "--budget", "tiny", "--out", str(tmp_path)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr
+    import robots
+
+    data = json.loads((tmp_path / "robots.json").read_text())
+    assert sorted(len(r["per_robot"]) for r in data["runs"]) == [1, 1, 2, 2]
+    text = robots.results_section(tmp_path)
+    assert text.startswith("### A second robot") and "| two robots: robot 1 |" in text
+    assert robots.results_section(tmp_path / "none") == ""

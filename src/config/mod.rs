@@ -56,6 +56,7 @@ pub mod goal;
 mod layers;
 pub mod presets;
 mod robots;
+mod trained_keys;
 
 use std::ops::Deref;
 use std::path::Path;
@@ -74,6 +75,7 @@ pub use crate::error::KeyProblem;
 pub use goal::{Coordination, GoalRunConfig, TaskKind};
 pub use layers::{ConfigLayers, MAX_CONFIG_BYTES};
 pub use robots::RobotsConfig;
+pub use trained_keys::{TRAINED_KEYS, value_at};
 
 /// Everything a training or evaluation run needs besides the world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
