@@ -103,11 +103,11 @@ impl<L: RunLearner> Job<L> {
                 ));
             }
         };
+        let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
         let outcome = if self.config.robots.count > 1 {
             let agents = robot_learners(agent, fresh, &self.config)?;
-            run_multi(&worlds, &self.config, agents, self.mode, stop, progress)?
+            run_multi(&worlds, &self.config, agents, self.mode, mcap.as_deref(), stop, progress)?
         } else {
-            let mcap = self.out.as_ref().map(|d| d.path().join(files::MCAP));
             run(&worlds, &self.config, agent, self.mode, mcap.as_deref(), stop, progress)?
         };
         let summary = match &self.out {

@@ -8,20 +8,25 @@
 //! (`summary.json`'s top level, `metrics.csv`) count every robot's steps together; `robots`
 //! holds each robot's own. Robot 0's simulator stream is the one-robot run's (`sim_rng(seed, 0)`)
 //! and its learner the one-robot run's; robot `i`'s simulator stream follows it, and its learner
-//! is seeded with [`robot_learner_seed`]. No `run.mcap` is written yet.
+//! is seeded with [`robot_learner_seed`]. `run.mcap` logs robot 0 as a one-robot run does (its
+//! `robot` frame, sonars, agent, failures) and every other robot `i` as frame `robot_<i>` on
+//! `/tf` each recorded step, drawn on `/robots`.
 
+use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use sonarq_learn::{CoarseCoder, Learner, RangeFilter};
-use sonarq_sim::{MultiEnv, RunMetrics, World};
+use sonarq_learn::{CoarseCoder, Decision, Learner, RangeFilter};
+use sonarq_record::RecordStats;
+use sonarq_sim::{MultiEnv, RunMetrics, StepOutcome, World};
 
 use crate::config::ValidConfig;
 use crate::error::{Error, Result};
 use crate::mapping::RunMap;
 use crate::outcome::{Progress, RobotFigures, RunOutcome};
 use crate::run::Mode;
+use crate::step_log::StepLog;
 use crate::tally::Tally;
 
 /// The simulator stream of robot 0 (`sim_rng(seed, 0)`, the one-robot run's); robot `i` has
@@ -55,28 +60,19 @@ pub fn check_worlds(count: usize, worlds: usize) -> Result<()> {
 }
 
 /// Runs `config.steps` loop steps of `config.robots.count` robots in `world` (exactly one),
-/// robot `i` learning with `agents[i]` (one per robot); `stop` is polled every step, `progress`
-/// called after every window.
+/// robot `i` learning with `agents[i]` (one per robot); `mcap_path` turns recording on (with
+/// `config.record`); `stop` is polled every step, `progress` called after every window.
 pub fn run_multi<L: Learner>(
     worlds: &[Arc<World>],
     config: &ValidConfig,
     agents: Vec<L>,
     mode: Mode,
+    mcap_path: Option<&Path>,
     stop: &AtomicBool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunOutcome<L>> {
     let count = config.robots.count;
-    check_worlds(count, worlds.len())?;
-    let [world] = worlds else {
-        return Err(Error::invalid("worlds", worlds.len(), "a run needs at least one world"));
-    };
-    if agents.len() != count {
-        return Err(Error::invalid(
-            "robots.count",
-            count,
-            format!("needs one learner per robot, got {}", agents.len()),
-        ));
-    }
+    let world = the_world(worlds, count, agents.len())?;
     let mut multi = MultiEnv::with_streams(world, &config.env, count, (config.seed, FIRST_SIM_STREAM))?;
     let mut agents = agents;
     let coder = config.coding;
@@ -88,27 +84,34 @@ pub fn run_multi<L: Learner>(
     for (i, (filter, x)) in filters.iter_mut().zip(&mut xs).enumerate() {
         code(&coder, filter, multi.robots()[i].readings(), x)?;
     }
+    let mut log = StepLog::open(mcap_path, &config.record, &config.live, &multi.robots()[0])?;
+    let mut others = Vec::with_capacity(count - 1);
     let mut tally = Tally::new(worlds, config);
     let map = RunMap::open(config, &multi.robots()[0])?;
     let mut own: Vec<RunMetrics> = (0..count).map(|_| RunMetrics::new(Arc::clone(world))).collect();
     let mut robot_collisions = vec![0_u64; count];
     let mut rewards = vec![0.0; count];
+    let mut decisions = vec![Decision { action: 0, cluster: 0, td_error: None }; count];
     let mut actions = vec![0; count];
     let decay = mode == Mode::Train && config.agent.epsilon_decay_steps > 0;
     let started = Instant::now();
     for step in (0..config.steps).take_while(|_| !stop.load(Ordering::Relaxed)) {
-        for ((agent, x), (action, reward)) in agents.iter_mut().zip(&xs).zip(actions.iter_mut().zip(&rewards))
-        {
+        for (i, agent) in agents.iter_mut().enumerate() {
             if decay {
                 agent.set_epsilon(config.agent.epsilon_at(step));
             }
-            *action = match mode {
-                Mode::Train => agent.step(x, *reward)?,
-                Mode::Eval => agent.act(x)?,
-            }
-            .action;
+            decisions[i] = match mode {
+                Mode::Train => agent.step(&xs[i], rewards[i])?,
+                Mode::Eval => agent.act(&xs[i])?,
+            };
+            actions[i] = decisions[i].action;
         }
+        let logged = log.before_step(step, 0, &multi.robots()[0], stop);
         let steps = multi.step(&actions)?.to_vec();
+        if logged {
+            let q_row = agents[0].q_row(decisions[0].cluster);
+            log_step(&mut log, step, &multi, (&decisions[0], q_row, &steps[0].outcome, &xs[0]), &mut others)?;
+        }
         for (i, s) in steps.iter().enumerate() {
             let robot = &multi.robots()[i];
             let outcome = &s.outcome;
@@ -128,6 +131,9 @@ pub fn run_multi<L: Learner>(
             }
             rewards[i] = 0.0;
             let recovery = multi.recover(i)?;
+            if logged && i == 0 {
+                log.after_recovery(step, &multi.robots()[0], &s.outcome, &recovery)?;
+            }
             let pose = multi.robots()[i].pose();
             tally.record_recovery(&recovery, pose);
             own[i].record_recovery(&recovery, pose);
@@ -135,6 +141,7 @@ pub fn run_multi<L: Learner>(
             code(&coder, &mut filters[i], multi.robots()[i].readings(), &mut xs[i])?;
         }
         if let Some(row) = tally.end_of_step(step, &map)? {
+            log.window(&row)?;
             progress(&tally.progress(step + 1, &row));
         }
     }
@@ -144,8 +151,10 @@ pub fn run_multi<L: Learner>(
         }
     }
     if let Some(row) = tally.flush_partial_window(&map)? {
+        log.window(&row)?;
         progress(&tally.progress(tally.steps(), &row));
     }
+    let record_stats = log.finish()?;
     let own: Vec<RobotFigures> = own
         .iter()
         .zip(robot_collisions)
@@ -153,7 +162,42 @@ pub fn run_multi<L: Learner>(
         .map(|(robot, (m, robot_collisions))| RobotFigures { robot, figures: m.summary(), robot_collisions })
         .collect();
     let interrupted = tally.steps() < config.steps.saturating_mul(count as u64);
-    finish(tally, agents, own, (started.elapsed().as_secs_f64(), interrupted))
+    finish(tally, agents, own, (started.elapsed().as_secs_f64(), interrupted), record_stats)
+}
+
+/// The one world a run of `count` robots with `learners` learners runs in; an error naming the
+/// key unless there is exactly one world and one learner per robot.
+fn the_world(worlds: &[Arc<World>], count: usize, learners: usize) -> Result<&Arc<World>> {
+    check_worlds(count, worlds.len())?;
+    let [world] = worlds else {
+        return Err(Error::invalid("worlds", worlds.len(), "a run needs at least one world"));
+    };
+    if learners != count {
+        return Err(Error::invalid(
+            "robots.count",
+            count,
+            format!("needs one learner per robot, got {learners}"),
+        ));
+    }
+    Ok(world)
+}
+
+/// Logs logged step `step`: robot 0 as a one-robot run logs its step (its decision, Q row,
+/// outcome and coded input), the other robots' poses as their frames (`others` is scratch).
+fn log_step(
+    log: &mut StepLog,
+    step: u64,
+    multi: &MultiEnv,
+    (decision, q_row, outcome, x): (&Decision, &[f64], &StepOutcome, &[f64]),
+    others: &mut Vec<[f64; 3]>,
+) -> Result<()> {
+    log.after_step(step, &multi.robots()[0], decision, q_row, outcome, x)?;
+    others.clear();
+    others.extend(multi.robots()[1..].iter().map(|r| {
+        let p = r.pose();
+        [p.x, p.y, p.theta]
+    }));
+    log.robots(step, others)
 }
 
 /// The run's outcome: robot 0's learner as the agent, the others' beside it, each robot's
@@ -163,13 +207,14 @@ fn finish<L>(
     agents: Vec<L>,
     robots: Vec<RobotFigures>,
     (wall_time_s, interrupted): (f64, bool),
+    record_stats: Option<RecordStats>,
 ) -> Result<RunOutcome<L>> {
     let count = robots.len();
     let mut agents = agents.into_iter();
     let Some(first) = agents.next() else {
         return Err(Error::invalid("robots.count", count, "needs one learner per robot, got none"));
     };
-    let mut outcome = tally.finish(first, wall_time_s, interrupted, None);
+    let mut outcome = tally.finish(first, wall_time_s, interrupted, record_stats);
     outcome.robot_agents = agents.collect();
     outcome.robots = Some(robots);
     let pushed = usize::try_from(outcome.total.steps).unwrap_or(usize::MAX);

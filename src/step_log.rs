@@ -124,6 +124,16 @@ impl StepLog {
         Ok(())
     }
 
+    /// Where the other robots of a run of several are after logged step `step` (robot `k + 1`
+    /// at `poses[k]`): frames `robot_<k+1>` in the file (the live view is not served for
+    /// several robots).
+    pub(crate) fn robots(&mut self, step: u64, poses: &[[f64; 3]]) -> Result<()> {
+        match self.recorder.as_mut() {
+            Some(file) => Ok(file.record_robots(step, poses)?),
+            None => Ok(()),
+        }
+    }
+
     /// The goal task's news in world `world` at `step` (the first world only): the goal that
     /// ended, if one did, as an event on `/events`, and `goal` on `/goal` when it moved.
     pub(crate) fn goal(

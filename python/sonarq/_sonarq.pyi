@@ -413,6 +413,9 @@ class MultiEnv:
     @property
     def mover_positions(self) -> npt.NDArray[np.float64]:
         """Every mover's centre, metres, shape (movers, 2)."""
+    def robot(self, i: int) -> Env:
+        """A copy of robot ``i`` as a lone ``Env`` (pose, readings, sonars, outline), e.g. to
+        render it; stepping the copy moves it alone."""
     def is_failed(self, i: int) -> bool:
         """Whether robot ``i`` failed in the last step (it recovers at the start of the next)."""
     def __len__(self) -> int: ...

@@ -9,6 +9,8 @@ other robots act. ``reset(seed=s)`` (or the first reset) builds the robots afres
 a later unseeded reset only recovers failed robots. ``info`` holds ``bumped``, ``danger``,
 ``distance``, ``mover_collision`` and ``robot_collision`` of the robots that acted, each with its
 ``_key`` mask, and after a recovery the ``recovery`` dict as ``SonarqVectorEnv`` gives it.
+``render()`` (``render_mode="rgb_array"``) returns one frame per robot — its own sonar cones,
+path tail and failures, every other robot drawn in teal — and ``"human"`` shows robot 0's.
 """
 
 from __future__ import annotations
@@ -21,7 +23,17 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 
 from sonarq._sonarq import MultiEnv
-from sonarq.gym import _check_seed, _observation_space, _observe, _recovery_info, _truncated
+from sonarq.gym import (
+    RENDER_FPS,
+    RENDER_MODES,
+    _check_render_mode,
+    _check_seed,
+    _observation_space,
+    _observe,
+    _recovery_info,
+    _truncated,
+)
+from sonarq.render import TopView, Trail, Window
 
 __all__ = ["SonarqMultiRobotEnv"]
 
@@ -32,9 +44,14 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
     """``num_envs`` robots in one ``world``, stepped together by ``sonarq.MultiEnv`` (the GIL
     released). ``observation`` is ``"ranges"`` (metres, clipped to the sonar range) or
     ``"coded"`` (the coarse code); ``max_episode_steps`` truncates each robot's episode; any
-    other keyword is a ``sonarq.MultiEnv`` keyword (``env={...}``, ...)."""
+    other keyword is a ``sonarq.MultiEnv`` keyword (``env={...}``, ...); ``render_mode`` and
+    ``render_size`` as for ``sonarq/World-v0``."""
 
-    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}  # noqa: RUF012
+    metadata = {  # noqa: RUF012
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+        "render_modes": RENDER_MODES,
+        "render_fps": RENDER_FPS,
+    }
 
     def __init__(
         self,
@@ -44,8 +61,11 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         observation: str = "ranges",
         seed: int = 0,
         max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        render_size: int = 400,
         **env_options: Any,
     ) -> None:
+        _check_render_mode(render_mode)
         if max_episode_steps is not None and max_episode_steps < 1:
             raise ValueError(f"max_episode_steps must be None or at least 1, got {max_episode_steps}")
         _check_seed(seed)
@@ -53,7 +73,12 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         self._options = env_options
         self._multi = MultiEnv(world, num_envs, seed=seed, **env_options)
         self.num_envs = num_envs
-        self.render_mode = None
+        self.render_mode = render_mode
+        self._view = (
+            TopView(self._multi.robot(0).world, size=render_size) if render_mode is not None else None
+        )
+        self._window = Window("sonarq", RENDER_FPS) if render_mode == "human" else None
+        self._trails = [Trail() for _ in range(num_envs)]
         self._observation = observation
         self._max_range = self._multi.max_range
         self._max_episode_steps = max_episode_steps
@@ -93,6 +118,9 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         self._started = True
         self._elapsed[:] = 0
         self._autoreset[:] = False
+        for trail in self._trails:
+            trail.clear()
+        self._record(np.zeros(self.num_envs, dtype=bool))
         return self._obs(ranges), infos
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -110,4 +138,39 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         self._elapsed[stepped] += 1
         truncated = _truncated(self._elapsed, stepped, self._max_episode_steps)
         self._autoreset = failures | truncated
+        self._record(failures, stepped)
         return self._obs(ranges), rewards, failures, truncated, infos
+
+    def _record(self, failures: np.ndarray, stepped: np.ndarray | None = None) -> None:
+        """Extends the robots' trails (those that stepped), when rendering."""
+        if self._view is None:
+            return
+        poses = self._multi.poses
+        for i, trail in enumerate(self._trails):
+            if stepped is None or stepped[i]:
+                trail.path.append((poses[i, 0], poses[i, 1]))
+                if failures[i]:
+                    trail.failures.append((poses[i, 0], poses[i, 1]))
+        if self._window is not None:
+            self.render()
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        """One frame per robot (``rgb_array``): its cones, trail and failures, the others in
+        teal; ``human`` shows robot 0's and returns None."""
+        if self._view is None:
+            return None
+        robots = [self._multi.robot(i) for i in range(self.num_envs)]
+        outlines = [r.outline() for r in robots]
+
+        def frame(i: int) -> np.ndarray:
+            others = [o for j, o in enumerate(outlines) if j != i]
+            return self._view.frame(robots[i], self._trails[i], others=others)  # type: ignore[union-attr]
+
+        if self._window is not None:
+            self._window.show(frame(0))
+            return None
+        return tuple(frame(i) for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._window is not None:
+            self._window.close()

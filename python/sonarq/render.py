@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 from collections import deque
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,7 @@ TAIL = (120, 170, 120)
 FAILURE = (220, 0, 0)
 GOAL = (0, 160, 60)
 MOVER = (150, 75, 215)
+OTHER_ROBOT = (25, 165, 150)  # the other robots of a run of several (teal)
 CONE_ALPHA = 0.3
 
 Colour = tuple[int, int, int]
@@ -106,11 +107,18 @@ class TopView:
         return cols, rows
 
     def frame(
-        self, env: Env, trail: Trail | None = None, goal: tuple[float, float, float] | None = None
+        self,
+        env: Env,
+        trail: Trail | None = None,
+        goal: tuple[float, float, float] | None = None,
+        others: Sequence[np.ndarray] = (),
     ) -> np.ndarray:
         """A fresh ``(height, width, 3)`` ``uint8`` frame of ``env`` (and ``trail``, if given;
-        ``goal = (x, y, radius)`` draws a goal as a green ring of that radius, metres)."""
+        ``goal = (x, y, radius)`` draws a goal as a green ring of that radius, metres;
+        ``others`` are other robots' outlines, ``(P, 2)`` metres each, drawn in teal)."""
         image = self._background.copy()
+        for outline in others:
+            self._polygon(image, np.asarray(outline, dtype=np.float64), OTHER_ROBOT)
         if goal is not None:
             self._ring(image, *goal, GOAL)
         if trail is not None and len(trail.path) > 1:

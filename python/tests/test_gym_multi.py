@@ -61,3 +61,26 @@ def test_one_seed_one_rollout_and_a_seeded_reset_starts_over() -> None:
         assert np.array_equal(x, y), "reset(seed=5) repeats the run"
     with pytest.raises(RuntimeError, match="reset"):
         SonarqMultiRobotEnv("corridor", 2).step([0, 0])
+
+
+def test_frames_show_each_robot_with_the_others_in_teal() -> None:
+    from sonarq.render import OTHER_ROBOT, ROBOT, TopView
+
+    env = SonarqMultiRobotEnv("pillar_hall", 2, seed=3, render_mode="rgb_array", render_size=300)
+    env.reset()
+    for _ in range(5):
+        env.step(np.zeros(2, dtype=np.int64))
+    frames = env.render()
+    assert isinstance(frames, tuple) and len(frames) == 2
+    view = TopView(env.sim.robot(0).world, size=300)
+    for i, frame in enumerate(frames):
+        assert frame.shape == (view.height, view.width, 3) and frame.dtype == np.uint8
+        own, other = env.sim.robot(i).pose, env.sim.robot(1 - i).pose
+        # Behind its centre (the heading line starts at the centre).
+        behind = (own[0] - 0.1 * np.cos(own[2]), own[1] - 0.1 * np.sin(own[2]))
+        for (x, y), colour in ((behind, ROBOT), ((other[0], other[1]), OTHER_ROBOT)):
+            c, r = (int(v) for v in view.to_pixels(x, y))
+            assert tuple(frame[r, c]) == colour, (i, colour)
+    assert SonarqMultiRobotEnv("corridor", 2).render() is None, "no render_mode: no frame"
+    with pytest.raises(ValueError, match="render_mode"):
+        SonarqMultiRobotEnv("corridor", 2, render_mode="video")

@@ -1,5 +1,5 @@
 //! The keys of a run configuration that say what an agent was trained with, and their values as
-//! the context a checkpoint carries ([`crate::trained`] adopts them for an evaluation).
+//! the context a checkpoint carries (the `trained` module adopts them for an evaluation).
 
 use serde_json::{Map, Value};
 

@@ -18,6 +18,8 @@ use crate::world::world_arg;
 #[derive(Clone)]
 pub struct PyMultiEnv {
     inner: MultiEnv,
+    /// The seed it was built with (the copies [`PyMultiEnv::robot`] gives carry it).
+    seed: u64,
 }
 
 /// `MultiEnv.step`'s `(ranges (K, S), rewards (K,), failures (K,), info)`.
@@ -82,8 +84,9 @@ impl PyMultiEnv {
         let world = world_arg(world)?;
         let config = valid_config(py, config, keywords, Keywords::Run)?;
         let world = world.world;
-        let inner = py.detach(|| MultiEnv::new(&world, &config.env, robots, config.seed))?;
-        Ok(Self { inner })
+        let seed = config.seed;
+        let inner = py.detach(|| MultiEnv::new(&world, &config.env, robots, seed))?;
+        Ok(Self { inner, seed })
     }
 
     /// A copy with its own running state (the immutable world is shared).
@@ -156,6 +159,23 @@ impl PyMultiEnv {
         let positions = self.inner.mover_positions();
         let flat: Vec<f64> = positions.iter().flatten().copied().collect();
         batch(py, &flat, positions.len(), 2)
+    }
+
+    /// A copy of robot `i` as a lone `Env` — its pose, readings, sonars and outline — e.g. to
+    /// render it; stepping the copy moves it alone (the others stay where they were).
+    fn robot(&self, i: usize) -> BindResult<crate::env::PyEnv> {
+        let n = self.inner.len();
+        let env = self
+            .inner
+            .robots()
+            .get(i)
+            .ok_or_else(|| BindError::Value(format!("`i` must be in 0..{n}, got {i}")))?;
+        Ok(crate::env::PyEnv::from_parts(
+            env.clone(),
+            self.seed,
+            crate::snapshot::Counters::default(),
+            sonarq::sim::RecoveryOutcome::default(),
+        ))
     }
 
     /// Whether robot `i` failed in the last step (it recovers at the start of the next).

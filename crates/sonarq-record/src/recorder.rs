@@ -96,6 +96,12 @@ impl Recorder {
         self.topics.recovery(&mut self.sink, step, poses)
     }
 
+    /// Logs the other robots of a run of several after step `step` (robot `k + 1` at
+    /// `poses[k]`) on `/tf` and `/robots`. See [`Topics::robots`].
+    pub fn record_robots(&mut self, step: u64, poses: &[[f64; 3]]) -> Result<()> {
+        self.topics.robots(&mut self.sink, step, poses)
+    }
+
     /// Logs an event on `/events` (whatever [`RecordConfig::every`] is).
     pub fn record_event(&mut self, event: &Event) -> Result<()> {
         self.topics.event(&mut self.sink, event)

@@ -1,6 +1,6 @@
 //! `train --robots K` (issue 20): several robots in one world, each with its own learner;
-//! summary.json's `robots` list, one checkpoint per robot, determinism, and the clear errors of
-//! what a run of several robots does not do.
+//! summary.json's `robots` list, one checkpoint per robot, run.mcap's frame per robot,
+//! determinism, and the clear errors of what a run of several robots does not do.
 
 use std::path::Path;
 
@@ -54,7 +54,7 @@ fn three_robots_write_one_summary_entry_and_one_checkpoint_each_and_their_figure
     for f in ["agent.json", "agent_robot_1.json", "agent_robot_2.json", "trajectory.png", "learning.png"] {
         assert!(out.join(f).is_file(), "{f} written");
     }
-    assert!(!out.join("run.mcap").exists(), "no run.mcap for several robots yet");
+    assert_logs_robot_0_and_a_frame_for_each_other(&out, &robots[0]);
     let again = run(&dir.path().join("again"), &[]);
     assert_eq!(again["robots"], s["robots"], "one seed, one run");
     // Robot 1's checkpoint is evaluated by two robots.
@@ -63,6 +63,41 @@ fn three_robots_write_one_summary_entry_and_one_checkpoint_each_and_their_figure
     let o = eval(&["--agent", &agent, "--robots", "2", "--steps", "300", "--quiet", "--out", &evaluated]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(summary(Path::new(&evaluated))["robots"].as_array().map(Vec::len), Some(2));
+}
+
+/// `run.mcap` of the three-robot run in `out`: robot 0 as a one-robot run logs it (its
+/// failures on `/events`), robots 1 and 2 as frames `robot_1`, `robot_2` on `/tf` every recorded
+/// step (every 10th of 1500), drawn once on `/robots`.
+fn assert_logs_robot_0_and_a_frame_for_each_other(out: &Path, robot_0: &serde_json::Value) {
+    use foxglove::messages::{FrameTransform, Log, SceneUpdate};
+    use prost::Message;
+    let bytes = std::fs::read(out.join("run.mcap")).expect("run.mcap is written");
+    let of = |topic: &str| -> Vec<Vec<u8>> {
+        mcap::MessageStream::new(&bytes)
+            .expect("an MCAP file")
+            .map(|m| m.expect("a readable message"))
+            .filter(|m| m.channel.topic == topic)
+            .map(|m| m.data.to_vec())
+            .collect()
+    };
+    let drawn = of("/robots");
+    assert_eq!(drawn.len(), 1, "the other robots' outlines once");
+    let update = SceneUpdate::decode(drawn[0].as_slice()).expect("a SceneUpdate");
+    let frames: Vec<&str> = update.entities.iter().map(|e| e.frame_id.as_str()).collect();
+    assert_eq!(frames, ["robot_1", "robot_2"]);
+    let tf: Vec<FrameTransform> =
+        of("/tf").iter().map(|d| FrameTransform::decode(d.as_slice()).expect("a transform")).collect();
+    for frame in ["robot_1", "robot_2"] {
+        let moves = tf.iter().filter(|t| t.child_frame_id == frame && t.parent_frame_id == "world").count();
+        assert_eq!(moves, 150, "{frame}: every 10th of 1500 steps");
+    }
+    let failures = of("/events")
+        .iter()
+        .map(|d| Log::decode(d.as_slice()).expect("a log"))
+        .filter(|l| l.message.contains("failure:"))
+        .count();
+    assert!(failures > 0, "robot 0 fails in 1500 early steps");
+    assert_eq!(Some(failures as u64), robot_0["failures"].as_u64(), "robot 0's failures on /events");
 }
 
 #[test]

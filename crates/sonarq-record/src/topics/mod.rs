@@ -16,6 +16,7 @@
 //! | `/map` | `foxglove.Grid` (protobuf) | every window of a run that maps: the occupancy map (frame `world`, field `occupancy`, ROS values); declared with the first |
 //! | `/movers` | `foxglove.SceneUpdate` (protobuf) | every recorded step of a scene with movers: entity `movers` in frame `world`, a cylinder per circle and a cube per box at its centre |
 //! | `/goal` | `foxglove.SceneUpdate` (protobuf) | every new goal of the goal task: entity `goal` in frame `world`, a green disc of the reach radius; declared with the first |
+//! | `/robots` | `foxglove.SceneUpdate` (protobuf) | a run of several robots, once: entity `robot_<i>` per other robot, its outline locked to frame `robot_<i>` (which `/tf` moves every recorded step); declared with the first |
 //!
 //! The Foxglove messages are the SDK's own types (`foxglove::messages`), with the schemas
 //! (`FileDescriptorSet`s) and message encoding the SDK gives. Time: see [`crate::time`].
@@ -33,6 +34,7 @@ mod grid;
 mod json;
 mod metrics;
 mod movers;
+mod robots;
 mod sonars;
 mod world;
 
@@ -45,6 +47,7 @@ use serde::Serialize;
 pub use agent::{AGENT_STEP, agent_step_schema};
 pub use channels::{JSON_ENCODING, JSON_SCHEMA_ENCODING};
 pub use metrics::WINDOW_METRICS;
+pub use robots::robot_frame;
 pub use sonars::sonar_frame;
 pub use world::{FRAME_ROBOT, FRAME_WORLD};
 
@@ -77,6 +80,8 @@ pub const TOPIC_CONES: &str = "/sonar/cones";
 pub const TOPIC_MAP: &str = "/map";
 /// Topic of the moving obstacles (declared only when the scene has some).
 pub const TOPIC_MOVERS: &str = "/movers";
+/// Topic of the other robots of a run of several (declared with the first).
+pub const TOPIC_ROBOTS: &str = "/robots";
 /// The goal task's current goal.
 pub const TOPIC_GOAL: &str = "/goal";
 
@@ -102,6 +107,8 @@ struct Ids {
     movers: Option<ChannelId>,
     /// Declared with the first goal (a run without the goal task has no `/goal`).
     goal: ChannelId,
+    /// Declared with the first other robots' poses (a run of one robot has no `/robots`).
+    robots: ChannelId,
 }
 
 /// Builds every message of the log and hands it to a [`Sink`]. See the [module docs](self).
@@ -121,6 +128,9 @@ pub struct Topics {
     buf: Vec<u8>,
     readings: Vec<f64>,
     mover_outlines: Vec<MoverOutline>,
+    footprint: Vec<[f64; 2]>,
+    /// How many other robots `/robots` drew (0 until the first [`Topics::robots`]).
+    other_robots: usize,
 }
 
 impl Topics {
@@ -154,7 +164,8 @@ impl Topics {
         let movers = (!scene.movers.is_empty())
             .then(|| channels.push(protobuf_spec::<SceneUpdate>(TOPIC_MOVERS.into(), none())));
         let goal = channels.push(protobuf_spec::<SceneUpdate>(TOPIC_GOAL.into(), none()));
-        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map, movers, goal };
+        let robots = channels.push(protobuf_spec::<SceneUpdate>(TOPIC_ROBOTS.into(), none()));
+        let ids = Ids { tf, path, events, agent, cones, sonar0, metrics, map, movers, goal, robots };
         for id in (0..metrics.0).map(ChannelId).chain(movers) {
             channels.declare(id, sink)?;
         }
@@ -174,6 +185,8 @@ impl Topics {
             buf: Vec::with_capacity(4096),
             readings: Vec::new(),
             mover_outlines: scene.movers.clone(),
+            footprint: scene.footprint.clone(),
+            other_robots: 0,
         };
         let t = topics.channels.stamp(world, 0);
         topics.publish_latched(sink, world, t, 0, &world::world_update(scene, t))?;
@@ -333,6 +346,42 @@ impl Topics {
         self.channels.declare(id, sink)?;
         let t = self.channels.stamp(id, self.clock.step_time_ns(step));
         self.publish_latched(sink, id, t, 0, &goal::goal_update(goal, t))
+    }
+
+    /// Logs where the other robots of a run of several are after step `step` (`poses[k]`:
+    /// `[x, y, theta]` of robot `k + 1`) as `world → robot_<k+1>` on `/tf`, if the step is
+    /// recorded ([`RecordConfig::every`]); the first call declares `/robots` and draws their
+    /// outlines, and the robot count may not change after it. A non-finite value is an error
+    /// and nothing is written.
+    pub fn robots<S: Sink + ?Sized>(&mut self, sink: &mut S, step: u64, poses: &[[f64; 3]]) -> Result<()> {
+        for (k, pose) in poses.iter().enumerate() {
+            check_pose(&format!("robot poses[{k}]"), pose)?;
+        }
+        if self.other_robots != 0 && poses.len() != self.other_robots {
+            return Err(RecordError::input(
+                "robot poses",
+                format!("has {} robots, the log drew {}", poses.len(), self.other_robots),
+            ));
+        }
+        if !self.config.records(step) || poses.is_empty() {
+            return Ok(());
+        }
+        let desired = self.clock.step_time_ns(step);
+        if self.other_robots == 0 {
+            let id = self.ids.robots;
+            self.channels.declare(id, sink)?;
+            let t = self.channels.stamp(id, desired);
+            self.publish_latched(sink, id, t, 0, &robots::robots_update(&self.footprint, poses.len(), t))?;
+            self.other_robots = poses.len();
+        }
+        let tf = self.ids.tf;
+        for (k, &[x, y, theta]) in poses.iter().enumerate() {
+            let t = self.channels.stamp(tf, desired);
+            let translation = vector(quantize(x, LENGTH_STEPS_PER_M), quantize(y, LENGTH_STEPS_PER_M), 0.0);
+            let frame = robot_frame(k + 1);
+            self.publish(sink, tf, t, &transform(FRAME_WORLD, &frame, t, translation, quantized_yaw(theta)))?;
+        }
+        Ok(())
     }
 
     /// Publishes the path if it changed since it was last sent: call once at the end.

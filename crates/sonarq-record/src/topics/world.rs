@@ -84,7 +84,8 @@ pub(crate) fn path_update(positions: &VecDeque<[f64; 2]>, t: u64) -> SceneUpdate
     SceneUpdate { deletions: Vec::new(), entities: vec![entity] }
 }
 
-fn line(kind: LineType, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrimitive {
+/// A line primitive of `kind` through `points`, `thickness` metres wide, in `color`.
+pub(crate) fn line(kind: LineType, points: Vec<Point3>, thickness: f64, color: Color) -> LinePrimitive {
     LinePrimitive {
         r#type: kind as i32,
         pose: Some(identity_pose()),
