@@ -50,9 +50,21 @@ pub mod files {
     pub fn robot_agent(i: usize) -> String {
         format!("agent_robot_{i}.json")
     }
-    /// Every file a run may write (what `--overwrite` removes before a new run).
+
+    /// Every file of a fixed name a run may write (with [`robot_agent`]'s, what `--overwrite`
+    /// removes before a new run: [`is_output`]).
     pub const ALL: [&str; 10] =
         [AGENT, METRICS, SUMMARY, TRAJECTORY, LEARNING, MCAP, CONFIG, MAP_YAML, MAP_PGM, MAP_PNG];
+
+    /// Whether a file named `name` is one a run writes: one of [`ALL`] or a robot's checkpoint
+    /// `agent_robot_<i>.json` (`i` ≥ 1, decimal digits only).
+    pub fn is_output(name: &str) -> bool {
+        ALL.contains(&name)
+            || name
+                .strip_prefix("agent_robot_")
+                .and_then(|rest| rest.strip_suffix(".json"))
+                .is_some_and(|i| !i.is_empty() && i.bytes().all(|b| b.is_ascii_digit()) && i != "0")
+    }
 }
 
 /// `summary.json`.

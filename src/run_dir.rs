@@ -1,8 +1,8 @@
 //! The run folder: created or checked, locked for the whole run, never mixed with another run.
 //!
 //! - A folder that holds anything but a lock file is refused unless `overwrite` is set; then the
-//!   files an earlier run wrote ([`files::ALL`], `run.mcap` included) are removed first, so
-//!   nothing of the old run survives beside the new one.
+//!   files an earlier run wrote ([`files::is_output`], `run.mcap` and robots' checkpoints
+//!   included) are removed first, so nothing of the old run survives beside the new one.
 //! - While a run writes, it holds an exclusive lock on the folder ([`sonarq_io::FolderLock`]): a
 //!   second run on the same folder fails at once with a clear error, and the OS releases the lock
 //!   however the first run ends.
@@ -43,7 +43,7 @@ impl RunDir {
             // Only a regular file of an output's name is a run's; a FIFO or a folder named
             // summary.json is the user's and is never removed.
             let regular = entry.file_type().is_ok_and(|t| t.is_file());
-            if regular && files::ALL.contains(&name.as_str()) {
+            if regular && files::is_output(&name) {
                 outputs.push(name);
             } else {
                 others.push(name);
@@ -126,6 +126,23 @@ mod tests {
         assert!(msg.contains("run.mcap, summary.json") && msg.contains("--overwrite"), "{msg}");
         drop(RunDir::prepare(&out, true).expect("overwrite"));
         assert!(!out.join(files::MCAP).exists() && !out.join(files::SUMMARY).exists(), "old files removed");
+    }
+
+    #[test]
+    fn robots_checkpoints_are_a_runs_files_and_look_alikes_the_users() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("run");
+        drop(RunDir::prepare(&out, false).expect("a new folder"));
+        std::fs::write(out.join(files::robot_agent(2)), "{}").unwrap();
+        let msg = RunDir::prepare(&out, false).unwrap_err().to_string();
+        assert!(msg.contains("agent_robot_2.json") && msg.contains("--overwrite"), "{msg}");
+        drop(RunDir::prepare(&out, true).expect("overwrite"));
+        assert!(!out.join(files::robot_agent(2)).exists(), "an earlier run's robot checkpoint is removed");
+        for mine in
+            ["agent_robot_0.json", "agent_robot_.json", "agent_robot_x1.json", "agent_robot_1.json.bak"]
+        {
+            assert!(!files::is_output(mine), "{mine} is not a run's");
+        }
     }
 
     #[test]
