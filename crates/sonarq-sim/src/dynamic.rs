@@ -30,6 +30,20 @@ impl Dynamic {
         self.boxes.extend(self.parts.iter().map(Part::bounding_box));
     }
 
+    /// How many parts the layer holds.
+    pub(crate) fn len(&self) -> usize {
+        self.parts.len()
+    }
+
+    /// Moves every part in place (`place(i, part)` rewrites part `i`, reusing its storage),
+    /// then recomputes the boxes: [`Dynamic::set`] without reallocating.
+    pub(crate) fn update(&mut self, mut place: impl FnMut(usize, &mut Part)) {
+        for (i, (part, part_box)) in self.parts.iter_mut().zip(&mut self.boxes).enumerate() {
+            place(i, part);
+            *part_box = part.bounding_box();
+        }
+    }
+
     /// Whether the layer holds no part (every query is then trivial).
     pub(crate) fn is_empty(&self) -> bool {
         self.parts.is_empty()
@@ -98,8 +112,13 @@ impl Dynamic {
     pub(crate) fn lower_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
         let k = dirs.len().min(out.len());
         let (dirs, out) = (&dirs[..k], &mut out[..k]);
+        // A part that lowers ray `i` meets it before `out[i]`: inside the box of the rays'
+        // segments so far, and within their farthest hit of `o` (both culls are conservative).
+        let fan_box = fan_box(o, dirs, out);
         for (part, part_box) in self.parts.iter().zip(&self.boxes) {
-            // A part whose box is no nearer than every ray's hit so far cannot lower any.
+            if !boxes_meet(part_box, fan_box) {
+                continue;
+            }
             let reach = out.iter().copied().fold(0.0, f64::max).min(max);
             if cannot_be_nearer(part_box, [o, o], 0.0, reach) {
                 continue;
@@ -134,6 +153,29 @@ impl Dynamic {
             p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3] && narrow::inside_part(p, part)
         })
     }
+}
+
+/// Slack of [`fan_box`], metres: far above the rounding of a ray's hit, far below any part.
+const FAN_BOX_SLACK_M: f64 = 1e-9;
+
+/// The box `[min_x, min_y, max_x, max_y]` of the ray segments from `o` along each unit
+/// `dirs[i]` to `out[i]`, grown by [`FAN_BOX_SLACK_M`] (unbounded when a ray is).
+fn fan_box(o: P2, dirs: &[P2], out: &[f64]) -> [f64; 4] {
+    let mut b = [o[0], o[1], o[0], o[1]];
+    for (&t, d) in out.iter().zip(dirs) {
+        // `t · 0` of an unbounded ray would be NaN: such a ray spans its whole axis instead.
+        for (k, dk) in d.iter().enumerate() {
+            let end = if *dk == 0.0 { o[k] } else { o[k] + t * dk };
+            b[k] = b[k].min(end);
+            b[k + 2] = b[k + 2].max(end);
+        }
+    }
+    [b[0] - FAN_BOX_SLACK_M, b[1] - FAN_BOX_SLACK_M, b[2] + FAN_BOX_SLACK_M, b[3] + FAN_BOX_SLACK_M]
+}
+
+/// Whether two boxes `[min_x, min_y, max_x, max_y]` overlap or touch.
+fn boxes_meet(a: &[f64; 4], b: [f64; 4]) -> bool {
+    a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
 }
 
 /// Bisection steps of [`last_clear`] (2⁻⁴⁰ of the move).
@@ -210,6 +252,75 @@ mod tests {
         assert_eq!(out[0], 1.0, "a nearer static hit stays");
         assert!((out[1] - 2.5).abs() < 1e-12, "a farther one is lowered to the disc");
         assert_eq!(d.cast_unit_ray([0.5, 2.5], [1.0, 0.0], 10.0), Some(0.0), "inside a part");
+    }
+
+    /// A layer of one disc of `radius` centred at `c`.
+    fn disc(c: P2, radius: f64) -> Dynamic {
+        let mut d = Dynamic::default();
+        d.set([Part::Disc(c, radius)]);
+        d
+    }
+
+    #[test]
+    fn a_mover_just_inside_the_range_is_hit_and_one_just_outside_never() {
+        let (r, max) = (0.2, 5.0);
+        let hit = disc([max + r - 1e-6, 0.0], r).cast_unit_ray([0.0, 0.0], [1.0, 0.0], max);
+        assert!(hit.is_some_and(|t| (t - (max - 1e-6)).abs() < 1e-9), "just inside: {hit:?}");
+        let miss = disc([max + r + 1e-6, 0.0], r).cast_unit_ray([0.0, 0.0], [1.0, 0.0], max);
+        assert_eq!(miss, None, "just outside the range");
+        // Beyond a nearer hit already found, the same disc lowers nothing.
+        let mut out = [max - 1e-3];
+        disc([max + r - 1e-6, 0.0], r).lower_fan([0.0, 0.0], &[[1.0, 0.0]], max, &mut out);
+        assert_eq!(out, [max - 1e-3], "a nearer static hit stays");
+    }
+
+    #[test]
+    fn the_fan_box_cull_keeps_a_mover_grazing_the_edge_ray_and_drops_one_beside_the_fan() {
+        let (o, max, r) = ([1.0, -2.0], 5.0, 0.15);
+        let half = 7.5_f64.to_radians();
+        let dirs = [[half.cos(), -half.sin()], [1.0, 0.0], [half.cos(), half.sin()]];
+        // A disc whose edge reaches 1e-7 m across the left ray at 3 m: that ray alone is lowered.
+        let normal = [-half.sin(), half.cos()];
+        let c = [
+            o[0] + 3.0 * dirs[2][0] + (r - 1e-7) * normal[0],
+            o[1] + 3.0 * dirs[2][1] + (r - 1e-7) * normal[1],
+        ];
+        let mut out = [max; 3];
+        disc(c, r).lower_fan(o, &dirs, max, &mut out);
+        assert!(out[2] < 3.0 && out[2] > 2.99, "the grazed ray is lowered to about 3 m: {out:?}");
+        assert_eq!(out[..2], [max, max], "the other rays are not");
+        // Within range of the apex but beside the fan (outside its box): nothing changes, and the
+        // exact test agrees that no ray could have been lowered.
+        let beside = disc([o[0] + 2.0, o[1] + 2.0], r);
+        assert!(!boxes_meet(&beside.boxes[0], fan_box(o, &dirs, &[max; 3])), "culled by the box");
+        let mut out = [max; 3];
+        beside.lower_fan(o, &dirs, max, &mut out);
+        assert_eq!(out, [max; 3]);
+        for d in dirs {
+            assert_eq!(narrow::nearest_disc(&[[o[0] + 2.0, o[1] + 2.0, r * r]], o, d, max), max);
+        }
+    }
+
+    #[test]
+    fn the_fan_box_of_an_unbounded_axis_ray_is_unbounded_along_it_only() {
+        let b = fan_box([1.0, 2.0], &[[1.0, 0.0], [0.0, -1.0]], &[f64::INFINITY, 3.0]);
+        assert!(b.iter().all(|v| !v.is_nan()), "no NaN from inf · 0: {b:?}");
+        assert_eq!(b[2], f64::INFINITY);
+        assert!((b[1] + 1.0).abs() < 1e-8 && (b[3] - 2.0).abs() < 1e-8 && (b[0] - 1.0).abs() < 1e-8, "{b:?}");
+        let mut out = [f64::INFINITY];
+        disc([50.0, 2.0], 0.5).lower_fan([1.0, 2.0], &[[1.0, 0.0]], f64::INFINITY, &mut out);
+        assert!((out[0] - 48.5).abs() < 1e-12, "an unbounded ray still stops at a far disc: {out:?}");
+    }
+
+    #[test]
+    fn update_in_place_matches_a_fresh_set() {
+        let mut d = layer();
+        let moved =
+            [Part::Disc([4.0, 1.0], 0.5), Part::Convex(vec![[1.0, 2.0], [2.0, 2.0], [2.0, 3.0], [1.0, 3.0]])];
+        d.update(|i, part| part.clone_from(&moved[i]));
+        let mut fresh = Dynamic::default();
+        fresh.set(moved);
+        assert_eq!((d.parts, d.boxes), (fresh.parts, fresh.boxes));
     }
 
     #[test]

@@ -176,9 +176,20 @@ pub(crate) fn cannot_be_nearer(part_box: &[f64; 4], core_box: [P2; 2], radius: f
     let [lo, hi] = core_box;
     let gx = (part_box[0] - hi[0]).max(lo[0] - part_box[2]).max(0.0);
     let gy = (part_box[1] - hi[1]).max(lo[1] - part_box[3]).max(0.0);
+    let q = gx * gx + gy * gy;
+    // Farther than `best + radius` by a relative margin far above rounding's: the test below
+    // surely holds too, so its square root is spared (the answer is the same bit for bit).
+    let reach = best + radius;
+    if radius >= 0.0 && best >= 0.0 && reach > 0.0 && q > reach * reach * FAR_SQUARED_MARGIN {
+        return true;
+    }
     // (A plain square root: coordinates are bounded, and libm's `hypot` is slow here.)
-    (gx * gx + gy * gy).sqrt() - radius >= best
+    q.sqrt() - radius >= best
 }
+
+/// The relative margin on squared distances under which [`cannot_be_nearer`] answers without a
+/// square root: `1 + 1e-9`, some 10⁶ times the rounding of the exact test.
+const FAR_SQUARED_MARGIN: f64 = 1.0 + 1e-9;
 
 /// Whether `a` comes before `b` in (x, y) order, each coordinate by `f64::total_cmp` (a total
 /// order: points that tie are bit-identical, so every sort of a point list agrees).
@@ -567,6 +578,30 @@ pub(crate) fn inside_part(p: P2, part: &Part) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_squared_far_test_answers_as_the_square_root_test_at_its_boundary() {
+        let exact = |b: &[f64; 4], radius: f64, best: f64| {
+            let gx = (b[0] - 0.0_f64).max(0.0);
+            (gx * gx).sqrt() - radius >= best
+        };
+        for (radius, best) in [(0.0, 0.2), (0.15, 0.001), (0.3, 5.0), (0.0, 0.0), (0.2, 0.0)] {
+            let reach: f64 = best + radius;
+            for offset in [-1e-6, -1e-12, -1e-15, 0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1.0] {
+                let gap = reach + offset;
+                for g in
+                    [gap, f64::from_bits(gap.to_bits() + 1), f64::from_bits(gap.to_bits().saturating_sub(1))]
+                {
+                    let part_box = [g, -1.0, g + 1.0, 1.0];
+                    assert_eq!(
+                        cannot_be_nearer(&part_box, [[0.0, 0.0], [0.0, 0.0]], radius, best),
+                        exact(&part_box, radius, best),
+                        "gap {g}, radius {radius}, best {best}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn polygon_to_segment_distance_is_exact() {

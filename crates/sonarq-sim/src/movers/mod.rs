@@ -132,6 +132,17 @@ impl Mover {
         }
     }
 
+    /// Rewrites `part` as [`Mover::part_at`]`(at)`, reusing a box's corner storage.
+    pub(crate) fn place_part(&self, at: P2, part: &mut Part) {
+        match (self.shape, part) {
+            (MoverShape::Box { size }, Part::Convex(corners)) => {
+                corners.clear();
+                corners.extend(box_corners(at, size));
+            }
+            (_, part) => *part = self.part_at(at),
+        }
+    }
+
     /// The shape centred at `at` as a rounded convex core in `out`: (points, radius).
     pub(crate) fn core_at(&self, at: P2, out: &mut [P2; 4]) -> (usize, f64) {
         match self.shape {

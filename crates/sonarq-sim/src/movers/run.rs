@@ -140,8 +140,21 @@ impl Movers {
     }
 
     fn refresh(&mut self, movers: &[Mover]) {
-        let parts = movers.iter().zip(&self.state.cursors).map(|(m, c)| m.part_at(c.pos));
-        self.layer.set(parts.chain(self.others.iter().cloned()));
+        let (cursors, others) = (&self.state.cursors, &self.others);
+        if self.layer.len() == movers.len() + others.len() {
+            // The same parts moved: rewrite them in place (a box mover's corners keep their
+            // allocation).
+            self.layer.update(|i, part| {
+                if let (Some(m), Some(c)) = (movers.get(i), cursors.get(i)) {
+                    m.place_part(c.pos, part);
+                } else if let Some(other) = i.checked_sub(movers.len()).and_then(|j| others.get(j)) {
+                    part.clone_from(other);
+                }
+            });
+        } else {
+            let parts = movers.iter().zip(cursors).map(|(m, c)| m.part_at(c.pos));
+            self.layer.set(parts.chain(others.iter().cloned()));
+        }
     }
 
     /// Moves every mover `dt_s` seconds along its path, stopping short of every robot in
@@ -198,14 +211,15 @@ fn nearest(m: &Mover, at: P2, robots: &[Obstruction]) -> usize {
 fn allowed_fraction(m: &Mover, (from, to): (P2, P2), gap: &impl Fn(&[P2], f64) -> f64) -> f64 {
     let mut cf = [[0.0; 2]; 4];
     let (nf, radius) = m.core_at(from, &mut cf);
-    let bound = CONTACT_SKIN_M.min(gap(&cf[..nf], radius));
-    // The box around both ends holds the sweep: clear of the robot, so is the whole move.
+    // The box around both ends holds the sweep: clear of the robot, so is the whole move (the
+    // common case, tested first).
     let mut ct = [[0.0; 2]; 4];
     let (nt, _) = m.core_at(to, &mut ct);
     let [lo, hi] = points_box(cf[..nf].iter().chain(&ct[..nt]));
     if gap(&[lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]], radius) >= CONTACT_SKIN_M {
         return 1.0;
     }
+    let bound = CONTACT_SKIN_M.min(gap(&cf[..nf], radius));
     let swept = |f: f64| {
         let at = [from[0] + f * (to[0] - from[0]), from[1] + f * (to[1] - from[1])];
         let mut ct = [[0.0; 2]; 4];
