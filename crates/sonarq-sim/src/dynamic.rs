@@ -109,13 +109,39 @@ impl Dynamic {
     /// Lowers every `out[i]` to the distance along the unit ray `o + t dirs[i]` to the first
     /// part boundary it meets, when that is nearer. A ray starting
     /// inside a part is not stopped by it here: test [`Dynamic::contains`] first.
+    #[cfg(test)]
     pub(crate) fn lower_fan(&self, o: P2, dirs: &[P2], max: f64, out: &mut [f64]) {
+        self.lower_fan_among(0..self.parts.len(), o, dirs, max, out);
+    }
+
+    /// Writes into `near` the indices, in order, of the parts whose boxes meet the box
+    /// `[lo, hi]`: the only ones [`Dynamic::lower_fan_among`] and [`Dynamic::contains_among`]
+    /// need for rays and points inside it.
+    pub(crate) fn near(&self, [lo, hi]: [P2; 2], near: &mut Vec<usize>) {
+        near.clear();
+        let b = [lo[0], lo[1], hi[0], hi[1]];
+        near.extend(
+            self.boxes.iter().enumerate().filter(|(_, part_box)| boxes_meet(part_box, b)).map(|(i, _)| i),
+        );
+    }
+
+    /// Lowers every `out[i]` (each at most `max`) to the distance along the unit ray
+    /// `o + t dirs[i]` to the first boundary it meets of the parts of the indices `among`, when
+    /// that is nearer; a ray starting inside a part is not stopped by it here.
+    pub(crate) fn lower_fan_among(
+        &self,
+        among: impl IntoIterator<Item = usize>,
+        o: P2,
+        dirs: &[P2],
+        max: f64,
+        out: &mut [f64],
+    ) {
         let k = dirs.len().min(out.len());
         let (dirs, out) = (&dirs[..k], &mut out[..k]);
         // A part that lowers ray `i` meets it before `out[i]`: inside the box of the rays'
         // segments so far, and within their farthest hit of `o` (both culls are conservative).
         let fan_box = fan_box(o, dirs, out);
-        for (part, part_box) in self.parts.iter().zip(&self.boxes) {
+        for (part, part_box) in among.into_iter().filter_map(|i| self.parts.get(i).zip(self.boxes.get(i))) {
             if !boxes_meet(part_box, fan_box) {
                 continue;
             }
@@ -148,8 +174,14 @@ impl Dynamic {
     }
 
     /// Whether `p` lies inside (or on) a part.
+    #[cfg(test)]
     pub(crate) fn contains(&self, p: P2) -> bool {
-        self.parts.iter().zip(&self.boxes).any(|(part, b)| {
+        self.contains_among(0..self.parts.len(), p)
+    }
+
+    /// Whether `p` lies inside (or on) one of the parts of the indices `among`.
+    pub(crate) fn contains_among(&self, among: impl IntoIterator<Item = usize>, p: P2) -> bool {
+        among.into_iter().filter_map(|i| self.parts.get(i).zip(self.boxes.get(i))).any(|(part, b)| {
             p[0] >= b[0] && p[0] <= b[2] && p[1] >= b[1] && p[1] <= b[3] && narrow::inside_part(p, part)
         })
     }
@@ -310,6 +342,27 @@ mod tests {
         let mut out = [f64::INFINITY];
         disc([50.0, 2.0], 0.5).lower_fan([1.0, 2.0], &[[1.0, 0.0]], f64::INFINITY, &mut out);
         assert!((out[0] - 48.5).abs() < 1e-12, "an unbounded ray still stops at a far disc: {out:?}");
+    }
+
+    #[test]
+    fn near_keeps_the_parts_whose_boxes_meet_the_reach_box_in_order() {
+        let d = layer();
+        let mut near = vec![7];
+        d.near([[2.5, -1.0], [4.0, 1.0]], &mut near);
+        assert_eq!(near, [0], "the disc's box reaches 2.5 m; the box at y >= 2 does not");
+        d.near([[1.0, 1.0], [2.5 - 1e-9, 2.0]], &mut near);
+        assert_eq!(near, [1], "touching the box's corner, just short of the disc");
+        d.near([[-10.0, -10.0], [10.0, 10.0]], &mut near);
+        assert_eq!(near, [0, 1]);
+        let mut out = [9.0];
+        d.lower_fan_among(
+            near.iter().copied().filter(|&i| i != 0),
+            [0.0, 0.0],
+            &[[1.0, 0.0]],
+            10.0,
+            &mut out,
+        );
+        assert_eq!(out, [9.0], "a part left out is not cast against");
     }
 
     #[test]

@@ -147,6 +147,8 @@ pub struct SonarArray {
     mount_reach_m: f64,
     dirs: Vec<[f64; 2]>,
     scratch: RaySet,
+    /// The dynamic parts within the ring's reach in the current reading (indices): reused.
+    near: Vec<usize>,
     /// Every ray's world-frame direction in the current reading (sonar by sonar, as `dirs`):
     /// reused across readings.
     fan: Vec<[f64; 2]>,
@@ -187,6 +189,7 @@ impl SonarArray {
             mount_reach_m,
             dirs,
             scratch: RaySet::default(),
+            near: Vec::new(),
             fan: vec![[0.0; 2]; robot.num_sonars() * rays],
             rays: vec![f64::INFINITY; robot.num_sonars() * rays],
             rays_per_sonar: rays,
@@ -309,6 +312,13 @@ impl SonarArray {
             }
             Caster::QueryPipeline => None,
         };
+        // Only the moving parts that meet the box of every transducer's reach can stop a ray
+        // (every hit is at most `max` away) or hold a transducer (slack far above rounding).
+        if let Some(d) = dynamic {
+            let reach = max + self.mount_reach_m + NEAR_SLACK_M;
+            d.near([[pose.x - reach, pose.y - reach], [pose.x + reach, pose.y + reach]], &mut self.near);
+        }
+        let near = &self.near;
         // Every ray into the world frame at once (one tight loop), noise added per cone below.
         for (f, d) in self.fan.iter_mut().zip(&self.dirs) {
             *f = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
@@ -323,7 +333,7 @@ impl SonarArray {
             let o = [pose.x + c * origin[0] - s * origin[1], pose.y + s * origin[0] + c * origin[1]];
             // A transducer mounted outside the footprint may sit inside an obstacle: echo at 0.
             let buried = (exposed && set.is_some() && scene.point_in_solid(o))
-                || dynamic.is_some_and(|d| d.contains(o));
+                || dynamic.is_some_and(|d| d.contains_among(near.iter().copied(), o));
             if let Some(rng) = rng.as_deref_mut()
                 && self.angle_noise_rad > 0.0
             {
@@ -347,7 +357,7 @@ impl SonarArray {
             if let Some(d) = dynamic
                 && !buried
             {
-                d.lower_fan(o, fan, max, rays);
+                d.lower_fan_among(near.iter().copied(), o, fan, max, rays);
             }
             if let Some(rng) = rng.as_deref_mut() {
                 narrow::no_echo_to_infinity(self.arch, rays, max);
@@ -367,6 +377,9 @@ impl SonarArray {
         }
     }
 }
+
+/// Slack of the box of moving parts a reading considers, metres (see `sense_inner`).
+const NEAR_SLACK_M: f64 = 1e-6;
 
 /// Shifts every finite ray of a cone by its range-noise offset under `config`, drawn from `rng`
 /// (see [`SonarArray::sensed_rays`]).
