@@ -9,7 +9,7 @@ use std::sync::atomic::AtomicBool;
 
 use sonarq_learn::{Agent, AnyLearner, GridQ, GrowQ, Learner, LearnerKind, LinearQ};
 
-use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets};
+use crate::config::{ConfigLayers, RunConfig, ValidConfig, presets, value_at};
 use crate::error::{Error, Result};
 use crate::multi_run::{robot_learner_seed, run_multi};
 use crate::outputs::{Summary, files, write_outputs};
@@ -218,14 +218,13 @@ pub fn config_for_learner(layers: &ConfigLayers, learner: &AnyLearner) -> Result
     let as_value =
         |c: &RunConfig| serde_json::to_value(c).map_err(|e| Error::invalid("config", "", e.to_string()));
     let (want, have) = (as_value(&asked)?, as_value(&adopted)?);
-    let at = |v: &serde_json::Value, key: &str| key.split('.').try_fold(v, |v, part| v.get(part)).cloned();
     for key in layers.keys() {
         let from_preset = layers.origin(key).is_some_and(presets::is_preset_origin);
         let agent_key = AGENT_KEYS.iter().any(|k| key == *k || key.starts_with(&format!("{k}.")));
         if from_preset || !agent_key {
             continue;
         }
-        let (asked, held) = (at(&want, key), at(&have, key));
+        let (asked, held) = (value_at(&want, key).cloned(), value_at(&have, key).cloned());
         if asked != held {
             let show =
                 |v: Option<serde_json::Value>| v.map_or_else(|| "nothing".to_owned(), |v| v.to_string());

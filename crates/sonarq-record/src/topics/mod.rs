@@ -374,12 +374,8 @@ impl Topics {
             self.publish_latched(sink, id, t, 0, &robots::robots_update(&self.footprint, poses.len(), t))?;
             self.other_robots = poses.len();
         }
-        let tf = self.ids.tf;
-        for (k, &[x, y, theta]) in poses.iter().enumerate() {
-            let t = self.channels.stamp(tf, desired);
-            let translation = vector(quantize(x, LENGTH_STEPS_PER_M), quantize(y, LENGTH_STEPS_PER_M), 0.0);
-            let frame = robot_frame(k + 1);
-            self.publish(sink, tf, t, &transform(FRAME_WORLD, &frame, t, translation, quantized_yaw(theta)))?;
+        for (k, &pose) in poses.iter().enumerate() {
+            self.publish_frame(sink, desired, &robot_frame(k + 1), pose)?;
         }
         Ok(())
     }
@@ -434,12 +430,26 @@ impl Topics {
 
     /// `world → robot` at (about) `desired`.
     fn publish_robot<S: Sink + ?Sized>(&mut self, sink: &mut S, desired: u64, pose: [f64; 3]) -> Result<()> {
+        let t = self.publish_frame(sink, desired, FRAME_ROBOT, pose)?;
+        self.last_pose_time = self.last_pose_time.max(t);
+        Ok(())
+    }
+
+    /// `world → frame` at `pose` (position stored to the log's length step, yaw quantized), at
+    /// (about) `desired`; the time it was stamped with.
+    fn publish_frame<S: Sink + ?Sized>(
+        &mut self,
+        sink: &mut S,
+        desired: u64,
+        frame: &str,
+        pose: [f64; 3],
+    ) -> Result<u64> {
         let tf = self.ids.tf;
         let t = self.channels.stamp(tf, desired);
-        self.last_pose_time = self.last_pose_time.max(t);
         let [x, y, theta] = pose;
         let translation = vector(quantize(x, LENGTH_STEPS_PER_M), quantize(y, LENGTH_STEPS_PER_M), 0.0);
-        self.publish(sink, tf, t, &transform(FRAME_WORLD, FRAME_ROBOT, t, translation, quantized_yaw(theta)))
+        self.publish(sink, tf, t, &transform(FRAME_WORLD, frame, t, translation, quantized_yaw(theta)))?;
+        Ok(t)
     }
 
     /// `robot → sonar_i` for every sonar, at `desired` (1 ns apart on `/tf`).
