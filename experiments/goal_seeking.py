@@ -81,11 +81,6 @@ def one_seed(variant: str, seed: int, budget: dict[str, int]) -> dict[str, Any]:
                 steps=budget["eval_steps"], out=out, **quiet,
             )  # fmt: skip
             evals[w] = evaluated["goal"]
-        totals = {
-            k: sum(e[k] for e in evals.values()) for k in ["goals_attempted", "goals_reached", "failures"]
-        }
-        spl_sum = sum(e["spl"] * e["goals_attempted"] for e in evals.values())
-        n = max(totals["goals_attempted"], 1)
         return {
             "variant": variant,
             "seed": seed,
@@ -93,13 +88,24 @@ def one_seed(variant: str, seed: int, budget: dict[str, int]) -> dict[str, Any]:
             "train_cpu_s": train_cpu,
             "train_goal": trained["goal"],
             "eval": evals,
-            "success_rate": totals["goals_reached"] / n,
-            "failures_per_goal": totals["failures"] / n,
-            "spl": spl_sum / n,
-            "goals_attempted": totals["goals_attempted"],
+            **pooled(evals),
         }
     finally:
         shutil.rmtree(work, ignore_errors=True)
+
+
+def pooled(evals: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """Every goal of a seed's evals pooled: success rate, failures per goal, SPL and goals
+    attempted; each eval is shaped as ``summary.json``'s ``goal`` (counts and its mean SPL)."""
+    totals = {k: sum(e[k] for e in evals.values()) for k in ["goals_attempted", "goals_reached", "failures"]}
+    spl_sum = sum(e["spl"] * e["goals_attempted"] for e in evals.values())
+    n = max(totals["goals_attempted"], 1)
+    return {
+        "success_rate": totals["goals_reached"] / n,
+        "failures_per_goal": totals["failures"] / n,
+        "spl": spl_sum / n,
+        "goals_attempted": totals["goals_attempted"],
+    }
 
 
 def summarise(runs: list[dict[str, Any]]) -> dict[str, Any]:

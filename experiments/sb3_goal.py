@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from common import REPO, fmt, markdown_table, mean_ci, write_json
-from goal_seeking import EVAL_WORLDS, TRAIN_WORLDS
+from goal_seeking import EVAL_WORLDS, TRAIN_WORLDS, pooled
 
 ALGORITHMS = ["ppo", "dqn"]
 BUDGETS = {
@@ -54,7 +54,7 @@ def training_worlds() -> list[str]:
 
 def greedy_goals(model: Any, world: str, seed: int, steps: int) -> dict[str, float]:
     """``model`` acting greedily on ``sonarq/Goal-v0`` in ``world`` for ``steps`` steps: goals
-    attempted and reached, failures, and the summed SPL of the ended goals."""
+    attempted and reached, failures, and the ended goals' mean SPL (``summary.json``'s shape)."""
     import gymnasium
     import sonarq.gym  # noqa: F401  (registers the ids)
 
@@ -76,7 +76,7 @@ def greedy_goals(model: Any, world: str, seed: int, steps: int) -> dict[str, flo
         "goals_attempted": float(len(ended)),
         "goals_reached": float(sum(g["end"] == "reached" for g in ended)),
         "failures": float(failures),
-        "spl_sum": float(sum(g["spl"] for g in ended)),
+        "spl": float(sum(g["spl"] for g in ended)) / max(len(ended), 1),
     }
 
 
@@ -99,17 +99,13 @@ def one_seed(algorithm: str, seed: int, budget: dict[str, int]) -> dict[str, Any
     model.learn(total_timesteps=budget["train_steps"])
     cpu_s = time.process_time() - started
     evals = {w: greedy_goals(model, w, seed, budget["eval_steps"]) for w in EVAL_WORLDS}
-    total = {k: sum(e[k] for e in evals.values()) for k in next(iter(evals.values()))}
-    n = max(total["goals_attempted"], 1.0)
     return {
         "algorithm": algorithm,
         "seed": seed,
         "train_steps": budget["train_steps"],
         "train_cpu_s": cpu_s,
         "eval": evals,
-        "success_rate": total["goals_reached"] / n,
-        "failures_per_goal": total["failures"] / n,
-        "spl": total["spl_sum"] / n,
+        **pooled(evals),
     }
 
 

@@ -114,6 +114,23 @@ def _recovery_info(recoveries: dict[str, np.ndarray], infos: dict[str, Any]) -> 
     return infos
 
 
+def _check_max_episode_steps(max_episode_steps: int | None) -> None:
+    if max_episode_steps is not None and max_episode_steps < 1:
+        raise ValueError(f"max_episode_steps must be None or at least 1, got {max_episode_steps}")
+
+
+def _extend_trails(
+    trails: list[Trail], poses: np.ndarray, failures: np.ndarray, stepped: np.ndarray | None = None
+) -> None:
+    """Adds each robot's position (``poses[i]``) to its trail, and to its failures where it
+    failed; only the robots that stepped (all when ``stepped`` is None)."""
+    for i, trail in enumerate(trails):
+        if stepped is None or stepped[i]:
+            trail.path.append((poses[i, 0], poses[i, 1]))
+            if failures[i]:
+                trail.failures.append((poses[i, 0], poses[i, 1]))
+
+
 def _truncated(elapsed: np.ndarray, stepped: np.ndarray, max_episode_steps: int | None) -> np.ndarray:
     """Which robots' episodes end by time: those that stepped and reached ``max_episode_steps``."""
     if max_episode_steps is None:
@@ -270,8 +287,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
         mode = _autoreset_mode(autoreset_mode)
         if mode is AutoresetMode.SAME_STEP:
             raise ValueError("autoreset_mode must be 'next_step' or 'disabled' (same-step is not supported)")
-        if max_episode_steps is not None and max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be None or at least 1, got {max_episode_steps}")
+        _check_max_episode_steps(max_episode_steps)
         self._window = Window("sonarq", RENDER_FPS) if render_mode == "human" else None
         self._vec = VecEnv(world, num_envs, seed=seed, **env_options)
         self.metadata = {**type(self).metadata, "autoreset_mode": mode}
@@ -391,12 +407,7 @@ class SonarqVectorEnv(gymnasium.vector.VectorEnv):
     def _record(self, failures: np.ndarray, stepped: np.ndarray | None = None) -> None:
         if not self._views:
             return
-        poses = self._vec.poses
-        for i, trail in enumerate(self._trails):
-            if stepped is None or stepped[i]:
-                trail.path.append((poses[i, 0], poses[i, 1]))
-                if failures[i]:
-                    trail.failures.append((poses[i, 0], poses[i, 1]))
+        _extend_trails(self._trails, self._vec.poses, failures, stepped)
         if self._window is not None:
             self.render()
 

@@ -26,8 +26,10 @@ from sonarq._sonarq import MultiEnv
 from sonarq.gym import (
     RENDER_FPS,
     RENDER_MODES,
+    _check_max_episode_steps,
     _check_render_mode,
     _check_seed,
+    _extend_trails,
     _observation_space,
     _observe,
     _recovery_info,
@@ -66,8 +68,7 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         **env_options: Any,
     ) -> None:
         _check_render_mode(render_mode)
-        if max_episode_steps is not None and max_episode_steps < 1:
-            raise ValueError(f"max_episode_steps must be None or at least 1, got {max_episode_steps}")
+        _check_max_episode_steps(max_episode_steps)
         _check_seed(seed)
         self._world = world
         self._options = env_options
@@ -145,12 +146,7 @@ class SonarqMultiRobotEnv(gymnasium.vector.VectorEnv):
         """Extends the robots' trails (those that stepped), when rendering."""
         if self._view is None:
             return
-        poses = self._multi.poses
-        for i, trail in enumerate(self._trails):
-            if stepped is None or stepped[i]:
-                trail.path.append((poses[i, 0], poses[i, 1]))
-                if failures[i]:
-                    trail.failures.append((poses[i, 0], poses[i, 1]))
+        _extend_trails(self._trails, self._multi.poses, failures, stepped)
         if self._window is not None:
             self.render()
 
