@@ -61,7 +61,8 @@ pub struct GoalTask {
     active: Active,
     /// The path distance field of the active goal, computed on first use.
     field: Option<Vec<f64>>,
-    /// The inflated cost field planned guidance descends, computed on first use.
+    /// The inflated cost field planned guidance descends, computed on first use (unused
+    /// without inflation: then it descends `field`).
     guide: Option<Vec<f64>>,
     stats: GoalStats,
 }
@@ -243,10 +244,11 @@ impl GoalTask {
     fn planned(&mut self, pose: Pose) -> Option<GoalReading> {
         let distance_m = self.path_distance_m(pose)?;
         let goal = self.active.position;
-        if self.guide.is_none() {
+        // Without inflation the guidance descends the distance field `path_distance_m` made.
+        if self.config.inflation_m > 0.0 && self.guide.is_none() {
             self.guide = self.grid.inflated_field(goal, self.config.inflation_m);
         }
-        let guide = self.guide.as_ref()?;
+        let guide = if self.config.inflation_m > 0.0 { self.guide.as_ref() } else { self.field.as_ref() }?;
         let carrot = self.grid.carrot(guide, [pose.x, pose.y], goal, self.config.lookahead_m)?;
         Some(GoalReading { distance_m, bearing_rad: GoalReading::exact(pose, carrot).bearing_rad })
     }

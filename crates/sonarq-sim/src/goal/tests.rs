@@ -192,6 +192,16 @@ fn planned_guidance_points_round_the_wall_and_at_the_goal_once_in_sight() {
     let mut plain = GoalTask::new(&world, direct, rng(0), start).expect("task");
     let r = plain.sense(start);
     assert!(r.bearing_rad.abs() < 1e-12 && (r.distance_m - 6.0).abs() < 1e-12, "direct: {r:?}");
+    // Without inflation the guidance descends the plain distance field.
+    let mut flat =
+        GoalTask::new(&world, GoalConfig { inflation_m: 0.0, ..config }, rng(0), start).expect("task");
+    let field = flat.grid().distance_field([8.0, 2.0]).expect("field");
+    let carrot = flat.grid().carrot(&field, [2.0, 2.0], [8.0, 2.0], config.lookahead_m).expect("a path");
+    let toward = GoalReading::exact(start, carrot).bearing_rad;
+    assert!(
+        (flat.sense(start).bearing_rad - toward).abs() < 1e-12,
+        "no inflation: the distance field's carrot"
+    );
     // Past the wall, with the goal in clear sight, planned guidance senses the goal itself.
     let past = Pose::new(6.5, 3.0, 0.0);
     let (p, q) = (task.sense(past), plain.sense(past));
